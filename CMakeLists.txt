@@ -1,0 +1,31 @@
+cmake_minimum_required(VERSION 3.25)
+project(flexjoint VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FJ_BUILD_HOST "Build the host simulator, tools and tests" ON)
+option(FJ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Strict warnings for every target the project writes (third-party headers come in as SYSTEM).
+add_library(fj_warnings INTERFACE)
+target_compile_options(fj_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror)
+
+if(FJ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(hal)
+add_subdirectory(firmware)
+
+if(FJ_BUILD_HOST)
+  add_subdirectory(host_sim)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,32 @@
+# Thin wrapper: the README's two commands. Every target first installs what is missing.
+PRESETS ?= host-release host-debug host-asan
+JOBS ?= $(shell nproc)
+PYTHON ?= /usr/bin/python3
+DEMO_DIR := build/demo
+
+.PHONY: setup demo test build bench clean
+
+setup:
+	bash toolchain/setup.sh
+
+build: setup
+	cmake --preset host-release
+	cmake --build --preset host-release -j $(JOBS)
+
+demo: build
+	@mkdir -p $(DEMO_DIR)
+	build/host-release/host_sim/fj-sim --scenario paper-case1 --out $(DEMO_DIR)/paper-case1
+	build/host-release/host_sim/fj-sim --scenario paper-case2 --out $(DEMO_DIR)/paper-case2
+	$(PYTHON) host_sim/tools/plot_figures.py $(DEMO_DIR)
+	@echo "demo: figures in $(DEMO_DIR)/"
+
+test: setup
+	@set -e; for p in $(PRESETS); do \
+	  echo "== preset $$p"; \
+	  cmake --preset $$p; \
+	  cmake --build --preset $$p -j $(JOBS); \
+	  ctest --preset $$p -j $(JOBS); \
+	done
+
+clean:
+	rm -rf build

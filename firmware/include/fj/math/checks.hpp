@@ -1,0 +1,67 @@
+#pragma once
+// Small validation helpers shared by every configuration struct of the core.
+#include <cmath>
+#include <initializer_list>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "fj/config_status.hpp"
+
+namespace fj {
+
+template <class Derived>
+constexpr bool all_finite(const Eigen::MatrixBase<Derived>& m) {
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j)
+      if (!std::isfinite(m(i, j))) return false;
+  return true;
+}
+
+// Symmetric (to a relative 1e-6) and positive definite (Cholesky succeeds).
+template <class Derived>
+bool is_symmetric_positive_definite(const Eigen::MatrixBase<Derived>& m) {
+  using T = typename Derived::Scalar;
+  if (!all_finite(m)) return false;
+  const T scale = m.cwiseAbs().maxCoeff();
+  if (!(scale > T(0))) return false;
+  if ((m - m.transpose()).cwiseAbs().maxCoeff() > T(1e-6) * scale) return false;
+  Eigen::LLT<typename Derived::PlainObject> llt(m);
+  return llt.info() == Eigen::Success;
+}
+
+template <class T>
+constexpr ConfigStatus check_finite_positive(T v, const char* field) {
+  if (!std::isfinite(v)) return {ConfigError::kNonFinite, field};
+  if (!(v > T(0))) return {ConfigError::kNotPositive, field};
+  return {};
+}
+
+// Chains checks: the first failing one wins. Usage: `return first_error({check_a(), ...});`
+constexpr ConfigStatus first_error(std::initializer_list<ConfigStatus> checks) {
+  for (const auto& c : checks)
+    if (!c.ok()) return c;
+  return {};
+}
+
+template <class Derived>
+ConfigStatus check_spd(const Eigen::MatrixBase<Derived>& m, const char* field) {
+  if (!all_finite(m)) return {ConfigError::kNonFinite, field};
+  if (!is_symmetric_positive_definite(m)) return {ConfigError::kNotPositiveDefinite, field};
+  return {};
+}
+
+template <class Derived>
+ConfigStatus check_finite(const Eigen::MatrixBase<Derived>& m, const char* field) {
+  if (!all_finite(m)) return {ConfigError::kNonFinite, field};
+  return {};
+}
+
+template <class Derived>
+ConfigStatus check_all_positive(const Eigen::MatrixBase<Derived>& m, const char* field) {
+  if (!all_finite(m)) return {ConfigError::kNonFinite, field};
+  if (!(m.minCoeff() > typename Derived::Scalar(0))) return {ConfigError::kNotPositive, field};
+  return {};
+}
+
+}  // namespace fj

@@ -1,0 +1,17 @@
+#pragma once
+// Fixed-size linear-algebra aliases used throughout the core. Nothing here may allocate:
+// every type is an Eigen fixed-size object whose storage is inline.
+#include <Eigen/Core>
+
+namespace fj {
+
+template <class T, int N>
+using Vec = Eigen::Matrix<T, N, 1>;
+
+template <class T, int R, int C>
+using Mat = Eigen::Matrix<T, R, C>;
+
+template <class T, int N>
+using SquareMat = Eigen::Matrix<T, N, N>;
+
+}  // namespace fj

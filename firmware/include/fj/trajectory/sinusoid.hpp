@@ -1,0 +1,45 @@
+#pragma once
+// q_i(t) = offset_i + amplitude_i sin(frequency_i t + phase_i), all derivatives bounded.
+// The paper's Section 5 trajectory is offset = [1, 1.2], amplitude = [-0.5, -0.4], frequency 1.
+#include <cmath>
+
+#include "fj/config_status.hpp"
+#include "fj/math/checks.hpp"
+#include "fj/trajectory/trajectory_sample.hpp"
+
+namespace fj {
+
+template <class T, int N>
+struct Sinusoid {
+  Vec<T, N> offset_rad = Vec<T, N>::Zero();
+  Vec<T, N> amplitude_rad = Vec<T, N>::Zero();
+  Vec<T, N> frequency_rad_s = Vec<T, N>::Ones();
+  Vec<T, N> phase_rad = Vec<T, N>::Zero();
+
+  ConfigStatus validate() const {
+    return first_error({check_finite(offset_rad, "trajectory.offset_rad"),
+                        check_finite(amplitude_rad, "trajectory.amplitude_rad"),
+                        check_finite(frequency_rad_s, "trajectory.frequency_rad_s"),
+                        check_finite(phase_rad, "trajectory.phase_rad")});
+  }
+
+  TrajectorySample<T, N> sample(T t_s) const {
+    using std::cos;
+    using std::sin;
+    TrajectorySample<T, N> d;
+    for (int i = 0; i < N; ++i) {
+      const T w = frequency_rad_s(i);
+      const T a = amplitude_rad(i);
+      const T s = sin(w * t_s + phase_rad(i));
+      const T c = cos(w * t_s + phase_rad(i));
+      d.q_rad(i) = offset_rad(i) + a * s;
+      d.dq_rad_s(i) = a * w * c;
+      d.ddq_rad_s2(i) = -a * w * w * s;
+      d.d3q_rad_s3(i) = -a * w * w * w * c;
+      d.d4q_rad_s4(i) = a * w * w * w * w * s;
+    }
+    return d;
+  }
+};
+
+}  // namespace fj

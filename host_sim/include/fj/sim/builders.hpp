@@ -1,0 +1,137 @@
+#pragma once
+// From a parsed Scenario (host types, double) to the core's fixed-size value types, for any
+// scalar T: the same scenario builds the double controller of fj-sim and the float one that the
+// Cortex-M4F runs. Gain validity is the core's job (ConfigStatus); here only shapes are mapped.
+#include <string>
+
+#include "fj/control/tracking_gains.hpp"
+#include "fj/model/one_link_arm.hpp"
+#include "fj/model/two_link_planar_arm.hpp"
+#include "fj/sim/plant.hpp"
+#include "fj/sim/scenario.hpp"
+#include "fj/trajectory/desired_trajectory.hpp"
+
+namespace fj::sim {
+
+template <class T, int N>
+Vec<T, N> to_vec(const std::vector<double>& v) {
+  Vec<T, N> out;
+  for (int i = 0; i < N; ++i) out(i) = static_cast<T>(v.at(static_cast<std::size_t>(i)));
+  return out;
+}
+
+template <class T, int N>
+SquareMat<T, N> to_mat(const Matrix& m) {
+  SquareMat<T, N> out;
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j)
+      out(i, j) = static_cast<T>(m.at(static_cast<std::size_t>(i)).at(static_cast<std::size_t>(j)));
+  return out;
+}
+
+template <class Model>
+Model build_model(const ModelSpec& m);
+
+template <>
+inline TwoLinkPlanarArm<double> build_model<TwoLinkPlanarArm<double>>(const ModelSpec& m) {
+  TwoLinkPhysicalParams<double> p;
+  p.link1_mass_kg = m.links.at(0).mass_kg;
+  p.link1_length_m = m.links.at(0).length_m;
+  p.link2_mass_kg = m.links.at(1).mass_kg;
+  p.link2_length_m = m.links.at(1).length_m;
+  p.gravity_m_s2 = m.gravity_m_s2;
+  p.motor_inertia_kgm2 = to_vec<double, 2>(m.motor_inertia_kgm2);
+  p.stiffness_Nm_per_rad = to_vec<double, 2>(m.stiffness_Nm_per_rad);
+  return TwoLinkPlanarArm<double>::from_physical(p);
+}
+
+template <>
+inline OneLinkArm<double> build_model<OneLinkArm<double>>(const ModelSpec& m) {
+  OneLinkPhysicalParams<double> p;
+  p.link_mass_kg = m.links.at(0).mass_kg;
+  p.link_length_m = m.links.at(0).length_m;
+  p.gravity_m_s2 = m.gravity_m_s2;
+  p.motor_inertia_kgm2 = to_vec<double, 1>(m.motor_inertia_kgm2);
+  p.stiffness_Nm_per_rad = to_vec<double, 1>(m.stiffness_Nm_per_rad);
+  return OneLinkArm<double>::from_physical(p);
+}
+
+// A model in another scalar, with the parameters computed in double and then cast (so float and
+// double controllers see the same numbers up to rounding).
+template <template <class> class ModelT, class T>
+ModelT<T> cast_model(const ModelT<double>& m) {
+  ModelT<T> out;
+  out.theta = m.theta.template cast<T>();
+  out.motor_inertia_kgm2 = m.motor_inertia_kgm2.template cast<T>();
+  out.stiffness_Nm_per_rad = m.stiffness_Nm_per_rad.template cast<T>();
+  return out;
+}
+
+template <class T, int N>
+DesiredTrajectory<T, N> build_trajectory(const TrajectorySpec& s) {
+  DesiredTrajectory<T, N> d;
+  if (s.type == "sinusoid") {
+    d.kind = TrajectoryKind::kSinusoid;
+    d.sinusoid.offset_rad = to_vec<T, N>(s.offset_rad);
+    d.sinusoid.amplitude_rad = to_vec<T, N>(s.amplitude_rad);
+    d.sinusoid.frequency_rad_s = to_vec<T, N>(s.frequency_rad_s);
+    d.sinusoid.phase_rad = to_vec<T, N>(s.phase_rad);
+  } else {
+    d.kind = TrajectoryKind::kRestToRest;
+    d.rest_to_rest.start_rad = to_vec<T, N>(s.start_rad);
+    d.rest_to_rest.goal_rad = to_vec<T, N>(s.goal_rad);
+    d.rest_to_rest.start_s = static_cast<T>(s.start_s);
+    d.rest_to_rest.duration_s = static_cast<T>(s.move_duration_s);
+  }
+  return d;
+}
+
+template <class T, int N>
+TrackingGains<T, N> build_tracking_gains(const ControllerSpec& c) {
+  TrackingGains<T, N> g;
+  g.Lambda_l = to_mat<T, N>(c.Lambda_l);
+  g.Lambda_m = to_mat<T, N>(c.Lambda_m);
+  g.K_l = to_mat<T, N>(c.K_l);
+  g.K_m = to_mat<T, N>(c.K_m);
+  g.epsilon = static_cast<T>(c.epsilon);
+  g.delta = static_cast<T>(c.delta);
+  g.k0 = static_cast<T>(c.k0);
+  g.k_integration = c.k_integration == "euler" ? KIntegration::kEuler : KIntegration::kEnergy;
+  return g;
+}
+
+template <class T, int N, int P>
+AdaptationGains<T, N, P> build_adaptation_gains(const ControllerSpec& c) {
+  AdaptationGains<T, N, P> a;
+  a.Gamma_theta = to_mat<T, P>(c.Gamma_theta);
+  a.Gamma_J = to_mat<T, N>(c.Gamma_J);
+  a.Gamma_K = to_mat<T, N>(c.Gamma_K);
+  a.r = static_cast<T>(c.r);
+  return a;
+}
+
+template <class T, int N, int P>
+InitialEstimates<T, N, P> build_initial_estimates(const ControllerSpec& c) {
+  InitialEstimates<T, N, P> e;
+  e.theta_hat = to_vec<T, P>(c.theta_hat0);
+  e.J_hat = to_vec<T, N>(c.J_hat0);
+  e.K_hat = to_vec<T, N>(c.K_hat0);
+  return e;
+}
+
+template <int N>
+PlantOptions<double, N> build_plant_options(const PlantSpec& p) {
+  PlantOptions<double, N> o;
+  if (!p.link_viscous_Nms_per_rad.empty()) o.link_viscous_Nms_per_rad = to_vec<double, N>(p.link_viscous_Nms_per_rad);
+  if (!p.motor_viscous_Nms_per_rad.empty()) o.motor_viscous_Nms_per_rad = to_vec<double, N>(p.motor_viscous_Nms_per_rad);
+  if (!p.torque_limit_Nm.empty()) o.torque_limit_Nm = to_vec<double, N>(p.torque_limit_Nm);
+  return o;
+}
+
+template <int N>
+PlantState<double, N> build_initial_state(const InitialStateSpec& s) {
+  return {to_vec<double, N>(s.ql_rad), to_vec<double, N>(s.dql_rad_s), to_vec<double, N>(s.qm_rad),
+          to_vec<double, N>(s.dqm_rad_s)};
+}
+
+}  // namespace fj::sim

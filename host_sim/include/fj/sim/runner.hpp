@@ -1,0 +1,35 @@
+#pragma once
+// The closed-loop runner: plant (RK4, plant_substeps steps per control period, torque held)
+// and a controller stepping once per period on exact measurements. Host-side.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "fj/sim/scenario.hpp"
+
+namespace fj::sim {
+
+struct TraceTable {
+  std::vector<std::string> columns;
+  std::vector<double> data;  // row-major
+  std::size_t rows() const { return columns.empty() ? 0 : data.size() / columns.size(); }
+  double at(std::size_t row, std::size_t col) const { return data[row * columns.size() + col]; }
+  std::size_t column(const std::string& name) const;  // throws std::out_of_range if absent
+};
+
+struct RunResult {
+  TraceTable trace;
+  nlohmann::json summary;  // everything of summary.json except timing
+};
+
+using ProgressFn = std::function<void(double fraction)>;
+
+// Runs the scenario on the direct path (controller sees the plant state exactly).
+// Throws ScenarioError if the controller rejects its configuration.
+RunResult simulate(const Scenario& scenario, const ProgressFn& progress = {});
+
+void write_trace_csv(const TraceTable& t, const std::string& path);
+
+}  // namespace fj::sim

@@ -1,0 +1,92 @@
+#pragma once
+// A simulation scenario: model, plant options, trajectory, controller and initial state, as read
+// from a YAML file in host_sim/scenarios/ (or from the `params` of a summary.json, which is the
+// same schema written as JSON). Host-side only: uses std::vector/std::string and throws
+// ScenarioError with a one-line message naming the file and the key.
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace fj::sim {
+
+struct ScenarioError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+using Matrix = std::vector<std::vector<double>>;  // row-major, square
+
+struct LinkParams {
+  double mass_kg = 0;
+  double length_m = 0;
+};
+
+struct ModelSpec {
+  std::string type;  // "two_link_planar_arm" | "one_link_arm"
+  std::vector<LinkParams> links;
+  double gravity_m_s2 = 9.81;
+  std::vector<double> motor_inertia_kgm2;
+  std::vector<double> stiffness_Nm_per_rad;
+  int dof() const { return static_cast<int>(links.size()); }
+};
+
+struct PlantSpec {
+  std::vector<double> link_viscous_Nms_per_rad;   // empty: zero
+  std::vector<double> motor_viscous_Nms_per_rad;  // empty: zero
+  std::vector<double> torque_limit_Nm;            // empty: unlimited
+};
+
+struct TrajectorySpec {
+  std::string type;  // "sinusoid" | "rest_to_rest"
+  std::vector<double> offset_rad, amplitude_rad, frequency_rad_s, phase_rad;
+  std::vector<double> start_rad, goal_rad;
+  double start_s = 0;
+  double move_duration_s = 1;
+};
+
+struct ControllerSpec {
+  std::string type;  // "nonadaptive" | "adaptive"
+  Matrix Lambda_l, Lambda_m, K_l, K_m;
+  double epsilon = 0.5;
+  double delta = 1;
+  double k0 = 1;
+  std::string k_integration = "energy";  // "energy" | "euler"
+  // adaptive only
+  double r = 150;
+  Matrix Gamma_theta, Gamma_J, Gamma_K;
+  std::vector<double> theta_hat0, J_hat0, K_hat0;
+};
+
+struct InitialStateSpec {
+  std::vector<double> ql_rad, dql_rad_s, qm_rad, dqm_rad_s;
+  bool qm_static = false;  // qm = spring equilibrium with gravity at ql (resolved on load)
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  double duration_s = 20;
+  double period_s = 0.001;
+  int plant_substeps = 10;
+  double divergence_threshold_rad = 10;  // |e_l| beyond this ends the run as diverged
+  ModelSpec model;
+  PlantSpec plant;
+  TrajectorySpec trajectory;
+  ControllerSpec controller;
+  InitialStateSpec initial;
+};
+
+// Resolves NAME to host_sim/scenarios/NAME.yaml (directory from $FJ_SCENARIO_DIR, else the
+// source tree), or treats the argument as a path if it names a file.
+std::string resolve_scenario_path(const std::string& name_or_path);
+
+// Parses and validates. Throws ScenarioError("FILE: key: what is wrong").
+Scenario load_scenario(const std::string& path);
+Scenario parse_scenario(const std::string& text, const std::string& origin);
+
+// The fully resolved scenario in the file schema (matrices in full, qm explicit).
+nlohmann::json to_json(const Scenario& s);
+
+}  // namespace fj::sim

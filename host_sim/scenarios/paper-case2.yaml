@@ -1,0 +1,62 @@
+# The paper's Section 5, Case II: adaptive law (11), same arm and trajectory as Case I, and "no
+# prior knowledge of the model parameters": theta-hat(0) = 0, J-hat(0) = 0, K-hat(0) = 0 (the law
+# knows only the regressor's structure; r = 150 stands in for the unknown stiffness).
+#
+# The paper gives no physical parameters. We choose a light two-link arm of uniform aluminium
+# beams driven through series-elastic joints by geared DC motors:
+#  - link 1: 1.0 kg, 0.5 m; link 2: 0.8 kg, 0.4 m (e.g. 40x20x2 mm aluminium box section with an
+#    end-effector load lumped into link 2, as the paper says).
+#  - motor inertia reflected to the link side: J = N^2 J_rotor. A 1e-5 kg m^2 rotor behind a
+#    100:1 gearbox gives 0.1 kg m^2 (joint 1); joint 2's smaller motor gives 0.05 kg m^2.
+#  - joint stiffness 100 and 80 N m/rad: a series-elastic spring, deliberately soft (a harmonic
+#    drive is 1e3-1e4 N m/rad). With the link inertias here the locked-motor link modes are at
+#    about 2-3 Hz, well inside the controller's bandwidth, so elasticity matters. The paper's r =
+#    150 ("replacing the stiffness level of the joints") is of the same order.
+#  - gravity 9.81 m/s^2 in the plane of motion (vertical arm), no friction (the paper has none).
+# Gains: the paper's Lambda_l = 2I, Lambda_m = 3I, eps = 0.5. It leaves K_l, K_m, delta and k(0)
+# open: K_l = K_m = 10 I, delta = 1, k(0) = 1 (the smallest k(0) that does not put (1 + k) near 0).
+# Initial state: links at rest 0.1 rad off the trajectory's start, motors in static equilibrium
+# (spring deflection holds gravity) - a plausible power-on state.
+name: paper-case2
+description: Paper Section 5 Case II - adaptive control, no prior knowledge of theta, J, K
+duration_s: 20
+control:
+  period_s: 0.001      # 1 kHz loop, the usual rate of a CAN-commanded torque loop
+  plant_substeps: 10   # RK4 at 0.1 ms; the fastest plant mode (sqrt(K/J) ~ 40 rad/s) is resolved
+model:
+  type: two_link_planar_arm
+  links:
+    - {mass_kg: 1.0, length_m: 0.5}
+    - {mass_kg: 0.8, length_m: 0.4}
+  gravity_m_s2: 9.81
+  motor_inertia_kgm2: [0.1, 0.05]
+  stiffness_Nm_per_rad: [100, 80]
+plant:
+  torque_limit_Nm: null
+trajectory:
+  type: sinusoid            # q1d = 1 - 0.5 sin t, q2d = 1.2 - 0.4 sin t [rad]
+  offset_rad: [1.0, 1.2]
+  amplitude_rad: [-0.5, -0.4]
+  frequency_rad_s: [1, 1]
+controller:
+  type: adaptive
+  Lambda_l: [2, 2]
+  Lambda_m: [3, 3]
+  K_l: [10, 10]
+  K_m: [10, 10]
+  epsilon: 0.5
+  delta: 1.0
+  k0: 1.0
+  k_integration: energy
+  r: 150
+  Gamma_theta: 0.5     # the paper's Gamma_theta = 0.5 I5, Gamma_J = Gamma_K = 0.1 I2
+  Gamma_J: 0.1
+  Gamma_K: 0.1
+  theta_hat0: [0, 0, 0, 0, 0]
+  J_hat0: [0, 0]
+  K_hat0: [0, 0]
+initial_state:
+  ql_rad: [1.1, 1.1]
+  dql_rad_s: [0, 0]
+  qm_rad: static
+  dqm_rad_s: [0, 0]

@@ -1,0 +1,75 @@
+// fj-sim: runs one scenario in closed loop and writes DIR/trace.csv and DIR/summary.json.
+//   fj-sim --scenario NAME|FILE [--duration S] [--out DIR]
+// A progress bar goes to stderr when it is a terminal; otherwise the tool is quiet. Bad options
+// or files give one line on stderr and exit status 2; a diverged run still writes its files
+// and exits 0 (divergence is a result, recorded in summary.json).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "fj/sim/runner.hpp"
+#include "fj/sim/scenario.hpp"
+
+namespace {
+
+void draw_progress(double f) {
+  const int width = 40;
+  const int filled = static_cast<int>(f * width);
+  std::fprintf(stderr, "\r[%.*s%*s] %3d%%", filled, "########################################",
+               width - filled, "", static_cast<int>(f * 100));
+  if (f >= 1.0) std::fputc('\n', stderr);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fj-sim: closed-loop simulation of a flexible-joint arm"};
+  std::string scenario_arg;
+  std::string out_dir = ".";
+  double duration_s = 0;
+  app.add_option("--scenario", scenario_arg, "scenario name (host_sim/scenarios/NAME.yaml) or file")
+      ->required();
+  app.add_option("--duration", duration_s, "simulated duration [s], overrides the scenario")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--out", out_dir, "output directory (created)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "fj-sim: %s\n", e.what());
+    return 2;
+  }
+
+  try {
+    fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(scenario_arg));
+    if (duration_s > 0) sc.duration_s = duration_s;
+    std::filesystem::create_directories(out_dir);
+
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    fj::sim::RunResult r = fj::sim::simulate(sc, tty ? fj::sim::ProgressFn(draw_progress) : nullptr);
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    fj::sim::write_trace_csv(r.trace, out_dir + "/trace.csv");
+    nlohmann::json summary = r.summary;
+    summary["summary_version"] = 1;
+    summary["wall_time_s"] = wall_s;
+    summary["real_time_factor"] = wall_s > 0 ? summary["simulated_s"].get<double>() / wall_s : 0.0;
+    summary["params"] = fj::sim::to_json(sc);
+    std::ofstream js(out_dir + "/summary.json");
+    js << summary.dump(2) << '\n';
+    if (!js) throw std::runtime_error(out_dir + "/summary.json: write failed");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fj-sim: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

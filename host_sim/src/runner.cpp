@@ -1,0 +1,243 @@
+#include "fj/sim/runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include "fj/sim/builders.hpp"
+#include "fj/sim/lyapunov.hpp"
+
+namespace fj::sim {
+
+std::size_t TraceTable::column(const std::string& name) const {
+  const auto it = std::find(columns.begin(), columns.end(), name);
+  if (it == columns.end()) throw std::out_of_range("no trace column " + name);
+  return static_cast<std::size_t>(it - columns.begin());
+}
+
+namespace {
+
+std::vector<std::string> indexed(const std::string& base, int n) {
+  std::vector<std::string> v;
+  for (int i = 1; i <= n; ++i) v.push_back(base + "_" + std::to_string(i));
+  return v;
+}
+
+void append(std::vector<std::string>& a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+}
+
+template <class V>
+void push(std::vector<double>& row, const V& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) row.push_back(static_cast<double>(v(i)));
+}
+
+// Per-controller details of the trace: the motor reference, s_m, the Lyapunov function.
+template <class Model>
+struct Probe;
+
+template <class Model>
+struct Probe<NonadaptiveController<Model>> {
+  static std::vector<std::string> extra_columns() { return {}; }
+  static void extra_values(std::vector<double>&, const NonadaptiveController<Model>&) {}
+  static const auto& q_md(const NonadaptiveController<Model>& c) { return c.last().q_md; }
+  static const auto& s_m(const NonadaptiveController<Model>& c) { return c.last().s_m; }
+  static double v(const Model& truth, const Vec<double, Model::kDof>& ql,
+                  const NonadaptiveController<Model>& c, double k) {
+    return lyapunov_v1(truth, ql, c.last().s_l, c.last().s_m, k);
+  }
+};
+
+template <class Model>
+struct Probe<AdaptiveController<Model>> {
+  static std::vector<std::string> extra_columns() {
+    std::vector<std::string> v = indexed("theta_hat", Model::kParams);
+    append(v, indexed("J_hat", Model::kDof));
+    append(v, indexed("K_hat", Model::kDof));
+    return v;
+  }
+  // Estimates at the tick's time (before this tick's update), like k.
+  static void extra_values(std::vector<double>& row, const AdaptiveController<Model>& c,
+                           const InitialEstimates<double, Model::kDof, Model::kParams>& before) {
+    (void)c;
+    push(row, before.theta_hat);
+    push(row, before.J_hat);
+    push(row, before.K_hat);
+  }
+  static const auto& q_md(const AdaptiveController<Model>& c) { return c.last().q_md_hat; }
+  static const auto& s_m(const AdaptiveController<Model>& c) { return c.last().s_m_hat; }
+};
+
+constexpr double kErrorWindow_s = 5.0;
+
+template <class Model, class Controller>
+RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, const ProgressFn& progress) {
+  constexpr int N = Model::kDof;
+  constexpr bool kAdaptive = !std::is_same_v<Controller, NonadaptiveController<Model>>;
+  if (!ctrl.config_status().ok())
+    throw ScenarioError(sc.name + ": " + ctrl.config_status().field + ": " +
+                        describe(ctrl.config_status().error));
+  const Plant<Model> plant(truth, build_plant_options<N>(sc.plant));
+  PlantState<double, N> x = build_initial_state<N>(sc.initial);
+
+  RunResult out;
+  auto& cols = out.trace.columns;
+  cols = {"t"};
+  for (const char* base : {"qld", "ql", "dql", "qm", "dqm", "qmd", "tau", "sl", "sm"})
+    append(cols, indexed(base, N));
+  cols.push_back("k");
+  append(cols, Probe<Controller>::extra_columns());
+  append(cols, indexed("el", N));
+  for (const char* c : {"tau_l", "V", "Vdot_claimed", "energy_J"}) cols.push_back(c);
+
+  const double T = sc.period_s;
+  const auto ticks = static_cast<std::size_t>(std::llround(sc.duration_s / T));
+  const double h = T / sc.plant_substeps;
+  out.trace.data.reserve(ticks * cols.size());
+
+  bool diverged = false;
+  std::string reason;
+  std::vector<double> row;
+  const std::size_t progress_every = std::max<std::size_t>(1, ticks / 100);
+  for (std::size_t i = 0; i < ticks; ++i) {
+    const double t = static_cast<double>(i) * T;
+    JointMeasurement<double, N> y{x.ql_rad, x.dql_rad_s, x.qm_rad, x.dqm_rad_s};
+    const double k_before = ctrl.k_status().k;
+    InitialEstimates<double, N, Model::kParams> est_before{};
+    if constexpr (kAdaptive) est_before = ctrl.estimates();
+    const auto cmd = ctrl.step(y, t);
+    if (cmd.fault != StepFault::kNone) {
+      diverged = true;
+      reason = std::string("controller fault at t=") + std::to_string(t) + ": " + describe(cmd.fault);
+      break;
+    }
+    const auto& ev = ctrl.last();
+    row.clear();
+    row.push_back(t);
+    push(row, ev.desired.q_rad);
+    push(row, x.ql_rad);
+    push(row, x.dql_rad_s);
+    push(row, x.qm_rad);
+    push(row, x.dqm_rad_s);
+    push(row, Probe<Controller>::q_md(ctrl));
+    push(row, cmd.tau_Nm);
+    push(row, ev.s_l);
+    push(row, Probe<Controller>::s_m(ctrl));
+    row.push_back(k_before);
+    double v = 0;
+    if constexpr (kAdaptive) {
+      Probe<Controller>::extra_values(row, ctrl, est_before);
+      v = lyapunov_v2(truth, x.ql_rad, ev.s_l, ev.s_m_hat, k_before, est_before, ctrl.adaptation());
+    } else {
+      v = lyapunov_v1(truth, x.ql_rad, ev.s_l, ev.s_m, k_before);
+    }
+    push(row, x.ql_rad - ev.desired.q_rad);
+    row.push_back(ev.tau_l);
+    row.push_back(v);
+    row.push_back(claimed_rate(ctrl.gains().K_l, ctrl.gains().K_m, ev.s_l,
+                               Probe<Controller>::s_m(ctrl)));
+    row.push_back(plant.energy_J(x));
+    out.trace.data.insert(out.trace.data.end(), row.begin(), row.end());
+
+    for (int j = 0; j < sc.plant_substeps; ++j) x = plant.step(x, cmd.tau_Nm, h);
+    if (!x.finite()) {
+      diverged = true;
+      reason = "plant state not finite at t=" + std::to_string(t + T);
+      break;
+    }
+    const double err = (x.ql_rad - ctrl.last().desired.q_rad).cwiseAbs().maxCoeff();
+    if (err > sc.divergence_threshold_rad) {
+      diverged = true;
+      reason = "link error above divergence_threshold_rad at t=" + std::to_string(t + T);
+      break;
+    }
+    if (progress && i % progress_every == 0) progress(static_cast<double>(i) / static_cast<double>(ticks));
+  }
+  if (progress) progress(1.0);
+
+  // Metrics over the last kErrorWindow_s of the run (the whole run if shorter).
+  const TraceTable& tr = out.trace;
+  const std::size_t rows = tr.rows();
+  const double t_end = rows ? tr.at(rows - 1, 0) : 0.0;
+  const double window_start = std::max(0.0, t_end - kErrorWindow_s + 0.5 * T);
+  std::vector<double> rms(N, 0.0), maxe(N, 0.0), maxtau(N, 0.0);
+  std::size_t count = 0;
+  const std::size_t c_el = tr.column("el_1");
+  const std::size_t c_tau = tr.column("tau_1");
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t j = 0; j < static_cast<std::size_t>(N); ++j)
+      maxtau[j] = std::max(maxtau[j], std::fabs(tr.at(r, c_tau + j)));
+    if (tr.at(r, 0) < window_start) continue;
+    ++count;
+    for (std::size_t j = 0; j < static_cast<std::size_t>(N); ++j) {
+      const double e = tr.at(r, c_el + j);
+      rms[j] += e * e;
+      maxe[j] = std::max(maxe[j], std::fabs(e));
+    }
+  }
+  for (auto& v : rms) v = count ? std::sqrt(v / static_cast<double>(count)) : 0.0;
+  const auto& ks = ctrl.k_status();
+  out.summary = {
+      {"scenario", sc.name},
+      {"controller", sc.controller.type},
+      {"path", "direct"},
+      {"duration_s", sc.duration_s},
+      {"simulated_s", static_cast<double>(rows) * T},
+      {"ticks", rows},
+      {"error_window_s", kErrorWindow_s},
+      {"rms_error_rad", rms},
+      {"max_abs_error_rad", maxe},
+      {"max_abs_torque_Nm", maxtau},
+      {"min_abs_k", static_cast<double>(ks.min_abs_k)},
+      {"k_final", static_cast<double>(ks.k)},
+      {"k_zero_events", ks.zero_events},
+      {"k_energy_deficit", static_cast<double>(ks.energy_deficit)},
+      {"diverged", diverged},
+      {"diverged_reason", reason},
+  };
+  return out;
+}
+
+template <template <class> class ModelT>
+RunResult simulate_model(const Scenario& sc, const ProgressFn& progress) {
+  using Model = ModelT<double>;
+  constexpr int N = Model::kDof;
+  constexpr int P = Model::kParams;
+  const Model truth = build_model<Model>(sc.model);
+  const auto traj = build_trajectory<double, N>(sc.trajectory);
+  const auto gains = build_tracking_gains<double, N>(sc.controller);
+  if (sc.controller.type == "adaptive") {
+    AdaptiveController<Model> c(traj, gains, build_adaptation_gains<double, N, P>(sc.controller),
+                                build_initial_estimates<double, N, P>(sc.controller), sc.period_s);
+    return run(sc, truth, c, progress);
+  }
+  NonadaptiveController<Model> c(truth, traj, gains, sc.period_s);
+  return run(sc, truth, c, progress);
+}
+
+}  // namespace
+
+RunResult simulate(const Scenario& sc, const ProgressFn& progress) {
+  if (sc.model.type == "two_link_planar_arm") return simulate_model<TwoLinkPlanarArm>(sc, progress);
+  if (sc.model.type == "one_link_arm") return simulate_model<OneLinkArm>(sc, progress);
+  throw ScenarioError(sc.name + ": model.type: unknown model '" + sc.model.type + "'");
+}
+
+void write_trace_csv(const TraceTable& t, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  for (std::size_t c = 0; c < t.columns.size(); ++c)
+    std::fprintf(f, "%s%s", c ? "," : "", t.columns[c].c_str());
+  std::fputc('\n', f);
+  const std::size_t n = t.columns.size();
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    for (std::size_t c = 0; c < n; ++c) std::fprintf(f, "%s%.17g", c ? "," : "", t.data[r * n + c]);
+    std::fputc('\n', f);
+  }
+  if (std::fclose(f) != 0) throw std::runtime_error(path + ": write failed");
+}
+
+}  // namespace fj::sim

@@ -1,0 +1,395 @@
+// Scenario files: YAML read with yaml-cpp, strict about keys (a typo is an error, not a default).
+#include "fj/sim/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "fj/model/one_link_arm.hpp"
+#include "fj/model/two_link_planar_arm.hpp"
+#include "fj/sim/plant.hpp"
+
+#ifndef FJ_SCENARIO_DIR
+#define FJ_SCENARIO_DIR "host_sim/scenarios"
+#endif
+
+namespace fj::sim {
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw ScenarioError(origin_ + ": " + (key.empty() ? std::string("(top level)") : key) + ": " +
+                        what);
+  }
+
+  void check_keys(const YAML::Node& map, const std::string& path,
+                  std::initializer_list<const char*> allowed) const {
+    if (!map.IsMap()) fail(path, "expected a mapping");
+    std::set<std::string> ok(allowed.begin(), allowed.end());
+    for (const auto& kv : map) {
+      const auto k = kv.first.as<std::string>();
+      if (!ok.count(k)) fail(join(path, k), "unknown key");
+    }
+  }
+
+  static std::string join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+
+  YAML::Node child(const YAML::Node& map, const std::string& path, const char* key,
+                   bool required) const {
+    YAML::Node n = map[key];
+    if (!n && required) fail(join(path, key), "missing");
+    return n;
+  }
+
+  double number(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "expected a number");
+    double v = 0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected a number, got '" + n.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) fail(key, "must be finite");
+    return v;
+  }
+
+  double number(const YAML::Node& map, const std::string& path, const char* key,
+                std::optional<double> fallback = std::nullopt) const {
+    YAML::Node n = child(map, path, key, !fallback.has_value());
+    if (!n) return *fallback;
+    return number(n, join(path, key));
+  }
+
+  std::string text(const YAML::Node& map, const std::string& path, const char* key,
+                   std::optional<std::string> fallback = std::nullopt) const {
+    YAML::Node n = child(map, path, key, !fallback.has_value());
+    if (!n) return *fallback;
+    if (!n.IsScalar()) fail(join(path, key), "expected a string");
+    return n.Scalar();
+  }
+
+  std::vector<double> vector(const YAML::Node& map, const std::string& path, const char* key,
+                             int size, bool required = true) const {
+    YAML::Node n = child(map, path, key, required);
+    if (!n) return {};
+    const std::string k = join(path, key);
+    if (!n.IsSequence()) fail(k, "expected a list of " + std::to_string(size) + " numbers");
+    if (static_cast<int>(n.size()) != size)
+      fail(k, "expected " + std::to_string(size) + " numbers, got " + std::to_string(n.size()));
+    std::vector<double> out;
+    for (std::size_t i = 0; i < n.size(); ++i)
+      out.push_back(number(n[i], k + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+
+  // A gain matrix: a scalar (times identity), a list of `size` (diagonal), or size lists of size.
+  Matrix matrix(const YAML::Node& map, const std::string& path, const char* key, int size,
+                std::optional<double> identity_scale = std::nullopt) const {
+    YAML::Node n = child(map, path, key, !identity_scale.has_value());
+    const std::string k = join(path, key);
+    Matrix m(static_cast<std::size_t>(size), std::vector<double>(static_cast<std::size_t>(size)));
+    auto diag = [&](double v) {
+      for (int i = 0; i < size; ++i) m[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)] = v;
+    };
+    if (!n) {
+      diag(*identity_scale);
+      return m;
+    }
+    if (n.IsScalar()) {
+      diag(number(n, k));
+      return m;
+    }
+    if (!n.IsSequence() || static_cast<int>(n.size()) != size)
+      fail(k, "expected a number, a list of " + std::to_string(size) + " (diagonal) or a " +
+                  std::to_string(size) + "x" + std::to_string(size) + " matrix");
+    if (n[0].IsScalar()) {
+      for (int i = 0; i < size; ++i)
+        m[static_cast<std::size_t>(i)][static_cast<std::size_t>(i)] =
+            number(n[static_cast<std::size_t>(i)], k + "[" + std::to_string(i) + "]");
+      return m;
+    }
+    for (int i = 0; i < size; ++i) {
+      const YAML::Node row = n[static_cast<std::size_t>(i)];
+      const std::string rk = k + "[" + std::to_string(i) + "]";
+      if (!row.IsSequence() || static_cast<int>(row.size()) != size)
+        fail(rk, "expected a row of " + std::to_string(size) + " numbers");
+      for (int j = 0; j < size; ++j)
+        m[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
+            number(row[static_cast<std::size_t>(j)], rk + "[" + std::to_string(j) + "]");
+    }
+    return m;
+  }
+
+ private:
+  std::string origin_;
+};
+
+int param_count(const std::string& model_type) {
+  return model_type == "two_link_planar_arm" ? 5 : 2;
+}
+
+template <class Vecd>
+std::vector<double> to_std(const Vecd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+std::vector<double> static_qm(const ModelSpec& m, const std::vector<double>& ql) {
+  if (m.type == "two_link_planar_arm") {
+    TwoLinkPhysicalParams<double> p;
+    p.link1_mass_kg = m.links[0].mass_kg;
+    p.link1_length_m = m.links[0].length_m;
+    p.link2_mass_kg = m.links[1].mass_kg;
+    p.link2_length_m = m.links[1].length_m;
+    p.gravity_m_s2 = m.gravity_m_s2;
+    p.motor_inertia_kgm2 = Vec<double, 2>(m.motor_inertia_kgm2.data());
+    p.stiffness_Nm_per_rad = Vec<double, 2>(m.stiffness_Nm_per_rad.data());
+    Plant<TwoLinkPlanarArm<double>> plant(TwoLinkPlanarArm<double>::from_physical(p), {});
+    return to_std(plant.static_motor_position(Vec<double, 2>(ql.data())));
+  }
+  OneLinkPhysicalParams<double> p;
+  p.link_mass_kg = m.links[0].mass_kg;
+  p.link_length_m = m.links[0].length_m;
+  p.gravity_m_s2 = m.gravity_m_s2;
+  p.motor_inertia_kgm2(0) = m.motor_inertia_kgm2[0];
+  p.stiffness_Nm_per_rad(0) = m.stiffness_Nm_per_rad[0];
+  Plant<OneLinkArm<double>> plant(OneLinkArm<double>::from_physical(p), {});
+  return to_std(plant.static_motor_position(Vec<double, 1>(ql[0])));
+}
+
+}  // namespace
+
+std::string resolve_scenario_path(const std::string& name_or_path) {
+  namespace fs = std::filesystem;
+  if (fs::is_regular_file(name_or_path)) return name_or_path;
+  const char* env = std::getenv("FJ_SCENARIO_DIR");
+  const fs::path dir = env ? fs::path(env) : fs::path(FJ_SCENARIO_DIR);
+  const fs::path candidate = dir / (name_or_path + ".yaml");
+  if (fs::is_regular_file(candidate)) return candidate.string();
+  throw ScenarioError(name_or_path + ": no such scenario file, and no " + candidate.string());
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path);
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& origin) {
+  const Reader r(origin);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(origin + ": not valid YAML: " + e.msg + " (line " +
+                        std::to_string(e.mark.line + 1) + ")");
+  }
+  if (!root || root.IsNull()) r.fail("", "empty file");
+  // A summary.json written by fj-sim carries the resolved scenario under `params`.
+  if (root.IsMap() && root["params"] && root["summary_version"]) root = root["params"];
+
+  r.check_keys(root, "",
+               {"name", "description", "duration_s", "control", "model", "plant", "trajectory",
+                "controller", "initial_state", "divergence_threshold_rad"});
+  Scenario s;
+  s.name = r.text(root, "", "name");
+  s.description = r.text(root, "", "description", std::string{});
+  s.duration_s = r.number(root, "", "duration_s");
+  if (!(s.duration_s > 0)) r.fail("duration_s", "must be > 0");
+  s.divergence_threshold_rad = r.number(root, "", "divergence_threshold_rad", 10.0);
+  if (!(s.divergence_threshold_rad > 0)) r.fail("divergence_threshold_rad", "must be > 0");
+
+  const YAML::Node control = r.child(root, "", "control", true);
+  r.check_keys(control, "control", {"period_s", "plant_substeps"});
+  s.period_s = r.number(control, "control", "period_s");
+  const double substeps = r.number(control, "control", "plant_substeps");
+  if (substeps < 1 || substeps > 1000 || std::floor(substeps) != substeps)
+    r.fail("control.plant_substeps", "must be an integer in [1, 1000]");
+  s.plant_substeps = static_cast<int>(substeps);
+  if (!(s.period_s > 0)) r.fail("control.period_s", "must be > 0");
+
+  // Model.
+  const YAML::Node model = r.child(root, "", "model", true);
+  r.check_keys(model, "model",
+               {"type", "links", "gravity_m_s2", "motor_inertia_kgm2", "stiffness_Nm_per_rad"});
+  s.model.type = r.text(model, "model", "type");
+  int dof = 0;
+  if (s.model.type == "two_link_planar_arm") dof = 2;
+  else if (s.model.type == "one_link_arm") dof = 1;
+  else r.fail("model.type", "unknown model '" + s.model.type + "' (two_link_planar_arm, one_link_arm)");
+  const YAML::Node links = r.child(model, "model", "links", true);
+  if (!links.IsSequence() || static_cast<int>(links.size()) != dof)
+    r.fail("model.links", "expected a list of " + std::to_string(dof) + " links");
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const std::string lp = "model.links[" + std::to_string(i) + "]";
+    r.check_keys(links[i], lp, {"mass_kg", "length_m"});
+    LinkParams l{r.number(links[i], lp, "mass_kg"), r.number(links[i], lp, "length_m")};
+    if (!(l.mass_kg > 0)) r.fail(lp + ".mass_kg", "must be > 0");
+    if (!(l.length_m > 0)) r.fail(lp + ".length_m", "must be > 0");
+    s.model.links.push_back(l);
+  }
+  s.model.gravity_m_s2 = r.number(model, "model", "gravity_m_s2", 9.81);
+  if (s.model.gravity_m_s2 < 0) r.fail("model.gravity_m_s2", "must be >= 0");
+  s.model.motor_inertia_kgm2 = r.vector(model, "model", "motor_inertia_kgm2", dof);
+  s.model.stiffness_Nm_per_rad = r.vector(model, "model", "stiffness_Nm_per_rad", dof);
+  for (int i = 0; i < dof; ++i) {
+    if (!(s.model.motor_inertia_kgm2[static_cast<std::size_t>(i)] > 0))
+      r.fail("model.motor_inertia_kgm2", "must be > 0");
+    if (!(s.model.stiffness_Nm_per_rad[static_cast<std::size_t>(i)] > 0))
+      r.fail("model.stiffness_Nm_per_rad", "must be > 0");
+  }
+
+  // Plant.
+  if (const YAML::Node plant = root["plant"]) {
+    r.check_keys(plant, "plant",
+                 {"link_viscous_Nms_per_rad", "motor_viscous_Nms_per_rad", "torque_limit_Nm"});
+    s.plant.link_viscous_Nms_per_rad = r.vector(plant, "plant", "link_viscous_Nms_per_rad", dof, false);
+    s.plant.motor_viscous_Nms_per_rad = r.vector(plant, "plant", "motor_viscous_Nms_per_rad", dof, false);
+    if (plant["torque_limit_Nm"] && !plant["torque_limit_Nm"].IsNull())
+      s.plant.torque_limit_Nm = r.vector(plant, "plant", "torque_limit_Nm", dof);
+    for (double v : s.plant.link_viscous_Nms_per_rad)
+      if (v < 0) r.fail("plant.link_viscous_Nms_per_rad", "must be >= 0");
+    for (double v : s.plant.motor_viscous_Nms_per_rad)
+      if (v < 0) r.fail("plant.motor_viscous_Nms_per_rad", "must be >= 0");
+    for (double v : s.plant.torque_limit_Nm)
+      if (!(v > 0)) r.fail("plant.torque_limit_Nm", "must be > 0 (or null for none)");
+  }
+
+  // Trajectory.
+  const YAML::Node traj = r.child(root, "", "trajectory", true);
+  s.trajectory.type = r.text(traj, "trajectory", "type");
+  if (s.trajectory.type == "sinusoid") {
+    r.check_keys(traj, "trajectory", {"type", "offset_rad", "amplitude_rad", "frequency_rad_s", "phase_rad"});
+    s.trajectory.offset_rad = r.vector(traj, "trajectory", "offset_rad", dof);
+    s.trajectory.amplitude_rad = r.vector(traj, "trajectory", "amplitude_rad", dof);
+    s.trajectory.frequency_rad_s = r.vector(traj, "trajectory", "frequency_rad_s", dof);
+    s.trajectory.phase_rad = r.vector(traj, "trajectory", "phase_rad", dof, false);
+    if (s.trajectory.phase_rad.empty()) s.trajectory.phase_rad.assign(static_cast<std::size_t>(dof), 0.0);
+  } else if (s.trajectory.type == "rest_to_rest") {
+    r.check_keys(traj, "trajectory", {"type", "start_rad", "goal_rad", "start_s", "move_duration_s"});
+    s.trajectory.start_rad = r.vector(traj, "trajectory", "start_rad", dof);
+    s.trajectory.goal_rad = r.vector(traj, "trajectory", "goal_rad", dof);
+    s.trajectory.start_s = r.number(traj, "trajectory", "start_s", 0.0);
+    s.trajectory.move_duration_s = r.number(traj, "trajectory", "move_duration_s");
+    if (!(s.trajectory.move_duration_s > 0)) r.fail("trajectory.move_duration_s", "must be > 0");
+  } else {
+    r.fail("trajectory.type", "unknown trajectory '" + s.trajectory.type + "' (sinusoid, rest_to_rest)");
+  }
+
+  // Controller. Gain values are validated by the controller itself (fj::ConfigStatus).
+  const YAML::Node ctl = r.child(root, "", "controller", true);
+  auto& c = s.controller;
+  c.type = r.text(ctl, "controller", "type");
+  const int p = param_count(s.model.type);
+  if (c.type == "nonadaptive") {
+    r.check_keys(ctl, "controller", {"type", "Lambda_l", "Lambda_m", "K_l", "K_m", "epsilon", "delta", "k0", "k_integration"});
+  } else if (c.type == "adaptive") {
+    r.check_keys(ctl, "controller",
+                 {"type", "Lambda_l", "Lambda_m", "K_l", "K_m", "epsilon", "delta", "k0",
+                  "k_integration", "r", "Gamma_theta", "Gamma_J", "Gamma_K", "theta_hat0", "J_hat0", "K_hat0"});
+    c.r = r.number(ctl, "controller", "r");
+    c.Gamma_theta = r.matrix(ctl, "controller", "Gamma_theta", p);
+    c.Gamma_J = r.matrix(ctl, "controller", "Gamma_J", dof);
+    c.Gamma_K = r.matrix(ctl, "controller", "Gamma_K", dof);
+    c.theta_hat0 = r.vector(ctl, "controller", "theta_hat0", p);
+    c.J_hat0 = r.vector(ctl, "controller", "J_hat0", dof);
+    c.K_hat0 = r.vector(ctl, "controller", "K_hat0", dof);
+  } else {
+    r.fail("controller.type", "unknown controller '" + c.type + "' (nonadaptive, adaptive)");
+  }
+  c.Lambda_l = r.matrix(ctl, "controller", "Lambda_l", dof);
+  c.Lambda_m = r.matrix(ctl, "controller", "Lambda_m", dof);
+  c.K_l = r.matrix(ctl, "controller", "K_l", dof);
+  c.K_m = r.matrix(ctl, "controller", "K_m", dof);
+  c.epsilon = r.number(ctl, "controller", "epsilon");
+  c.delta = r.number(ctl, "controller", "delta");
+  c.k0 = r.number(ctl, "controller", "k0");
+  c.k_integration = r.text(ctl, "controller", "k_integration", std::string("energy"));
+  if (c.k_integration != "energy" && c.k_integration != "euler")
+    r.fail("controller.k_integration", "must be 'energy' or 'euler'");
+
+  // Initial state.
+  const YAML::Node init = r.child(root, "", "initial_state", true);
+  r.check_keys(init, "initial_state", {"ql_rad", "dql_rad_s", "qm_rad", "dqm_rad_s"});
+  s.initial.ql_rad = r.vector(init, "initial_state", "ql_rad", dof);
+  s.initial.dql_rad_s = r.vector(init, "initial_state", "dql_rad_s", dof);
+  s.initial.dqm_rad_s = r.vector(init, "initial_state", "dqm_rad_s", dof);
+  if (init["qm_rad"] && init["qm_rad"].IsScalar() && init["qm_rad"].Scalar() == "static") {
+    s.initial.qm_static = true;
+    s.initial.qm_rad = static_qm(s.model, s.initial.ql_rad);
+  } else {
+    s.initial.qm_rad = r.vector(init, "initial_state", "qm_rad", dof);
+  }
+  return s;
+}
+
+nlohmann::json to_json(const Scenario& s) {
+  using nlohmann::json;
+  json links = json::array();
+  for (const auto& l : s.model.links) links.push_back({{"mass_kg", l.mass_kg}, {"length_m", l.length_m}});
+  json plant = json::object();
+  if (!s.plant.link_viscous_Nms_per_rad.empty()) plant["link_viscous_Nms_per_rad"] = s.plant.link_viscous_Nms_per_rad;
+  if (!s.plant.motor_viscous_Nms_per_rad.empty()) plant["motor_viscous_Nms_per_rad"] = s.plant.motor_viscous_Nms_per_rad;
+  plant["torque_limit_Nm"] = s.plant.torque_limit_Nm.empty() ? json(nullptr) : json(s.plant.torque_limit_Nm);
+  json traj = {{"type", s.trajectory.type}};
+  if (s.trajectory.type == "sinusoid") {
+    traj["offset_rad"] = s.trajectory.offset_rad;
+    traj["amplitude_rad"] = s.trajectory.amplitude_rad;
+    traj["frequency_rad_s"] = s.trajectory.frequency_rad_s;
+    traj["phase_rad"] = s.trajectory.phase_rad;
+  } else {
+    traj["start_rad"] = s.trajectory.start_rad;
+    traj["goal_rad"] = s.trajectory.goal_rad;
+    traj["start_s"] = s.trajectory.start_s;
+    traj["move_duration_s"] = s.trajectory.move_duration_s;
+  }
+  const auto& c = s.controller;
+  json ctl = {{"type", c.type},         {"Lambda_l", c.Lambda_l}, {"Lambda_m", c.Lambda_m},
+              {"K_l", c.K_l},           {"K_m", c.K_m},           {"epsilon", c.epsilon},
+              {"delta", c.delta},       {"k0", c.k0},             {"k_integration", c.k_integration}};
+  if (c.type == "adaptive") {
+    ctl["r"] = c.r;
+    ctl["Gamma_theta"] = c.Gamma_theta;
+    ctl["Gamma_J"] = c.Gamma_J;
+    ctl["Gamma_K"] = c.Gamma_K;
+    ctl["theta_hat0"] = c.theta_hat0;
+    ctl["J_hat0"] = c.J_hat0;
+    ctl["K_hat0"] = c.K_hat0;
+  }
+  return json{
+      {"name", s.name},
+      {"description", s.description},
+      {"duration_s", s.duration_s},
+      {"divergence_threshold_rad", s.divergence_threshold_rad},
+      {"control", {{"period_s", s.period_s}, {"plant_substeps", s.plant_substeps}}},
+      {"model",
+       {{"type", s.model.type},
+        {"links", links},
+        {"gravity_m_s2", s.model.gravity_m_s2},
+        {"motor_inertia_kgm2", s.model.motor_inertia_kgm2},
+        {"stiffness_Nm_per_rad", s.model.stiffness_Nm_per_rad}}},
+      {"plant", plant},
+      {"trajectory", traj},
+      {"controller", ctl},
+      {"initial_state",
+       {{"ql_rad", s.initial.ql_rad},
+        {"dql_rad_s", s.initial.dql_rad_s},
+        {"qm_rad", s.initial.qm_rad},
+        {"dqm_rad_s", s.initial.dqm_rad_s}}}};
+}
+
+}  // namespace fj::sim

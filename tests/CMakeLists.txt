@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Shared test support: the operator-new trap and helpers. Linked into every test binary.
+add_library(fj_test_support STATIC support/alloc_trap.cpp)
+target_include_directories(fj_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(fj_test_support PUBLIC GTest::gtest Eigen3::Eigen PRIVATE fj_warnings)
+target_compile_definitions(fj_test_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+
+# fj_add_test(NAME LABEL SOURCES... [LIBS ...])
+function(fj_add_test name label)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE fj_core fj_test_support GTest::gtest_main fj_warnings ${ARG_LIBS})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(unit)
+add_subdirectory(closed_loop)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/protocol/CMakeLists.txt)
+  add_subdirectory(protocol)
+endif()

@@ -1,0 +1,40 @@
+# Protocol and HAL value-type tests (label `unit`): codecs, the decoder front-end, a DBC
+# cross-check by an independent reader (canmatrix), the bus-load computation, and a bounded
+# libFuzzer run of the frame decoders (clang, compiled at test time: the main build is g++).
+
+# Debian's interpreter, which is where python3-can and python3-canmatrix are installed.
+set(FJ_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with python3-can and python3-canmatrix")
+set(FJ_CAN_DOCS ${PROJECT_SOURCE_DIR}/docs/can)
+
+fj_add_test(fj_protocol_codec unit SOURCES
+  odrive_cansimple_test.cpp link_encoder_frame_test.cpp frame_decoder_test.cpp
+  drive_conversion_test.cpp)
+fj_add_test(fj_hal_types unit SOURCES hal_types_test.cpp)
+
+# Every protocol and HAL header must build as firmware builds it: no exceptions, no RTTI.
+add_library(fj_protocol_firmware_flags OBJECT firmware_flags_check.cpp)
+target_link_libraries(fj_protocol_firmware_flags PRIVATE fj_core fj_warnings)
+target_compile_options(fj_protocol_firmware_flags PRIVATE -fno-exceptions -fno-rtti)
+
+# Writes frames made by the C++ encoders as a candump log plus the values they carry.
+add_executable(fj_protocol_dbc_dump dbc_frame_dump.cpp)
+target_link_libraries(fj_protocol_dbc_dump PRIVATE fj_core fj_warnings)
+
+add_test(NAME protocol_dbc_crosscheck
+  COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_crosscheck.py
+          --dump-tool $<TARGET_FILE:fj_protocol_dbc_dump>
+          --dbc ${FJ_CAN_DOCS}/flexjoint.dbc
+          --workdir ${CMAKE_CURRENT_BINARY_DIR}/dbc_crosscheck)
+set_tests_properties(protocol_dbc_crosscheck PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+add_test(NAME protocol_bus_load
+  COMMAND ${FJ_SYSTEM_PYTHON} ${FJ_CAN_DOCS}/bus_load.py
+          --dbc ${FJ_CAN_DOCS}/flexjoint.dbc --check-doc ${FJ_CAN_DOCS}/protocol.md
+          --max-load-percent 80)
+set_tests_properties(protocol_bus_load PROPERTIES LABELS unit TIMEOUT 60)
+
+add_test(NAME protocol_fuzz_frame_decoder
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
+set_tests_properties(protocol_fuzz_frame_decoder PROPERTIES
+  LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)

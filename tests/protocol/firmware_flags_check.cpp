@@ -1,0 +1,35 @@
+// Compiled with -fno-exceptions -fno-rtti and the strict warnings (never linked): every HAL and
+// protocol header must build the way the firmware builds. Instantiates the templates so their
+// bodies are checked too.
+#include "fj/hal/call_contexts.hpp"
+#include "fj/hal/can_bus.hpp"
+#include "fj/hal/can_frame.hpp"
+#include "fj/hal/clock.hpp"
+#include "fj/hal/fault.hpp"
+#include "fj/hal/io_result.hpp"
+#include "fj/hal/local_encoder.hpp"
+#include "fj/hal/sample.hpp"
+#include "fj/hal/tick.hpp"
+#include "fj/protocol/bus_layout.hpp"
+#include "fj/protocol/byte_order.hpp"
+#include "fj/protocol/drive_conversion.hpp"
+#include "fj/protocol/frame_decoder.hpp"
+#include "fj/protocol/link_encoder_config.hpp"
+#include "fj/protocol/link_encoder_frame.hpp"
+#include "fj/protocol/odrive_cansimple.hpp"
+#include "fj/protocol/reject_counters.hpp"
+#include "fj/protocol/reject_reason.hpp"
+#include "fj/protocol/sequence_tracker.hpp"
+
+namespace fj::protocol {
+
+template class FrameDecoder<2>;
+template struct DriveConversion<float>;
+template struct DriveConversion<double>;
+
+// Decoding is a constant expression: the whole path is constexpr, allocation-free.
+static_assert(classify(*odrive::encode_encoder_estimates(1, {1.0f, 2.0f}),
+                       reference_two_joint_layout())
+                  .accepted());
+
+}  // namespace fj::protocol

@@ -1,0 +1,100 @@
+// Scenario files: the shipped ones load; broken ones give a one-line error naming the key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "fj/sim/runner.hpp"
+#include "fj/sim/scenario.hpp"
+
+namespace fj::sim {
+namespace {
+
+const std::string kGood = std::string(FJ_SCENARIO_DIR) + "/paper-case1.yaml";
+
+std::string error_of(const std::string& text) {
+  try {
+    const Scenario s = parse_scenario(text, "test.yaml");
+    simulate(s);  // the controller's own validation runs here
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string good_text() {
+  std::ifstream in(kGood);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+TEST(Scenario, ShippedPaperCasesLoadAndResolveTheStaticMotorPosition) {
+  for (const char* name : {"paper-case1", "paper-case2"}) {
+    const Scenario s = load_scenario(resolve_scenario_path(name));
+    EXPECT_EQ(s.name, name);
+    EXPECT_EQ(s.model.dof(), 2);
+    ASSERT_EQ(s.initial.qm_rad.size(), 2u);
+    EXPECT_GT(s.initial.qm_rad[0], s.initial.ql_rad[0]);  // springs hold gravity up
+  }
+  EXPECT_THROW(resolve_scenario_path("no-such-scenario"), ScenarioError);
+}
+
+TEST(Scenario, TheResolvedJsonParamsLoadBackToTheSameScenario) {
+  const Scenario a = load_scenario(kGood);
+  nlohmann::json summary = {{"summary_version", 1}, {"params", to_json(a)}};
+  const Scenario b = parse_scenario(summary.dump(), "summary.json");
+  EXPECT_EQ(to_json(a), to_json(b));
+}
+
+struct Broken {
+  const char* name;
+  const char* from;
+  const char* to;
+  const char* expect;  // substring of the error
+};
+
+class BrokenScenario : public ::testing::TestWithParam<Broken> {};
+
+TEST_P(BrokenScenario, GivesAClearOneLineError) {
+  const std::string text = replace(good_text(), GetParam().from, GetParam().to);
+  const std::string err = error_of(text);
+  EXPECT_NE(err.find(GetParam().expect), std::string::npos) << "got: " << err;
+  EXPECT_EQ(err.find('\n'), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Files, BrokenScenario,
+    ::testing::Values(
+        Broken{"NotYaml", "duration_s: 20", "duration_s: [20", "not valid YAML"},
+        Broken{"UnknownKey", "duration_s: 20", "duration_s: 20\nduraton_s: 3", "duraton_s: unknown key"},
+        Broken{"MissingKey", "  epsilon: 0.5\n", "", "controller.epsilon: missing"},
+        Broken{"WrongLength", "stiffness_Nm_per_rad: [100, 80]", "stiffness_Nm_per_rad: [100]",
+               "model.stiffness_Nm_per_rad: expected 2 numbers"},
+        Broken{"NotANumber", "mass_kg: 1.0", "mass_kg: heavy", "model.links[0].mass_kg: expected a number"},
+        Broken{"NanValue", "epsilon: 0.5", "epsilon: .nan", "controller.epsilon: must be finite"},
+        Broken{"NegativeMass", "mass_kg: 0.8", "mass_kg: -0.8", "model.links[1].mass_kg: must be > 0"},
+        Broken{"UnknownModel", "type: two_link_planar_arm", "type: scara", "model.type: unknown model"},
+        Broken{"UnknownController", "type: nonadaptive", "type: pid", "controller.type: unknown"},
+        Broken{"FractionalSubsteps", "plant_substeps: 10", "plant_substeps: 2.5", "plant_substeps"},
+        Broken{"IndefiniteGain", "K_m: [10, 10]", "K_m: [10, -1]", "gains.K_m: must be symmetric positive definite"},
+        Broken{"ZeroEpsilon", "epsilon: 0.5", "epsilon: 0", "gains.epsilon: must be > 0"},
+        Broken{"ZeroPeriod", "period_s: 0.001", "period_s: 0", "control.period_s: must be > 0"},
+        Broken{"BadMatrixShape", "Lambda_l: [2, 2]", "Lambda_l: [[2, 0]]", "controller.Lambda_l"},
+        Broken{"BadKIntegration", "k_integration: energy", "k_integration: rk4", "k_integration"}),
+    [](const auto& param_info) { return std::string(param_info.param.name); });
+
+TEST(Scenario, EmptyAndMissingFilesAreErrors) {
+  EXPECT_NE(error_of("").find("empty file"), std::string::npos);
+  EXPECT_THROW(load_scenario("/nonexistent/x.yaml"), ScenarioError);
+}
+
+}  // namespace
+}  // namespace fj::sim

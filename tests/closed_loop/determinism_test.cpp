@@ -48,6 +48,7 @@ void compare(Controller32& c32, Controller64& c64, const Plant<TwoLinkPlanarArm<
     scale = std::max(scale, u64.tau_Nm.cwiseAbs().maxCoeff());
     for (int j = 0; j < 10; ++j) x = plant.step(x, u64.tau_Nm, T / 10);
   }
+  std::printf("max float-double torque difference %.3g N m of %.3g N m\n", worst, scale);
   ::testing::Test::RecordProperty("max_float_double_torque_difference_Nm", std::to_string(worst));
   EXPECT_LT(worst, 1e-3 * scale) << "worst " << worst << " of " << scale;
 }

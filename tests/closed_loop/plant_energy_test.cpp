@@ -34,6 +34,7 @@ TEST(Plant, TwoLinkConservesEnergyOverTenSecondsWithoutTorque) {
   x.dqm_rad_s << -1.0, 3.0;
   const double drift = relative_drift(TwoLinkPlanarArm<double>::from_physical({}), x, 1e-4, 10.0);
   RecordProperty("relative_energy_drift", std::to_string(drift));
+  std::printf("relative energy drift over 10 s: %.3g\n", drift);
   EXPECT_LT(drift, 1e-8) << "drift " << drift;
 }
 

@@ -8,6 +8,7 @@
 #include <cinttypes>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <variant>
 
@@ -20,6 +21,13 @@ using fj::hal::CanFrame;
 
 constexpr BusLayout<2> kLayout = reference_two_joint_layout();
 
+template <class Msg>
+std::optional<Msg> decode_as(const CanFrame& f) {
+  const DecodedFrame d = classify(f, kLayout);
+  if (const auto* m = std::get_if<Msg>(&d.content)) return *m;
+  return std::nullopt;
+}
+
 struct Writer {
   std::FILE* log = nullptr;
   std::FILE* expected = nullptr;
@@ -30,7 +38,8 @@ struct Writer {
     std::fprintf(log, "(%d.%06d) vcan0 %03" PRIX32 "#", count / 1000, (count % 1000) * 1000, f.id);
     for (int i = 0; i < f.dlc; ++i) std::fprintf(log, "%02X", f.data[static_cast<std::size_t>(i)]);
     std::fprintf(log, "\n");
-    std::fprintf(expected, "{\"id\": %" PRIu32 ", \"dlc\": %d, \"message\": \"%s\", \"signals\": {%s}}\n",
+    std::fprintf(expected,
+                 "{\"id\": %" PRIu32 ", \"dlc\": %d, \"message\": \"%s\", \"signals\": {%s}}\n",
                  f.id, f.dlc, message.c_str(), signals_json.c_str());
     ++count;
   }
@@ -47,7 +56,9 @@ std::string num(double v) {
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
-std::string num(std::int64_t v) { return std::to_string(v); }
+std::string num(std::int64_t v) {
+  return std::to_string(v);
+}
 std::string field(const char* name, const std::string& value) {
   return std::string("\"") + name + "\": " + value;
 }
@@ -62,8 +73,8 @@ void heartbeats(Writer& w) {
   for (std::uint8_t node = 0; node < 2; ++node)
     for (const auto& hb : cases) {
       const CanFrame f = odrive::encode_heartbeat(node, hb);
-      const auto* d = std::get_if<HeartbeatMsg>(&classify(f, kLayout).content);
-      w.check(d != nullptr && d->joint == node && d->heartbeat == hb, "heartbeat");
+      const auto d = decode_as<HeartbeatMsg>(f);
+      w.check(d.has_value() && d->joint == node && d->heartbeat == hb, "heartbeat");
       w.add(f, "Drive" + std::to_string(node) + "_Heartbeat",
             field("Axis_Error", num(std::int64_t{hb.axis_error})) + ", " +
                 field("Axis_State", num(std::int64_t{static_cast<std::uint8_t>(hb.axis_state)})) +
@@ -81,8 +92,8 @@ void drive_commands(Writer& w) {
       const auto f = odrive::encode_set_input_torque(node, t);
       w.check(f.has_value(), "torque encode");
       if (!f) continue;
-      const auto* d = std::get_if<TorqueCommandMsg>(&classify(*f, kLayout).content);
-      w.check(d != nullptr && d->torque_Nm == t, "torque decode");
+      const auto d = decode_as<TorqueCommandMsg>(*f);
+      w.check(d.has_value() && d->torque_Nm == t, "torque decode");
       w.add(*f, drive + "_Set_Input_Torque", field("Input_Torque", num(double{t})));
     }
     for (const float p : {0.0f, 3.14159f, -250.5f, 1.0e6f})
@@ -90,16 +101,17 @@ void drive_commands(Writer& w) {
         const auto f = odrive::encode_encoder_estimates(node, {p, v});
         w.check(f.has_value(), "estimates encode");
         if (!f) continue;
-        const auto* d = std::get_if<EncoderEstimatesMsg>(&classify(*f, kLayout).content);
-        w.check(d != nullptr && d->estimates.position_rev == p && d->estimates.velocity_rev_s == v,
+        const auto d = decode_as<EncoderEstimatesMsg>(*f);
+        w.check(d.has_value() && d->estimates.position_rev == p && d->estimates.velocity_rev_s == v,
                 "estimates decode");
         w.add(*f, drive + "_Get_Encoder_Estimates",
               field("Pos_Estimate", num(double{p})) + ", " + field("Vel_Estimate", num(double{v})));
       }
-    for (const odrive::AxisState s : {odrive::AxisState::kIdle, odrive::AxisState::kClosedLoopControl}) {
+    for (const odrive::AxisState s :
+         {odrive::AxisState::kIdle, odrive::AxisState::kClosedLoopControl}) {
       const CanFrame f = odrive::encode_set_axis_state(node, s);
-      const auto* d = std::get_if<AxisStateRequestMsg>(&classify(f, kLayout).content);
-      w.check(d != nullptr && d->requested == s, "axis state decode");
+      const auto d = decode_as<AxisStateRequestMsg>(f);
+      w.check(d.has_value() && d->requested == s, "axis state decode");
       w.add(f, drive + "_Set_Axis_State",
             field("Axis_Requested_State", num(std::int64_t{static_cast<std::uint8_t>(s)})));
     }

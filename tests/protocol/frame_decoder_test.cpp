@@ -33,7 +33,8 @@ TEST(ProtocolFrameDecoder, ReferenceLayoutIsValidAndBadLayoutsAreRefused) {
 
 TEST(ProtocolFrameDecoder, ClassifiesEveryMessageToItsJoint) {
   FrameDecoder<2> dec(kLayout);
-  hal::CanFrame hb = odrive::encode_heartbeat(1, {0, odrive::AxisState::kClosedLoopControl, 0, 0, 0});
+  hal::CanFrame hb =
+      odrive::encode_heartbeat(1, {0, odrive::AxisState::kClosedLoopControl, 0, 0, 0});
   hb.timestamp_ticks = 777;
   const DecodedFrame d = dec.decode(hb);
   ASSERT_TRUE(d.accepted());
@@ -43,26 +44,26 @@ TEST(ProtocolFrameDecoder, ClassifiesEveryMessageToItsJoint) {
   EXPECT_EQ(h->joint, 1u);
   EXPECT_EQ(h->heartbeat.axis_state, odrive::AxisState::kClosedLoopControl);
 
-  const auto* e = std::get_if<EncoderEstimatesMsg>(
-      &dec.decode(*odrive::encode_encoder_estimates(0, {1.5f, -2.0f})).content);
+  const DecodedFrame de = dec.decode(*odrive::encode_encoder_estimates(0, {1.5f, -2.0f}));
+  const auto* e = std::get_if<EncoderEstimatesMsg>(&de.content);
   ASSERT_NE(e, nullptr);
   EXPECT_EQ(e->joint, 0u);
   EXPECT_EQ(e->estimates.position_rev, 1.5f);
 
-  const auto* l = std::get_if<LinkEncoderMsg>(
-      &dec.decode(link::encode_link_encoder_state(0x21, {42, 7, 9, 0})).content);
+  const DecodedFrame dl = dec.decode(link::encode_link_encoder_state(0x21, {42, 7, 9, 0}));
+  const auto* l = std::get_if<LinkEncoderMsg>(&dl.content);
   ASSERT_NE(l, nullptr);
   EXPECT_EQ(l->joint, 1u);
   EXPECT_EQ(l->state.position_counts, 42);
 
-  const auto* t =
-      std::get_if<TorqueCommandMsg>(&dec.decode(*odrive::encode_set_input_torque(1, 0.25f)).content);
+  const DecodedFrame dt = dec.decode(*odrive::encode_set_input_torque(1, 0.25f));
+  const auto* t = std::get_if<TorqueCommandMsg>(&dt.content);
   ASSERT_NE(t, nullptr);
   EXPECT_EQ(t->joint, 1u);
   EXPECT_EQ(t->torque_Nm, 0.25f);
 
-  const auto* a = std::get_if<AxisStateRequestMsg>(
-      &dec.decode(odrive::encode_set_axis_state(0, odrive::AxisState::kIdle)).content);
+  const DecodedFrame da = dec.decode(odrive::encode_set_axis_state(0, odrive::AxisState::kIdle));
+  const auto* a = std::get_if<AxisStateRequestMsg>(&da.content);
   ASSERT_NE(a, nullptr);
   EXPECT_EQ(a->requested, odrive::AxisState::kIdle);
 
@@ -87,56 +88,89 @@ std::vector<Malformed> malformed_frames() {
   const hal::CanFrame link_ok = link::encode_link_encoder_state(0x20, {10, 10, 1, 0});
   hal::CanFrame f;
 
-  f = est; f.dlc = 7;  v.push_back({"estimates dlc 7 (short)", f, RejectReason::kWrongDlc});
-  f = est; f.dlc = 9;  v.push_back({"estimates dlc 9 (> 8)", f, RejectReason::kWrongDlc});
-  f = *odrive::encode_set_input_torque(0, 1.0f); f.dlc = 5;
+  f = est;
+  f.dlc = 7;
+  v.push_back({"estimates dlc 7 (short)", f, RejectReason::kWrongDlc});
+  f = est;
+  f.dlc = 9;
+  v.push_back({"estimates dlc 9 (> 8)", f, RejectReason::kWrongDlc});
+  f = *odrive::encode_set_input_torque(0, 1.0f);
+  f.dlc = 5;
   v.push_back({"torque dlc 5 (long)", f, RejectReason::kWrongDlc});
-  f = odrive::encode_heartbeat(0, {}); f.dlc = 5;
+  f = odrive::encode_heartbeat(0, {});
+  f.dlc = 5;
   v.push_back({"heartbeat dlc 5 (short)", f, RejectReason::kWrongDlc});
-  f = odrive::encode_estop(0); f.dlc = 1;
+  f = odrive::encode_estop(0);
+  f.dlc = 1;
   v.push_back({"estop dlc 1 (long)", f, RejectReason::kWrongDlc});
-  f = link_ok; f.dlc = 6; v.push_back({"link dlc 6 (short)", f, RejectReason::kWrongDlc});
+  f = link_ok;
+  f.dlc = 6;
+  v.push_back({"link dlc 6 (short)", f, RejectReason::kWrongDlc});
 
-  f = est; f.id = odrive::can_id(5, odrive::Cmd::kGetEncoderEstimates);
+  f = est;
+  f.id = odrive::can_id(5, odrive::Cmd::kGetEncoderEstimates);
   v.push_back({"drive node 5 not on this bus", f, RejectReason::kUnknownId});
-  f = est; f.id = odrive::can_id(1, static_cast<odrive::Cmd>(0x17));
+  f = est;
+  f.id = odrive::can_id(1, static_cast<odrive::Cmd>(0x17));
   v.push_back({"CANSimple command not used here", f, RejectReason::kUnknownId});
-  f = link_ok; f.id = link::state_can_id(0x25);
+  f = link_ok;
+  f.id = link::state_can_id(0x25);
   v.push_back({"link node 0x25 not on this bus", f, RejectReason::kUnknownId});
-  f = link_ok; f.id = 0x7FF; v.push_back({"id 0x7FF", f, RejectReason::kUnknownId});
-  f = est; f.id = 0x809; v.push_back({"id wider than 11 bits", f, RejectReason::kUnknownId});
+  f = link_ok;
+  f.id = 0x7FF;
+  v.push_back({"id 0x7FF", f, RejectReason::kUnknownId});
+  f = est;
+  f.id = 0x809;
+  v.push_back({"id wider than 11 bits", f, RejectReason::kUnknownId});
 
   for (const float bad : {kNaN, kInf, -kInf}) {
-    f = est; put_f32_le<0>(f.data, bad);
+    f = est;
+    put_f32_le<0>(f.data, bad);
     v.push_back({"estimates position non-finite", f, RejectReason::kNonFinite});
-    f = est; put_f32_le<4>(f.data, bad);
+    f = est;
+    put_f32_le<4>(f.data, bad);
     v.push_back({"estimates velocity non-finite", f, RejectReason::kNonFinite});
-    f = *odrive::encode_set_input_torque(1, 0.0f); put_f32_le<0>(f.data, bad);
+    f = *odrive::encode_set_input_torque(1, 0.0f);
+    put_f32_le<0>(f.data, bad);
     v.push_back({"torque non-finite", f, RejectReason::kNonFinite});
   }
 
-  f = link_ok; put_i32_le<0>(f.data, 16384);
+  f = link_ok;
+  put_i32_le<0>(f.data, 16384);
   v.push_back({"link position above range", f, RejectReason::kOutOfRange});
-  f = link_ok; put_i32_le<0>(f.data, -1);
+  f = link_ok;
+  put_i32_le<0>(f.data, -1);
   v.push_back({"link position below range", f, RejectReason::kOutOfRange});
-  f = link_ok; put_i16_le<4>(f.data, link::kVelocityInvalidRaw);
+  f = link_ok;
+  put_i16_le<4>(f.data, link::kVelocityInvalidRaw);
   v.push_back({"link velocity sentinel", f, RejectReason::kOutOfRange});
-  f = odrive::encode_set_axis_state(0, odrive::AxisState::kIdle); put_u32_le<0>(f.data, 256);
+  f = odrive::encode_set_axis_state(0, odrive::AxisState::kIdle);
+  put_u32_le<0>(f.data, 256);
   v.push_back({"axis state > 255", f, RejectReason::kOutOfRange});
-  f = link_ok; f.data[7] = link::kStatusSensorError;
+  f = link_ok;
+  f.data[7] = link::kStatusSensorError;
   v.push_back({"link sensor error", f, RejectReason::kSensorError});
 
-  f = est; f.flags = hal::kCanFlagRtr; f.dlc = 8;
+  f = est;
+  f.flags = hal::kCanFlagRtr;
+  f.dlc = 8;
   v.push_back({"RTR for encoder estimates", f, RejectReason::kRtr});
-  f = est; f.flags = hal::kCanFlagRtr; f.dlc = 0;
+  f = est;
+  f.flags = hal::kCanFlagRtr;
+  f.dlc = 0;
   v.push_back({"RTR dlc 0", f, RejectReason::kRtr});
-  f = est; f.flags = hal::kCanFlagExtended;
+  f = est;
+  f.flags = hal::kCanFlagExtended;
   v.push_back({"extended id, same number", f, RejectReason::kExtendedId});
-  f = est; f.flags = hal::kCanFlagExtended; f.id = 0x1ABC'DE09;
+  f = est;
+  f.flags = hal::kCanFlagExtended;
+  f.id = 0x1ABC'DE09;
   v.push_back({"extended 29-bit id", f, RejectReason::kExtendedId});
-  f = est; f.flags = hal::kCanFlagError;
+  f = est;
+  f.flags = hal::kCanFlagError;
   v.push_back({"error frame", f, RejectReason::kErrorFrame});
-  f = est; f.flags = hal::kCanFlagError | hal::kCanFlagRtr | hal::kCanFlagExtended;
+  f = est;
+  f.flags = hal::kCanFlagError | hal::kCanFlagRtr | hal::kCanFlagExtended;
   v.push_back({"error frame with every flag", f, RejectReason::kErrorFrame});
   return v;
 }
@@ -154,8 +188,8 @@ TEST(ProtocolFrameDecoder, EveryClassOfMalformedFrameIsRejectedWithItsReasonAndC
     EXPECT_EQ(dec.counters(), expected) << m.what;  // exactly one counter moved, by one
   }
   for (std::size_t r = 0; r < kRejectReasonCount; ++r)
-    EXPECT_GT(expected.rejected[r], 0u) << "no test frame for reason "
-                                        << describe(static_cast<RejectReason>(r));
+    EXPECT_GT(expected.rejected[r], 0u)
+        << "no test frame for reason " << describe(static_cast<RejectReason>(r));
   EXPECT_EQ(dec.counters().accepted, 0u);
   dec.reset_counters();
   EXPECT_EQ(dec.counters(), RejectCounters{});

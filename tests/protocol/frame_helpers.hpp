@@ -23,7 +23,9 @@ inline hal::CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t>
   return f;
 }
 
-inline std::uint32_t bits(float v) { return std::bit_cast<std::uint32_t>(v); }
+inline std::uint32_t bits(float v) {
+  return std::bit_cast<std::uint32_t>(v);
+}
 
 inline constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 inline constexpr float kInf = std::numeric_limits<float>::infinity();

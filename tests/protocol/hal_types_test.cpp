@@ -16,11 +16,21 @@ namespace fj {
 namespace {
 
 constexpr Fault kAllFaults[] = {
-    Fault::kNone,           Fault::kTorqueSaturated,    Fault::kTorqueSlewLimited,
-    Fault::kFrameRejected,  Fault::kFeedbackFrameLost,  Fault::kBusErrorPassive,
-    Fault::kFeedbackStale,  Fault::kDeadlineOverrun,    Fault::kDriveHeartbeatLost,
-    Fault::kDriveReportsError, Fault::kNonFiniteState,  Fault::kNonFiniteCommand,
-    Fault::kBusOff,         Fault::kDriveEnableTimeout, Fault::kDriveLeftClosedLoop,
+    Fault::kNone,
+    Fault::kTorqueSaturated,
+    Fault::kTorqueSlewLimited,
+    Fault::kFrameRejected,
+    Fault::kFeedbackFrameLost,
+    Fault::kBusErrorPassive,
+    Fault::kFeedbackStale,
+    Fault::kDeadlineOverrun,
+    Fault::kDriveHeartbeatLost,
+    Fault::kDriveReportsError,
+    Fault::kNonFiniteState,
+    Fault::kNonFiniteCommand,
+    Fault::kBusOff,
+    Fault::kDriveEnableTimeout,
+    Fault::kDriveLeftClosedLoop,
     Fault::kInvalidConfig,
 };
 

@@ -28,8 +28,7 @@ TEST(ProtocolLinkEncoder, IdsLieOutsideEveryDriveNodeIdsCanSimpleSpace) {
     EXPECT_LE(id, hal::kMaxStandardId);
     // Drives use node ids 0..0x1F: their ids are 0x000..0x3FF for any of the 32 commands.
     for (unsigned drive = 0; drive <= 0x1F; ++drive)
-      for (unsigned cmd = 0; cmd <= 0x1F; ++cmd)
-        ASSERT_NE(id, (drive << 5) | cmd);
+      for (unsigned cmd = 0; cmd <= 0x1F; ++cmd) ASSERT_NE(id, (drive << 5) | cmd);
   }
 }
 

@@ -110,8 +110,10 @@ TEST(ProtocolCanSimple, EncoderEstimatesRejectNonFiniteFloatsInEitherField) {
   for (const float bad : {kNaN, kInf, -kInf}) {
     for (int field = 0; field < 2; ++field) {
       auto f = *encode_encoder_estimates(0, {1.0f, 2.0f});
-      if (field == 0) put_f32_le<0>(f.data, bad);
-      else put_f32_le<4>(f.data, bad);
+      if (field == 0)
+        put_f32_le<0>(f.data, bad);
+      else
+        put_f32_le<4>(f.data, bad);
       const auto d = decode_encoder_estimates(f);
       EXPECT_FALSE(d.ok());
       EXPECT_EQ(d.reason(), RejectReason::kNonFinite);

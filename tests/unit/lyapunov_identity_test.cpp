@@ -112,3 +112,32 @@ TEST(Theorem2, VdotAlongTheTrueVectorFieldEqualsTheClaimedRate) {
 
 }  // namespace
 }  // namespace fj
+
+namespace fj {
+namespace {
+
+// Why Theorem 1's conclusion fails (docs/reproduction.md): on s_m = 0 the commanded torque makes
+// the motor acceleration exactly q_md'' whatever the link error and k are - the link-feedback
+// term is multiplied by s_m. So the motors follow the feed-forward and the links are not damped.
+TEST(Theorem1Structure, LinkFeedbackActsOnlyAlongSm) {
+  const Arm arm = Arm::from_physical({});
+  const sim::Plant<Arm> plant(arm, {});
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> tt(0, 20), kk(-3, 3);
+  for (int trial = 0; trial < 50; ++trial) {
+    NonadaptiveController<Arm> c(arm, paper_trajectory<double>(), {}, 1e-3);
+    c.reset(kk(rng));
+    const double t = tt(rng);
+    const auto ref = c.evaluate({}, t);
+    State x = random_state(rng);  // arbitrary link state
+    x.qm_rad = ref.q_md;          // motors exactly on the reference: e_m = e_m' = 0, s_m = 0
+    x.dqm_rad_s = ref.dq_md;
+    const auto e = c.evaluate(measure(x), t);
+    ASSERT_LT(e.s_m.norm(), 1e-12);
+    const State dx = plant.derivative(x, e.tau_Nm);
+    EXPECT_LT((dx.dqm_rad_s - e.ddq_md).norm(), 1e-9 * (1 + e.ddq_md.norm())) << "trial " << trial;
+  }
+}
+
+}  // namespace
+}  // namespace fj

@@ -20,14 +20,35 @@
 namespace fj::protocol {
 
 // `joint` is the index into BusLayout, not a node id.
-struct Rejected { RejectReason reason = RejectReason::kUnknownId; };
-struct HeartbeatMsg { std::size_t joint; odrive::Heartbeat heartbeat; };
-struct EncoderEstimatesMsg { std::size_t joint; odrive::EncoderEstimates estimates; };
-struct LinkEncoderMsg { std::size_t joint; link::LinkEncoderState state; };
-struct TorqueCommandMsg { std::size_t joint; float torque_Nm; };  // motor side, as on the wire
-struct AxisStateRequestMsg { std::size_t joint; odrive::AxisState requested; };
-struct EstopMsg { std::size_t joint; };
-struct ClearErrorsMsg { std::size_t joint; };
+struct Rejected {
+  RejectReason reason = RejectReason::kUnknownId;
+};
+struct HeartbeatMsg {
+  std::size_t joint;
+  odrive::Heartbeat heartbeat;
+};
+struct EncoderEstimatesMsg {
+  std::size_t joint;
+  odrive::EncoderEstimates estimates;
+};
+struct LinkEncoderMsg {
+  std::size_t joint;
+  link::LinkEncoderState state;
+};
+struct TorqueCommandMsg {
+  std::size_t joint;
+  float torque_Nm;  // motor side, as on the wire
+};
+struct AxisStateRequestMsg {
+  std::size_t joint;
+  odrive::AxisState requested;
+};
+struct EstopMsg {
+  std::size_t joint;
+};
+struct ClearErrorsMsg {
+  std::size_t joint;
+};
 
 using FrameContent = std::variant<Rejected, HeartbeatMsg, EncoderEstimatesMsg, LinkEncoderMsg,
                                   TorqueCommandMsg, AxisStateRequestMsg, EstopMsg, ClearErrorsMsg>;
@@ -55,27 +76,26 @@ constexpr FrameContent wrap(const Decoded<Value>& d, Make make) {
 constexpr FrameContent classify_drive_frame(const hal::CanFrame& f, std::size_t j) {
   switch (static_cast<odrive::Cmd>(odrive::cmd_of(f.id))) {
     case odrive::Cmd::kHeartbeat:
-      return wrap(odrive::decode_heartbeat(f),
-                                [j](const odrive::Heartbeat& v) { return HeartbeatMsg{j, v}; });
+      return wrap(odrive::decode_heartbeat(f), [j](const odrive::Heartbeat& v) {
+        return HeartbeatMsg{j, v};
+      });
     case odrive::Cmd::kGetEncoderEstimates:
-      return wrap(odrive::decode_encoder_estimates(f),
-                                       [j](const odrive::EncoderEstimates& v) {
-                                         return EncoderEstimatesMsg{j, v};
-                                       });
+      return wrap(odrive::decode_encoder_estimates(f), [j](const odrive::EncoderEstimates& v) {
+        return EncoderEstimatesMsg{j, v};
+      });
     case odrive::Cmd::kSetInputTorque:
-      return wrap(odrive::decode_set_input_torque(f),
-                                    [j](float v) { return TorqueCommandMsg{j, v}; });
+      return wrap(odrive::decode_set_input_torque(f), [j](float v) {
+        return TorqueCommandMsg{j, v};
+      });
     case odrive::Cmd::kSetAxisState:
-      return wrap(odrive::decode_set_axis_state(f),
-                                       [j](odrive::AxisState v) {
-                                         return AxisStateRequestMsg{j, v};
-                                       });
+      return wrap(odrive::decode_set_axis_state(f), [j](odrive::AxisState v) {
+        return AxisStateRequestMsg{j, v};
+      });
     case odrive::Cmd::kEstop:
-      return wrap(odrive::decode_estop(f),
-                            [j](const odrive::Empty&) { return EstopMsg{j}; });
+      return wrap(odrive::decode_estop(f), [j](const odrive::Empty&) { return EstopMsg{j}; });
     case odrive::Cmd::kClearErrors:
       return wrap(odrive::decode_clear_errors(f),
-                                  [j](const odrive::Empty&) { return ClearErrorsMsg{j}; });
+                  [j](const odrive::Empty&) { return ClearErrorsMsg{j}; });
   }
   return Rejected{RejectReason::kUnknownId};  // a CANSimple command this bus does not use
 }
@@ -100,9 +120,10 @@ constexpr DecodedFrame classify(const hal::CanFrame& f, const BusLayout<N>& layo
         return out;
       }
       if (f.id == link::state_can_id(layout.link_encoders[j].node_id)) {
-        out.content = detail::wrap(
-            link::decode_link_encoder_state(f, layout.link_encoders[j]),
-            [j](const link::LinkEncoderState& v) { return LinkEncoderMsg{j, v}; });
+        out.content = detail::wrap(link::decode_link_encoder_state(f, layout.link_encoders[j]),
+                                   [j](const link::LinkEncoderState& v) {
+                                     return LinkEncoderMsg{j, v};
+                                   });
         return out;
       }
     }

@@ -23,11 +23,11 @@ inline constexpr std::int16_t kVelocityMaxRaw = 32767;
 
 struct LinkEncoderConfig {
   std::uint8_t node_id = kFirstNodeId;
-  std::uint32_t counts_per_rev = 16384;       // e.g. a 14-bit absolute magnetic encoder
-  std::int32_t min_position_counts = 0;       // accepted range of the position field, inclusive:
-  std::int32_t max_position_counts = 16383;   // a single-turn encoder reports 0 .. cpr - 1
-  std::int32_t zero_offset_counts = 0;        // counts at link angle 0
-  bool inverted = false;  // true: the counts grow while the link angle decreases
+  std::uint32_t counts_per_rev = 16384;      // e.g. a 14-bit absolute magnetic encoder
+  std::int32_t min_position_counts = 0;      // accepted range of the position field, inclusive:
+  std::int32_t max_position_counts = 16383;  // a single-turn encoder reports 0 .. cpr - 1
+  std::int32_t zero_offset_counts = 0;       // counts at link angle 0
+  bool inverted = false;                     // true: the counts grow while the link angle decreases
 
   constexpr ConfigStatus validate() const {
     if (node_id < kFirstNodeId || node_id > kLastNodeId)
@@ -46,8 +46,8 @@ struct LinkEncoderConfig {
   template <class T>
   constexpr T position_rad(std::int32_t counts) const {
     const auto from_zero = static_cast<std::int64_t>(counts) - zero_offset_counts;
-    const T rad = static_cast<T>(from_zero) * (T(2) * std::numbers::pi_v<T>) /
-                  static_cast<T>(counts_per_rev);
+    const T rad =
+        static_cast<T>(from_zero) * (T(2) * std::numbers::pi_v<T>) / static_cast<T>(counts_per_rev);
     return inverted ? -rad : rad;
   }
 

@@ -53,8 +53,7 @@ constexpr std::int16_t quantize_velocity(float velocity_rad_s) {
   return static_cast<std::int16_t>(raw);
 }
 
-constexpr hal::CanFrame encode_link_encoder_state(std::uint8_t node_id,
-                                                  const LinkEncoderState& s) {
+constexpr hal::CanFrame encode_link_encoder_state(std::uint8_t node_id, const LinkEncoderState& s) {
   hal::CanFrame f;
   f.id = state_can_id(node_id);
   f.dlc = kStateDlc;

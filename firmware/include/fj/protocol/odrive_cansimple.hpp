@@ -13,8 +13,8 @@
 
 namespace fj::protocol::odrive {
 
-inline constexpr std::uint8_t kMaxNodeId = 0x3F;   // 6-bit node id
-inline constexpr std::uint32_t kCmdMask = 0x1F;    // 5-bit command id
+inline constexpr std::uint8_t kMaxNodeId = 0x3F;  // 6-bit node id
+inline constexpr std::uint32_t kCmdMask = 0x1F;   // 5-bit command id
 inline constexpr unsigned kNodeShift = 5;
 
 enum class Cmd : std::uint8_t {
@@ -43,7 +43,9 @@ constexpr std::uint32_t can_id(std::uint8_t node_id, Cmd cmd) {
 constexpr std::uint8_t node_of(std::uint32_t id) {
   return static_cast<std::uint8_t>((id >> kNodeShift) & kMaxNodeId);
 }
-constexpr std::uint8_t cmd_of(std::uint32_t id) { return static_cast<std::uint8_t>(id & kCmdMask); }
+constexpr std::uint8_t cmd_of(std::uint32_t id) {
+  return static_cast<std::uint8_t>(id & kCmdMask);
+}
 
 // ODrive's axis states. Only the two a host commands are named; the wire carries any value
 // (the heartbeat reports calibration states etc. too) and the codec passes it through.
@@ -180,8 +182,7 @@ constexpr Decoded<AxisState> decode_set_axis_state(const hal::CanFrame& f) {
 
 constexpr Decoded<EncoderEstimates> decode_encoder_estimates(const hal::CanFrame& f) {
   RejectReason why{};
-  if (!check_data_frame(f, detail::id_is(f, Cmd::kGetEncoderEstimates), kEncoderEstimatesDlc,
-                        why))
+  if (!check_data_frame(f, detail::id_is(f, Cmd::kGetEncoderEstimates), kEncoderEstimatesDlc, why))
     return Decoded<EncoderEstimates>::reject(why);
   const EncoderEstimates e{get_f32_le<0>(f.data), get_f32_le<4>(f.data)};
   if (!is_finite_f32(e.position_rev) || !is_finite_f32(e.velocity_rev_s))

@@ -11,28 +11,36 @@ namespace fj::protocol {
 // Stable numbers (they index RejectCounters and appear in logs). Checked in this order: frame
 // kind (error, extended, RTR), then id, then DLC, then payload.
 enum class RejectReason : std::uint8_t {
-  kErrorFrame = 0,    // the controller reported an error frame
-  kExtendedId = 1,    // a 29-bit id where this bus uses 11-bit ids only
-  kRtr = 2,           // a remote request where a data frame is expected
-  kUnknownId = 3,     // no message of this bus has that id (or a node that is not configured)
-  kWrongDlc = 4,      // DLC differs from the message's (shorter, longer, or > 8)
-  kNonFinite = 5,     // a float field is NaN or infinite
-  kOutOfRange = 6,    // an integer field is outside its documented range
-  kSensorError = 7,   // the sender flagged its own reading invalid
+  kErrorFrame = 0,   // the controller reported an error frame
+  kExtendedId = 1,   // a 29-bit id where this bus uses 11-bit ids only
+  kRtr = 2,          // a remote request where a data frame is expected
+  kUnknownId = 3,    // no message of this bus has that id (or a node that is not configured)
+  kWrongDlc = 4,     // DLC differs from the message's (shorter, longer, or > 8)
+  kNonFinite = 5,    // a float field is NaN or infinite
+  kOutOfRange = 6,   // an integer field is outside its documented range
+  kSensorError = 7,  // the sender flagged its own reading invalid
 };
 
 inline constexpr std::size_t kRejectReasonCount = 8;
 
 constexpr const char* describe(RejectReason r) {
   switch (r) {
-    case RejectReason::kErrorFrame: return "error frame";
-    case RejectReason::kExtendedId: return "extended id not expected";
-    case RejectReason::kRtr: return "remote request not expected";
-    case RejectReason::kUnknownId: return "unknown id";
-    case RejectReason::kWrongDlc: return "wrong DLC";
-    case RejectReason::kNonFinite: return "non-finite float";
-    case RejectReason::kOutOfRange: return "value out of range";
-    case RejectReason::kSensorError: return "sender flagged its reading invalid";
+    case RejectReason::kErrorFrame:
+      return "error frame";
+    case RejectReason::kExtendedId:
+      return "extended id not expected";
+    case RejectReason::kRtr:
+      return "remote request not expected";
+    case RejectReason::kUnknownId:
+      return "unknown id";
+    case RejectReason::kWrongDlc:
+      return "wrong DLC";
+    case RejectReason::kNonFinite:
+      return "non-finite float";
+    case RejectReason::kOutOfRange:
+      return "value out of range";
+    case RejectReason::kSensorError:
+      return "sender flagged its reading invalid";
   }
   return "unknown reject reason";
 }

@@ -19,9 +19,12 @@ enum class BusState : std::uint8_t {
 
 constexpr const char* describe(BusState s) {
   switch (s) {
-    case BusState::kErrorActive: return "error-active";
-    case BusState::kErrorPassive: return "error-passive";
-    case BusState::kBusOff: return "bus-off";
+    case BusState::kErrorActive:
+      return "error-active";
+    case BusState::kErrorPassive:
+      return "error-passive";
+    case BusState::kBusOff:
+      return "bus-off";
   }
   return "unknown bus state";
 }

@@ -21,9 +21,10 @@ inline constexpr std::uint8_t kCanFlagError = 0x04;     // error frame reported 
 inline constexpr std::uint8_t kCanFlagMask = kCanFlagExtended | kCanFlagRtr | kCanFlagError;
 
 struct CanFrame {
-  std::uint32_t id = 0;   // 11-bit (standard) or 29-bit (kCanFlagExtended) identifier
-  std::uint8_t flags = 0; // kCanFlag* bits
-  std::uint8_t dlc = 0;   // payload length 0..8; a backend may report a raw DLC > 8 (decoders reject it)
+  std::uint32_t id = 0;    // 11-bit (standard) or 29-bit (kCanFlagExtended) identifier
+  std::uint8_t flags = 0;  // kCanFlag* bits
+  std::uint8_t dlc =
+      0;  // payload length 0..8; a backend may report a raw DLC > 8 (decoders reject it)
   std::array<std::uint8_t, 8> data{};  // bytes at index >= dlc carry no meaning
   Tick timestamp_ticks = 0;  // receive time (clock.hpp ticks) for received frames; 0 when sending
 

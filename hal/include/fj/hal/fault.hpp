@@ -18,24 +18,24 @@ namespace fj {
 enum class Fault : std::uint16_t {
   kNone = 0,
 
-  kTorqueSaturated = 100,     // a commanded torque was clipped to its limit
-  kTorqueSlewLimited = 101,   // a commanded torque step was clipped to the slew limit
-  kFrameRejected = 102,       // a received frame failed validation (counted per reason)
-  kFeedbackFrameLost = 103,   // a link encoder sequence gap: one or more frames never arrived
-  kBusErrorPassive = 104,     // the CAN controller is error-passive (TEC or REC >= 128)
+  kTorqueSaturated = 100,    // a commanded torque was clipped to its limit
+  kTorqueSlewLimited = 101,  // a commanded torque step was clipped to the slew limit
+  kFrameRejected = 102,      // a received frame failed validation (counted per reason)
+  kFeedbackFrameLost = 103,  // a link encoder sequence gap: one or more frames never arrived
+  kBusErrorPassive = 104,    // the CAN controller is error-passive (TEC or REC >= 128)
 
-  kFeedbackStale = 200,       // a feedback sample is older than the configured ticks
-  kDeadlineOverrun = 201,     // a tick did not finish within its period
+  kFeedbackStale = 200,    // a feedback sample is older than the configured ticks
+  kDeadlineOverrun = 201,  // a tick did not finish within its period
 
-  kDriveHeartbeatLost = 300,  // no heartbeat from a drive within the configured time
-  kDriveReportsError = 301,   // a drive heartbeat carries a nonzero axis error or error flag
-  kNonFiniteState = 302,      // the estimated state contains a NaN or infinity
-  kNonFiniteCommand = 303,    // the controller produced a NaN or infinite torque
-  kBusOff = 304,              // the CAN controller went bus-off
-  kDriveEnableTimeout = 305,  // a drive did not reach closed-loop control in time
-  kDriveLeftClosedLoop = 306, // a running drive reports a state other than closed loop
+  kDriveHeartbeatLost = 300,   // no heartbeat from a drive within the configured time
+  kDriveReportsError = 301,    // a drive heartbeat carries a nonzero axis error or error flag
+  kNonFiniteState = 302,       // the estimated state contains a NaN or infinity
+  kNonFiniteCommand = 303,     // the controller produced a NaN or infinite torque
+  kBusOff = 304,               // the CAN controller went bus-off
+  kDriveEnableTimeout = 305,   // a drive did not reach closed-loop control in time
+  kDriveLeftClosedLoop = 306,  // a running drive reports a state other than closed loop
 
-  kInvalidConfig = 400,       // a configuration struct failed validation
+  kInvalidConfig = 400,  // a configuration struct failed validation
 };
 
 enum class FaultSeverity : std::uint8_t {
@@ -52,46 +52,74 @@ constexpr FaultSeverity severity(Fault f) {
   const auto n = static_cast<std::uint16_t>(f);
   if (n == 0) return FaultSeverity::kNone;
   switch (n / 100) {
-    case 1: return FaultSeverity::kLimiting;
-    case 2: return FaultSeverity::kSafeStop;
-    case 3: return FaultSeverity::kFault;
-    case 4: return FaultSeverity::kConfig;
-    default: return FaultSeverity::kFault;
+    case 1:
+      return FaultSeverity::kLimiting;
+    case 2:
+      return FaultSeverity::kSafeStop;
+    case 3:
+      return FaultSeverity::kFault;
+    case 4:
+      return FaultSeverity::kConfig;
+    default:
+      return FaultSeverity::kFault;
   }
 }
 
 // Latched faults stay set until the documented recovery clears them.
-constexpr bool is_latched(Fault f) { return severity(f) >= FaultSeverity::kSafeStop; }
+constexpr bool is_latched(Fault f) {
+  return severity(f) >= FaultSeverity::kSafeStop;
+}
 
 constexpr const char* describe(Fault f) {
   switch (f) {
-    case Fault::kNone: return "none";
-    case Fault::kTorqueSaturated: return "torque saturated";
-    case Fault::kTorqueSlewLimited: return "torque slew limited";
-    case Fault::kFrameRejected: return "received frame rejected";
-    case Fault::kFeedbackFrameLost: return "feedback frame lost (sequence gap)";
-    case Fault::kBusErrorPassive: return "CAN error-passive";
-    case Fault::kFeedbackStale: return "feedback stale";
-    case Fault::kDeadlineOverrun: return "deadline overrun";
-    case Fault::kDriveHeartbeatLost: return "drive heartbeat lost";
-    case Fault::kDriveReportsError: return "drive reports error";
-    case Fault::kNonFiniteState: return "non-finite state";
-    case Fault::kNonFiniteCommand: return "non-finite command";
-    case Fault::kBusOff: return "CAN bus-off";
-    case Fault::kDriveEnableTimeout: return "drive enable timeout";
-    case Fault::kDriveLeftClosedLoop: return "drive left closed-loop control";
-    case Fault::kInvalidConfig: return "invalid configuration";
+    case Fault::kNone:
+      return "none";
+    case Fault::kTorqueSaturated:
+      return "torque saturated";
+    case Fault::kTorqueSlewLimited:
+      return "torque slew limited";
+    case Fault::kFrameRejected:
+      return "received frame rejected";
+    case Fault::kFeedbackFrameLost:
+      return "feedback frame lost (sequence gap)";
+    case Fault::kBusErrorPassive:
+      return "CAN error-passive";
+    case Fault::kFeedbackStale:
+      return "feedback stale";
+    case Fault::kDeadlineOverrun:
+      return "deadline overrun";
+    case Fault::kDriveHeartbeatLost:
+      return "drive heartbeat lost";
+    case Fault::kDriveReportsError:
+      return "drive reports error";
+    case Fault::kNonFiniteState:
+      return "non-finite state";
+    case Fault::kNonFiniteCommand:
+      return "non-finite command";
+    case Fault::kBusOff:
+      return "CAN bus-off";
+    case Fault::kDriveEnableTimeout:
+      return "drive enable timeout";
+    case Fault::kDriveLeftClosedLoop:
+      return "drive left closed-loop control";
+    case Fault::kInvalidConfig:
+      return "invalid configuration";
   }
   return "unknown fault";
 }
 
 constexpr const char* describe(FaultSeverity s) {
   switch (s) {
-    case FaultSeverity::kNone: return "none";
-    case FaultSeverity::kLimiting: return "limiting";
-    case FaultSeverity::kSafeStop: return "safe stop";
-    case FaultSeverity::kFault: return "fault";
-    case FaultSeverity::kConfig: return "config";
+    case FaultSeverity::kNone:
+      return "none";
+    case FaultSeverity::kLimiting:
+      return "limiting";
+    case FaultSeverity::kSafeStop:
+      return "safe stop";
+    case FaultSeverity::kFault:
+      return "fault";
+    case FaultSeverity::kConfig:
+      return "config";
   }
   return "unknown severity";
 }

@@ -13,9 +13,12 @@ enum class IoResult : std::uint8_t {
 
 constexpr const char* describe(IoResult r) {
   switch (r) {
-    case IoResult::kOk: return "ok";
-    case IoResult::kBusy: return "busy";
-    case IoResult::kError: return "error";
+    case IoResult::kOk:
+      return "ok";
+    case IoResult::kBusy:
+      return "busy";
+    case IoResult::kError:
+      return "error";
   }
   return "unknown io result";
 }

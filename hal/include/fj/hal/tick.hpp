@@ -13,6 +13,8 @@ inline constexpr Tick kNeverTick = std::numeric_limits<Tick>::max();
 
 // Ticks elapsed from `then` to `now`, saturating at 0 when `then` is in the future (a timestamp
 // taken by another core or a skewed backend must not produce a huge unsigned age).
-constexpr Tick ticks_since(Tick now, Tick then) { return now >= then ? now - then : Tick{0}; }
+constexpr Tick ticks_since(Tick now, Tick then) {
+  return now >= then ? now - then : Tick{0};
+}
 
 }  // namespace fj

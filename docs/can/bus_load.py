@@ -1,0 +1,158 @@
+#!/usr/bin/python3
+"""Worst-case load and response times of the flexjoint CAN bus, computed from flexjoint.dbc.
+
+Frame sizes and rates come from the DBC (BO_ sizes, GenMsgCycleTime); messages without a cycle
+time are event-driven and listed but not counted in the steady-state load.
+
+Bits per classic frame with an 11-bit id and DLC n, worst-case bit stuffing (Davis et al.,
+"Controller Area Network (CAN) schedulability analysis: refuted, revisited and revised", 2007):
+    C(n) = 47 + 8n + floor((34 + 8n - 1) / 4)
+47 = SOF, id, RTR, IDE, r0, DLC, CRC (34 bits exposed to stuffing, with the data) + CRC delimiter,
+ACK, EOF (10) + interframe space (3). Without stuffing a frame is 47 + 8n bits.
+
+Worst-case response time (queued -> received), the revised analysis of the same paper for
+non-preemptive fixed priority (lower id wins), zero queueing jitter, no error retransmissions,
+every node's phase arbitrary (all cyclic messages released together is the critical instant):
+    busy period  t = B + sum over k of priority >= m of ceil(t / T_k) * C_k
+    for q = 0 .. ceil(t / T_m) - 1:
+        w(q) = B + q C_m + sum over higher-priority k of ceil((w(q) + tau_bit) / T_k) * C_k
+        R(q) = w(q) - q T_m + C_m
+    R = max R(q);  B = the longest frame of lower priority (event frames included).
+Event frames (Estop, Set_Axis_State, Clear_Errors) are not sent while the loop runs.
+
+Usage: bus_load.py --dbc flexjoint.dbc [--bitrate 1000000] [--check-doc protocol.md]
+                   [--max-load-percent 80]
+--check-doc fails unless the document contains this script's report verbatim between the
+markers "<!-- bus_load.py output begin -->" and "<!-- bus_load.py output end -->".
+"""
+import argparse
+import math
+import re
+import sys
+
+BEGIN = "<!-- bus_load.py output begin -->"
+END = "<!-- bus_load.py output end -->"
+
+
+def frame_bits(dlc: int, stuffing: bool = True) -> int:
+    bits = 47 + 8 * dlc
+    return bits + ((34 + 8 * dlc - 1) // 4 if stuffing else 0)
+
+
+def read_dbc(path):
+    text = open(path, encoding="utf-8").read()
+    messages = {}
+    for m in re.finditer(r"^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+)", text, re.M):
+        can_id, name, dlc, tx = int(m[1]), m[2], int(m[3]), m[4]
+        if can_id > 0x7FF:
+            raise SystemExit(f"{name}: id {can_id:#x} is not an 11-bit id; the formula assumes one")
+        messages[can_id] = {"id": can_id, "name": name, "dlc": dlc, "tx": tx, "period_ms": 0}
+    for m in re.finditer(r'^BA_\s+"GenMsgCycleTime"\s+BO_\s+(\d+)\s+(\d+)\s*;', text, re.M):
+        messages[int(m[1])]["period_ms"] = int(m[2])
+    if not messages:
+        raise SystemExit(f"no messages in {path}")
+    return sorted(messages.values(), key=lambda x: x["id"])
+
+
+def response_times(msgs, bitrate):
+    """Worst-case response time of each cyclic message [us], exact for zero queueing jitter."""
+    tau_us = 1e6 / bitrate
+    cyclic = [m for m in msgs if m["period_ms"] > 0]
+    c = {m["id"]: frame_bits(m["dlc"]) * tau_us for m in msgs}
+    t_us = {m["id"]: m["period_ms"] * 1000.0 for m in cyclic}
+
+    def fixed_point(f, x):
+        for _ in range(10000):
+            nxt = f(x)
+            if nxt == x:
+                return x
+            x = nxt
+        raise SystemExit("response-time iteration did not converge: the bus is overloaded")
+
+    out = {}
+    for m in cyclic:
+        i = m["id"]
+        blocking = max((c[x["id"]] for x in msgs if x["id"] > i), default=0.0)
+        hp = [k for k in t_us if k < i]
+        hep = hp + [i]
+        busy = fixed_point(lambda t: blocking + sum(math.ceil(t / t_us[k]) * c[k] for k in hep),
+                           c[i])
+        worst = 0.0
+        for q in range(math.ceil(busy / t_us[i])):
+            w = fixed_point(lambda w, q=q: blocking + q * c[i] + sum(
+                math.ceil((w + tau_us) / t_us[k]) * c[k] for k in hp), blocking + q * c[i])
+            worst = max(worst, w - q * t_us[i] + c[i])
+        out[i] = worst
+    return out
+
+
+def report(msgs, bitrate):
+    lines = []
+    add = lines.append
+    add(f"bus: classic CAN, 11-bit ids, {bitrate / 1e6:g} Mbit/s; worst-case stuffing")
+    add("")
+    add(f"{'id':>5}  {'message':<30} {'dlc':>3} {'bits':>4} {'period':>8} {'bit/s':>9}")
+    total = nominal = 0.0
+    for m in msgs:
+        bits = frame_bits(m["dlc"])
+        if m["period_ms"] > 0:
+            rate = 1000.0 / m["period_ms"]
+            total += bits * rate
+            nominal += frame_bits(m["dlc"], stuffing=False) * rate
+            add(f"0x{m['id']:03X}  {m['name']:<30} {m['dlc']:>3} {bits:>4} "
+                f"{m['period_ms']:>5} ms {bits * rate:>9.0f}")
+        else:
+            add(f"0x{m['id']:03X}  {m['name']:<30} {m['dlc']:>3} {bits:>4} {'event':>8} {'-':>9}")
+    load = 100.0 * total / bitrate
+    add("")
+    add(f"steady-state load: {total:.0f} bit/s = {load:.2f} % of {bitrate / 1e6:g} Mbit/s "
+        f"(margin {100.0 - load:.2f} %)")
+    add(f"without stuffing:  {nominal:.0f} bit/s = {100.0 * nominal / bitrate:.2f} %")
+    add("")
+    add("worst-case response time (queued -> received), cyclic messages:")
+    rts = response_times(msgs, bitrate)
+    worst_ratio = 0.0
+    for m in msgs:
+        if m["id"] in rts:
+            deadline_us = m["period_ms"] * 1000.0
+            worst_ratio = max(worst_ratio, rts[m["id"]] / deadline_us)
+            add(f"0x{m['id']:03X}  {m['name']:<30} R = {rts[m['id']]:7.1f} us  "
+                f"period {deadline_us:7.0f} us  slack {deadline_us - rts[m['id']]:7.1f} us")
+    add(f"every cyclic message within its period: {'yes' if worst_ratio <= 1.0 else 'NO'} "
+        f"(worst R / period = {worst_ratio:.3f})")
+    return "\n".join(lines), load, worst_ratio
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dbc", required=True)
+    ap.add_argument("--bitrate", type=float, default=1e6)
+    ap.add_argument("--check-doc")
+    ap.add_argument("--max-load-percent", type=float)
+    args = ap.parse_args()
+
+    text, load, worst_ratio = report(read_dbc(args.dbc), args.bitrate)
+    print(text)
+    ok = True
+    if args.max_load_percent is not None and load > args.max_load_percent:
+        print(f"FAIL: load {load:.2f} % exceeds the allowed {args.max_load_percent:g} %")
+        ok = False
+    if worst_ratio > 1.0:
+        print("FAIL: a cyclic message can miss its period")
+        ok = False
+    if args.check_doc:
+        doc = open(args.check_doc, encoding="utf-8").read()
+        m = re.search(re.escape(BEGIN) + r"\n```text\n(.*?)\n```\n" + re.escape(END), doc, re.S)
+        if not m:
+            print(f"FAIL: {args.check_doc} has no ```text block between the bus_load.py markers")
+            ok = False
+        elif m[1] != text:
+            print(f"FAIL: the report in {args.check_doc} is not this run's output; paste it again")
+            ok = False
+        else:
+            print(f"doc check: {args.check_doc} carries this exact report")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

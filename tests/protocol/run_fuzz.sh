@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Builds the frame-decoder fuzz target with clang's libFuzzer + ASan + UBSan and runs it for a
+# bounded number of iterations. ctest: exit 0 pass, 77 skip (reason printed), anything else fail.
+# Usage: run_fuzz.sh <source-root> <work-dir> [runs=200000] [max_total_time_s=60]
+# Env: FJ_FUZZ_CXX (default clang++), FJ_FUZZ_SEED (default 1: reproducible runs).
+set -euo pipefail
+
+src=${1:?source root}
+work=${2:?work dir}
+runs=${3:-200000}
+max_time=${4:-60}
+cxx=${FJ_FUZZ_CXX:-clang++}
+seed=${FJ_FUZZ_SEED:-1}
+
+if ! command -v "$cxx" >/dev/null 2>&1; then
+  echo "SKIPPED: $cxx not found (Debian packages clang and libclang-rt-14-dev, toolchain/setup.sh)"
+  exit 77
+fi
+mkdir -p "$work/corpus"
+
+# Is libFuzzer's runtime there? Probe with an empty target, so a missing runtime skips while a
+# compile error in our own target fails.
+probe="$work/probe.cpp"
+printf '%s\n' '#include <cstddef>' '#include <cstdint>' \
+  'extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }' > "$probe"
+if ! "$cxx" -std=c++20 -fsanitize=fuzzer,address,undefined "$probe" -o "$work/probe" 2> "$work/probe.log"; then
+  echo "SKIPPED: $cxx cannot link -fsanitize=fuzzer,address,undefined (is libclang-rt-14-dev installed?):"
+  sed 's/^/  /' "$work/probe.log" | head -5
+  exit 77
+fi
+
+# Every HAL and protocol header, as the firmware builds them, under clang's strict warnings too
+# (the main build checks them with g++).
+echo "fuzz: clang syntax check of the HAL and protocol headers (-fno-exceptions -fno-rtti)"
+"$cxx" -std=c++20 -fsyntax-only -fno-exceptions -fno-rtti \
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror \
+  -I"$src/hal/include" -I"$src/firmware/include" -isystem /usr/include/eigen3 \
+  "$src/tests/protocol/firmware_flags_check.cpp"
+
+echo "fuzz: compiling with $("$cxx" --version | head -1)"
+"$cxx" -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror \
+  -I"$src/hal/include" -I"$src/firmware/include" -isystem /usr/include/eigen3 \
+  "$src/tests/protocol/fuzz_frame_decoder.cpp" -o "$work/fuzz_frame_decoder"
+
+# Seeds: one valid frame of each kind, in the input layout of the target
+# (id u32 LE, flags, dlc, 8 data bytes).
+seed_frame() { printf "$2" > "$work/corpus/seed_$1"; }
+seed_frame heartbeat  '\x21\x00\x00\x00\x00\x08\x00\x00\x00\x00\x08\x00\x00\x80'
+seed_frame estimates  '\x09\x00\x00\x00\x00\x08\x00\x00\x20\xc0\x00\x00\x20\x3e'
+seed_frame torque     '\x2e\x00\x00\x00\x00\x04\x00\x00\x80\x3f\x00\x00\x00\x00'
+seed_frame axis_state '\x07\x00\x00\x00\x00\x04\x08\x00\x00\x00\x00\x00\x00\x00'
+seed_frame estop      '\x02\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00'
+seed_frame clear      '\x38\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00'
+seed_frame link0      '\x01\x04\x00\x00\x00\x08\x10\x00\x00\x00\xe8\x03\x07\x00'
+seed_frame link1      '\x21\x04\x00\x00\x00\x08\xff\x3f\x00\x00\x18\xfc\xff\x00'
+
+echo "fuzz: running (runs=$runs, max_total_time=${max_time}s, seed=$seed)"
+export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+status=0
+"$work/fuzz_frame_decoder" -runs="$runs" -max_total_time="$max_time" -seed="$seed" \
+  -max_len=32 -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus" \
+  > "$work/fuzz.log" 2>&1 || status=$?
+grep -E "invariant violated|ERROR:|runtime error" "$work/fuzz.log" | head -5 || true
+tail -8 "$work/fuzz.log"
+# libFuzzer's own crash exit code is 77, ctest's skip code here: map every failure to 1.
+if [ "$status" -ne 0 ]; then
+  echo "FAIL: the fuzz target exited with $status; log and crashing input in $work/"
+  exit 1
+fi
+echo "fuzz: OK, no crash and no invariant violation"

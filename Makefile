@@ -4,7 +4,7 @@ JOBS ?= $(shell nproc)
 PYTHON ?= /usr/bin/python3
 DEMO_DIR := build/demo
 
-.PHONY: setup demo test build bench clean
+.PHONY: setup demo figures test build bench clean
 
 setup:
 	bash toolchain/setup.sh
@@ -27,6 +27,12 @@ test: setup
 	  cmake --build --preset $$p -j $(JOBS); \
 	  ctest --preset $$p -j $(JOBS); \
 	done
+
+# Refreshes the committed figures from a demo run.
+figures: demo
+	cp $(DEMO_DIR)/*.png docs/figures/
+	cp $(DEMO_DIR)/paper-case1/summary.json docs/figures/paper-case1.summary.json
+	cp $(DEMO_DIR)/paper-case2/summary.json docs/figures/paper-case2.summary.json
 
 clean:
 	rm -rf build

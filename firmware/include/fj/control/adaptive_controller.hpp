@@ -66,6 +66,10 @@ class AdaptiveController {
 
   ConfigStatus config_status() const { return config_; }
 
+  // Back to the configured initial estimates and k0; the firmware loop calls this when a run
+  // starts.
+  void restart() { reset(initial_, gains_.k0); }
+
   void reset(const Estimates& initial, T k0) {
     est_ = initial;
     k_.reset(k0);

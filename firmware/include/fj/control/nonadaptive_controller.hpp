@@ -59,6 +59,9 @@ class NonadaptiveController {
   }
 
   ConfigStatus config_status() const { return config_; }
+  // Back to the configured initial state (k = gains.k0); the firmware loop calls this when a
+  // run starts.
+  void restart() { reset(gains_.k0); }
   void reset(T k0) {
     k_.reset(k0);
     last_ = {};

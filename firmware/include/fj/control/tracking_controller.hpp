@@ -1,0 +1,24 @@
+#pragma once
+// What the firmware loop needs of a controller: a fixed-size measurement in, a torque out,
+// a restart to its configured initial state, and its k status for telemetry. Checked at compile
+// time (a concept, not a virtual interface: this is the per-tick path).
+#include <concepts>
+
+#include "fj/config_status.hpp"
+#include "fj/control/k_state.hpp"
+#include "fj/control/measurement.hpp"
+
+namespace fj {
+
+template <class C>
+concept TrackingController = requires(C c, const C cc, const typename C::Measurement& y,
+                                      typename C::T t) {
+  typename C::T;
+  { C::N } -> std::convertible_to<int>;
+  { c.step(y, t) } -> std::same_as<TorqueCommand<typename C::T, C::N>>;
+  { c.restart() };
+  { cc.config_status() } -> std::same_as<ConfigStatus>;
+  { cc.k_status() } -> std::convertible_to<KStatus<typename C::T>>;
+};
+
+}  // namespace fj

@@ -1,0 +1,219 @@
+#pragma once
+// The fixed-rate firmware loop. One tick() per period, in this order:
+//   (a) drain received frames (at most kMaxFramesPerTick) through the validating decoder into
+//       per-joint samples that carry their age;
+//   (b) estimate velocities where configured (VelocityEstimator, predict every tick, correct on
+//       each new position);
+//   (c) supervise (Supervisor), and in Run step the controller at t = (now - run start) * T;
+//   (d) saturate torque per joint and limit its slew (TorqueLimiter);
+//   (e) send Set_Input_Torque per drive (or zero torque, Estop, Set_Axis_State, Clear_Errors as
+//       the supervisor says).
+// Statically sized; no heap; no exceptions; bounded time (the drain bound and fixed N). The
+// objects it uses (controller, bus) are owned by the composition root and passed by reference.
+#include <cstdint>
+
+#include "fj/control/tracking_controller.hpp"
+#include "fj/hal/can_bus.hpp"
+#include "fj/hal/fault.hpp"
+#include "fj/loop/joint_feedback.hpp"
+#include "fj/loop/loop_options.hpp"
+#include "fj/loop/loop_stats.hpp"
+#include "fj/loop/supervisor.hpp"
+#include "fj/loop/torque_limiter.hpp"
+#include "fj/protocol/frame_decoder.hpp"
+#include "fj/protocol/odrive_cansimple.hpp"
+
+namespace fj {
+
+template <TrackingController Controller>
+class FirmwareLoop {
+ public:
+  using T = typename Controller::T;
+  static constexpr int kN = Controller::N;
+  static constexpr std::size_t N = static_cast<std::size_t>(kN);
+  using Options = LoopOptions<T, N>;
+  // Two frames per joint per tick plus heartbeats fit with a wide margin (docs/can/protocol.md).
+  static constexpr int kMaxFramesPerTick = 16 * kN + 16;
+
+  FirmwareLoop(const Options& options, Controller& controller, hal::CanBus& bus)
+      : opt_(options), controller_(controller), bus_(bus), decoder_(options.bus),
+        feedback_(options),
+        supervisor_(SupervisorTimeouts{options.heartbeat_timeout_ticks, options.enable_timeout_ticks,
+                                       options.enable_retry_ticks, options.max_missed_ticks, 100,
+                                       options.auto_enable}) {
+    config_ = options.validate();
+    if (config_.ok()) config_ = controller.config_status();
+    limiter_.configure(options.torque_limit_Nm, options.torque_slew_Nm_per_s, options.period_s);
+  }
+
+  ConfigStatus config_status() const { return config_; }
+
+  /// Context: loop. Exactly once per period; `now` counts periods (a skipped period shows as a
+  /// jump and is counted as missed).
+  void tick(Tick now) {
+    const std::uint32_t missed =
+        has_ticked_ && now > last_tick_ + 1 ? static_cast<std::uint32_t>(now - last_tick_ - 1) : 0;
+    has_ticked_ = true;
+    last_tick_ = now;
+    ++stats_.ticks;
+    stats_.missed_ticks += missed;
+
+    feedback_.predict();
+    drain(now);
+
+    SupervisorInputs in;
+    in.now = now;
+    in.options_valid = config_.ok();
+    in.missed_ticks = missed;
+    in.bus_off = bus_.bus_state() == hal::BusState::kBusOff;
+    in.feedback_fresh = feedback_.oldest_feedback_age(now) <= opt_.stale_after_ticks;
+    in.all_heartbeats_fresh = true;
+    in.all_drives_closed_loop = true;
+    for (std::size_t j = 0; j < N; ++j) {
+      const auto& hb = feedback_.drive(j).heartbeat;
+      if (!hb.fresh(now, opt_.heartbeat_timeout_ticks)) {
+        in.all_heartbeats_fresh = false;
+        in.all_drives_closed_loop = false;
+        continue;
+      }
+      if (hb.value.reports_error()) in.any_drive_error = true;
+      if (hb.value.axis_state != protocol::odrive::AxisState::kClosedLoopControl)
+        in.all_drives_closed_loop = false;
+    }
+
+    const SupervisorActions a = supervisor_.update(in);
+    if (a.recover_bus && bus_.bus_state() == hal::BusState::kBusOff) (void)bus_.request_bus_off_recovery();
+    // Recovery: forget what the drives said before Clear_Errors (their heartbeats carry the old
+    // error until they send a new one) and resynchronise the link sequence counters.
+    if (a.send_clear_errors) feedback_.clear();
+    if (a.send_clear_errors) send_all([](std::uint8_t n) { return protocol::odrive::encode_clear_errors(n); });
+    if (a.send_estop) send_all([](std::uint8_t n) { return protocol::odrive::encode_estop(n); });
+    if (a.send_enable)
+      send_all([](std::uint8_t n) {
+        return protocol::odrive::encode_set_axis_state(n, protocol::odrive::AxisState::kClosedLoopControl);
+      });
+    if (a.start_run) {
+      controller_.restart();
+      limiter_.reset();
+      run_start_ = now;
+    }
+    if (a.send_torque) run_controller(now);
+    if (a.send_zero_torque) {
+      limiter_.reset();
+      last_tau_Nm_.setZero();
+      send_torques(last_tau_Nm_);
+    }
+  }
+
+  /// Context: any. Operator requests, acted on at the next tick.
+  void request_enable() { supervisor_.request_enable(); }
+  void request_resume() { supervisor_.request_resume(); }
+  void request_recovery() { supervisor_.request_recovery(); }
+
+  LoopState state() const { return supervisor_.state(); }
+  Fault latched_fault() const { return supervisor_.latched_fault(); }
+  const Supervisor& supervisor() const { return supervisor_; }
+  const LoopStats& stats() const { return stats_; }
+  const protocol::RejectCounters& reject_counters() const { return decoder_.counters(); }
+  const JointFeedback<T, N>& feedback() const { return feedback_; }
+  const JointMeasurement<T, kN>& last_measurement() const { return last_y_; }
+  const Vec<T, kN>& last_torque_Nm() const { return last_tau_Nm_; }
+  T run_time_s(Tick now) const { return static_cast<T>(now - run_start_) * opt_.period_s; }
+  Tick run_start_tick() const { return run_start_; }
+  const Controller& controller() const { return controller_; }
+
+ private:
+  void drain(Tick now) {
+    hal::CanFrame f;
+    int n = 0;
+    for (; n < kMaxFramesPerTick; ++n) {
+      if (bus_.receive(f) != hal::IoResult::kOk) break;
+      ++stats_.frames_received;
+      const protocol::DecodedFrame d = decoder_.decode(f);
+      if (!d.accepted()) {
+        ++stats_.frames_rejected;
+        continue;
+      }
+      ++stats_.frames_accepted;
+      stats_.link_frames_lost += feedback_.ingest(d, now);
+    }
+    if (n == kMaxFramesPerTick) ++stats_.rx_drain_limit_hits;
+  }
+
+  void run_controller(Tick now) {
+    JointMeasurement<T, kN> y;
+    for (std::size_t j = 0; j < N; ++j) {
+      const int i = static_cast<int>(j);
+      y.ql_rad(i) = feedback_.link(j).value.position_rad;
+      y.dql_rad_s(i) = feedback_.link(j).value.velocity_rad_s;
+      y.qm_rad(i) = feedback_.motor(j).value.position_rad;
+      y.dqm_rad_s(i) = feedback_.motor(j).value.velocity_rad_s;
+    }
+    last_y_ = y;
+    ++stats_.run_ticks;
+    if (!y.finite()) {
+      supervisor_.raise(Fault::kNonFiniteState, now);
+      return stop_torque();
+    }
+    const TorqueCommand<T, kN> cmd = controller_.step(y, run_time_s(now));
+    if (cmd.fault != StepFault::kNone) {
+      supervisor_.raise(cmd.fault == StepFault::kInvalidConfig ? Fault::kInvalidConfig
+                        : cmd.fault == StepFault::kNonFiniteMeasurement ? Fault::kNonFiniteState
+                                                                        : Fault::kNonFiniteCommand,
+                        now);
+      return stop_torque();
+    }
+    const auto limited = limiter_.apply(cmd.tau_Nm);
+    if (limited.saturated) ++stats_.torque_saturated_ticks;
+    if (limited.slew_limited) ++stats_.torque_slew_limited_ticks;
+    last_tau_Nm_ = limited.tau_Nm;
+    send_torques(last_tau_Nm_);
+  }
+
+  // After a fault found while running: nothing but zero torque leaves this tick (Estop follows
+  // on the next tick from the Fault state).
+  void stop_torque() {
+    last_tau_Nm_.setZero();
+    limiter_.reset();
+    send_torques(last_tau_Nm_);
+  }
+
+  void send_torques(const Vec<T, kN>& tau_Nm) {
+    for (std::size_t j = 0; j < N; ++j) {
+      const float motor_Nm = opt_.drives[j].motor_torque_Nm(tau_Nm(static_cast<int>(j)));
+      const auto frame = protocol::odrive::encode_set_input_torque(opt_.bus.drive_node_ids[j], motor_Nm);
+      if (frame) send(*frame);
+      else ++stats_.send_error;  // cannot happen after the finite checks; counted if it does
+    }
+  }
+
+  template <class Make>
+  void send_all(Make make) {
+    for (std::size_t j = 0; j < N; ++j) send(make(opt_.bus.drive_node_ids[j]));
+  }
+
+  void send(const hal::CanFrame& f) {
+    switch (bus_.send(f)) {
+      case hal::IoResult::kOk: ++stats_.frames_sent; break;
+      case hal::IoResult::kBusy: ++stats_.send_busy; break;
+      default: ++stats_.send_error; break;
+    }
+  }
+
+  Options opt_;
+  Controller& controller_;
+  hal::CanBus& bus_;
+  protocol::FrameDecoder<N> decoder_;
+  JointFeedback<T, N> feedback_;
+  Supervisor supervisor_;
+  TorqueLimiter<T, kN> limiter_{};
+  ConfigStatus config_{};
+  LoopStats stats_{};
+  JointMeasurement<T, kN> last_y_{};
+  Vec<T, kN> last_tau_Nm_ = Vec<T, kN>::Zero();
+  Tick last_tick_ = 0;
+  Tick run_start_ = 0;
+  bool has_ticked_ = false;
+};
+
+}  // namespace fj

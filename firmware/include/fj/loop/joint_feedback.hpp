@@ -1,0 +1,114 @@
+#pragma once
+// What the loop knows about each joint and its drive, built from accepted frames only. Every
+// value is a Sample carrying the tick it arrived in, so its age is data (fault 200 when stale).
+#include <array>
+#include <cstdint>
+
+#include "fj/hal/sample.hpp"
+#include "fj/loop/loop_options.hpp"
+#include "fj/loop/velocity_estimator.hpp"
+#include "fj/protocol/frame_decoder.hpp"
+#include "fj/protocol/sequence_tracker.hpp"
+
+namespace fj {
+
+template <class T>
+struct JointSample {
+  T position_rad = T(0);
+  T velocity_rad_s = T(0);
+};
+
+struct DriveStatus {
+  Sample<protocol::odrive::Heartbeat> heartbeat{};
+  std::uint32_t heartbeats = 0;
+};
+
+template <class T, std::size_t N>
+class JointFeedback {
+ public:
+  explicit JointFeedback(const LoopOptions<T, N>& options) : opt_(options) {
+    for (std::size_t j = 0; j < N; ++j) {
+      motor_estimator_[j].configure(options.estimator_bandwidth_rad_s, options.period_s);
+      link_estimator_[j].configure(options.estimator_bandwidth_rad_s, options.period_s);
+    }
+  }
+
+  // Forget every sample (after a restart of the run or a bus-off recovery).
+  void clear() {
+    for (std::size_t j = 0; j < N; ++j) {
+      motor_[j] = {};
+      link_[j] = {};
+      drive_[j] = {};
+      motor_estimator_[j].clear();
+      link_estimator_[j].clear();
+      link_sequence_[j].resynchronise();
+    }
+  }
+
+  // Once per tick before ingesting that tick's frames.
+  void predict() {
+    for (std::size_t j = 0; j < N; ++j) {
+      motor_estimator_[j].predict();
+      link_estimator_[j].predict();
+    }
+  }
+
+  // One accepted frame. Returns the number of link frames found lost (sequence gaps).
+  std::uint32_t ingest(const protocol::DecodedFrame& d, Tick now) {
+    if (const auto* m = std::get_if<protocol::EncoderEstimatesMsg>(&d.content)) {
+      const auto& conv = opt_.drives[m->joint];
+      const T pos = conv.joint_position_rad(m->estimates.position_rev);
+      motor_estimator_[m->joint].correct(pos);
+      const T vel = opt_.motor_velocity == VelocitySource::kReported
+                        ? conv.joint_velocity_rad_s(m->estimates.velocity_rev_s)
+                        : motor_estimator_[m->joint].velocity();
+      motor_[m->joint] = Sample<JointSample<T>>::at({pos, vel}, now);
+    } else if (const auto* l = std::get_if<protocol::LinkEncoderMsg>(&d.content)) {
+      const auto& cfg = opt_.bus.link_encoders[l->joint];
+      const std::uint32_t lost = link_sequence_[l->joint].update(l->state.sequence);
+      const T pos = cfg.template position_rad<T>(l->state.position_counts);
+      link_estimator_[l->joint].correct(pos);
+      const T vel = opt_.link_velocity == VelocitySource::kReported
+                        ? cfg.template velocity_rad_s<T>(l->state.velocity_raw)
+                        : link_estimator_[l->joint].velocity();
+      link_[l->joint] = Sample<JointSample<T>>::at({pos, vel}, now);
+      return lost;
+    } else if (const auto* h = std::get_if<protocol::HeartbeatMsg>(&d.content)) {
+      drive_[h->joint].heartbeat = Sample<protocol::odrive::Heartbeat>::at(h->heartbeat, now);
+      ++drive_[h->joint].heartbeats;
+    }
+    return 0;
+  }
+
+  const Sample<JointSample<T>>& motor(std::size_t j) const { return motor_[j]; }
+  const Sample<JointSample<T>>& link(std::size_t j) const { return link_[j]; }
+  const DriveStatus& drive(std::size_t j) const { return drive_[j]; }
+  std::uint32_t link_frames_lost() const {
+    std::uint32_t n = 0;
+    for (const auto& s : link_sequence_) n += s.frames_lost();
+    return n;
+  }
+
+  // The oldest feedback age over all joints and both sensors (kNeverTick if any is missing).
+  Tick oldest_feedback_age(Tick now) const {
+    Tick worst = 0;
+    for (std::size_t j = 0; j < N; ++j) {
+      const Tick a = motor_[j].age(now);
+      const Tick b = link_[j].age(now);
+      worst = a > worst ? a : worst;
+      worst = b > worst ? b : worst;
+    }
+    return worst;
+  }
+
+ private:
+  LoopOptions<T, N> opt_;
+  std::array<Sample<JointSample<T>>, N> motor_{};
+  std::array<Sample<JointSample<T>>, N> link_{};
+  std::array<DriveStatus, N> drive_{};
+  std::array<VelocityEstimator<T>, N> motor_estimator_{};
+  std::array<VelocityEstimator<T>, N> link_estimator_{};
+  std::array<protocol::SequenceTracker, N> link_sequence_{};
+};
+
+}  // namespace fj

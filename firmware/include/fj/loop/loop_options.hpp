@@ -1,0 +1,73 @@
+#pragma once
+// Everything the firmware loop is built from, in one options struct with documented units and
+// defaults, validated once by the composition root (FirmwareLoop's constructor).
+#include <array>
+#include <cstdint>
+
+#include "fj/config_status.hpp"
+#include "fj/math/checks.hpp"
+#include "fj/math/types.hpp"
+#include "fj/protocol/bus_layout.hpp"
+#include "fj/protocol/drive_conversion.hpp"
+
+namespace fj {
+
+enum class VelocitySource : std::uint8_t {
+  kReported = 0,   // use the velocity the sensor sends (drive estimate, link encoder field)
+  kEstimated = 1,  // estimate from positions (VelocityEstimator)
+};
+
+template <class T, std::size_t N>
+struct LoopOptions {
+  static constexpr int kN = static_cast<int>(N);
+
+  T period_s = T(0.001);
+  protocol::BusLayout<N> bus{};
+  std::array<protocol::DriveConversion<T>, N> drives{};
+
+  // Feedback older than this many ticks is stale: SafeStop (fault 200). Default 3: the bus-load
+  // analysis (docs/can/protocol.md) shows a link frame may arrive one full period late, so 1 is
+  // too strict; 3 tolerates one lost frame in a row plus that delay.
+  std::uint32_t stale_after_ticks = 3;
+  // No heartbeat from a drive for this long: fault 300. Drives send one every 100 ms by default;
+  // 250 ms tolerates one lost heartbeat.
+  std::uint32_t heartbeat_timeout_ticks = 250;
+  // Enable must complete (every drive reports closed loop) within this: fault 305.
+  std::uint32_t enable_timeout_ticks = 1000;
+  // Set_Axis_State is repeated this often while enabling (a lost request is retried).
+  std::uint32_t enable_retry_ticks = 50;
+  // More than this many consecutive periods missed between two ticks: SafeStop (fault 201).
+  std::uint32_t max_missed_ticks = 2;
+  // Enter Enable automatically when the drives are up (false: wait for request_enable()).
+  bool auto_enable = true;
+
+  Vec<T, kN> torque_limit_Nm = Vec<T, kN>::Constant(T(50));
+  Vec<T, kN> torque_slew_Nm_per_s = Vec<T, kN>::Constant(T(1e5));
+
+  VelocitySource motor_velocity = VelocitySource::kReported;
+  VelocitySource link_velocity = VelocitySource::kReported;
+  T estimator_bandwidth_rad_s = T(250);
+
+  ConfigStatus validate() const {
+    const ConfigStatus base = first_error(
+        {check_finite_positive(period_s, "loop.period_s"), bus.validate(),
+         check_all_positive(torque_limit_Nm, "loop.torque_limit_Nm"),
+         check_all_positive(torque_slew_Nm_per_s, "loop.torque_slew_Nm_per_s"),
+         check_finite_positive(estimator_bandwidth_rad_s, "loop.estimator_bandwidth_rad_s")});
+    if (!base.ok()) return base;
+    for (const auto& d : drives) {
+      const ConfigStatus s = d.validate();
+      if (!s.ok()) return s;
+    }
+    if (estimator_bandwidth_rad_s * period_s > T(0.5))
+      return {ConfigError::kOutOfRange, "loop.estimator_bandwidth_rad_s (w T > 0.5)"};
+    if (stale_after_ticks == 0) return {ConfigError::kOutOfRange, "loop.stale_after_ticks"};
+    if (heartbeat_timeout_ticks == 0)
+      return {ConfigError::kOutOfRange, "loop.heartbeat_timeout_ticks"};
+    if (enable_timeout_ticks == 0 || enable_retry_ticks == 0)
+      return {ConfigError::kOutOfRange, "loop.enable_timeout_ticks"};
+    return {};
+  }
+};
+
+}  // namespace fj

@@ -1,0 +1,23 @@
+#pragma once
+// Counters of the loop, for telemetry and tests. All saturate rather than wrap.
+#include <cstdint>
+
+namespace fj {
+
+struct LoopStats {
+  std::uint64_t ticks = 0;
+  std::uint64_t run_ticks = 0;
+  std::uint32_t missed_ticks = 0;       // periods skipped between ticks (overruns)
+  std::uint32_t frames_received = 0;
+  std::uint32_t frames_accepted = 0;
+  std::uint32_t frames_rejected = 0;
+  std::uint32_t frames_sent = 0;
+  std::uint32_t send_busy = 0;          // transmit queue full: frame not sent this tick
+  std::uint32_t send_error = 0;
+  std::uint32_t rx_drain_limit_hits = 0;  // more frames waiting than one tick may drain
+  std::uint32_t link_frames_lost = 0;   // link encoder sequence gaps
+  std::uint32_t torque_saturated_ticks = 0;
+  std::uint32_t torque_slew_limited_ticks = 0;
+};
+
+}  // namespace fj

@@ -1,0 +1,211 @@
+#pragma once
+// The loop's supervisor: one state machine, one latched fault (fj::Fault, hal/fault.hpp).
+//
+//   Boot ──(options valid)──▶ WaitForDrives ──(all heartbeats, no drive error, feedback fresh,
+//        │                          ▲          auto_enable or request_enable)──▶ Enable
+//        └─(invalid options: kInvalidConfig, stays in Boot)                        │
+//                                   │                      (every drive closed loop)│
+//   Fault ◀── any 3xx fault ── Run ◀───────────────────────────────────────────────┘
+//     │                        │  ▲
+//     │                        │  └── request_resume(), feedback fresh again (restarts the run)
+//     │                        └──▶ SafeStop (2xx: stale feedback, deadline overrun)
+//     └── request_recovery(): Clear_Errors (and bus-off recovery) ──▶ WaitForDrives
+//
+// Reactions: Run sends the controller's torque; Enable and SafeStop send zero torque (drives
+// stay armed, their watchdogs stay fed); entering Fault sends Estop to every drive, repeated every
+// estop_repeat_ticks while in Fault. A 3xx fault raised in SafeStop escalates to Fault. The first
+// latched fault is kept until recovery; later ones are counted.
+#include <cstdint>
+
+#include "fj/hal/fault.hpp"
+#include "fj/hal/tick.hpp"
+
+namespace fj {
+
+// Stable numbers (logs, summaries).
+enum class LoopState : std::uint8_t {
+  kBoot = 0,
+  kWaitForDrives = 1,
+  kEnable = 2,
+  kRun = 3,
+  kSafeStop = 4,
+  kFault = 5,
+};
+
+constexpr const char* describe(LoopState s) {
+  switch (s) {
+    case LoopState::kBoot: return "Boot";
+    case LoopState::kWaitForDrives: return "WaitForDrives";
+    case LoopState::kEnable: return "Enable";
+    case LoopState::kRun: return "Run";
+    case LoopState::kSafeStop: return "SafeStop";
+    case LoopState::kFault: return "Fault";
+  }
+  return "unknown";
+}
+
+// What the loop observed this tick, before running the controller.
+struct SupervisorInputs {
+  Tick now = 0;
+  bool options_valid = true;
+  bool all_heartbeats_fresh = false;
+  bool any_drive_error = false;
+  bool all_drives_closed_loop = false;
+  bool feedback_fresh = false;
+  bool bus_off = false;
+  std::uint32_t missed_ticks = 0;  // periods skipped since the previous tick
+};
+
+struct SupervisorActions {
+  bool send_enable = false;        // Set_Axis_State(closed loop) to every drive
+  bool send_torque = false;        // the controller's torque (state Run)
+  bool send_zero_torque = false;   // zero torque (Enable, SafeStop)
+  bool send_estop = false;         // Estop to every drive
+  bool send_clear_errors = false;  // Clear_Errors to every drive
+  bool recover_bus = false;        // ask the CAN controller to leave bus-off
+  bool start_run = false;          // reset the controller and its clock: t = 0 now
+};
+
+struct SupervisorTimeouts {
+  std::uint32_t heartbeat_timeout_ticks = 250;
+  std::uint32_t enable_timeout_ticks = 1000;
+  std::uint32_t enable_retry_ticks = 50;
+  std::uint32_t max_missed_ticks = 2;
+  std::uint32_t estop_repeat_ticks = 100;
+  bool auto_enable = true;
+};
+
+class Supervisor {
+ public:
+  explicit Supervisor(const SupervisorTimeouts& t) : t_(t) {}
+
+  LoopState state() const { return state_; }
+  Fault latched_fault() const { return latched_; }
+  std::uint32_t faults_raised() const { return faults_raised_; }
+  std::uint32_t transitions() const { return transitions_; }
+
+  /// Context: any (sets a flag read by the next update()).
+  void request_enable() { enable_requested_ = true; }
+  void request_resume() { resume_requested_ = true; }
+  void request_recovery() { recovery_requested_ = true; }
+
+  // Raise a fault observed this tick (also used for faults found after the controller ran).
+  void raise(Fault f, Tick now) {
+    if (f == Fault::kNone || !is_latched(f)) return;
+    ++faults_raised_;
+    const bool hard = severity(f) >= FaultSeverity::kFault;
+    if (state_ == LoopState::kFault) return;
+    if (state_ == LoopState::kSafeStop && !hard) return;
+    if (state_ == LoopState::kBoot && !hard) return;
+    latched_ = f;
+    enter(hard ? LoopState::kFault : LoopState::kSafeStop, now);
+    pending_estop_ = hard;
+  }
+
+  SupervisorActions update(const SupervisorInputs& in) {
+    SupervisorActions a;
+    const Tick in_state = ticks_since(in.now, entered_);
+    if (!in.options_valid) {
+      latched_ = Fault::kInvalidConfig;
+      state_ = LoopState::kBoot;
+      return a;
+    }
+    // Faults that apply in every active state.
+    // (In WaitForDrives a drive error or a missing heartbeat only blocks enabling.)
+    if (state_ != LoopState::kBoot && state_ != LoopState::kFault) {
+      if (in.bus_off) raise(Fault::kBusOff, in.now);
+    }
+    if (state_ == LoopState::kRun || state_ == LoopState::kEnable || state_ == LoopState::kSafeStop) {
+      if (in.any_drive_error) raise(Fault::kDriveReportsError, in.now);
+      if (!in.all_heartbeats_fresh) raise(Fault::kDriveHeartbeatLost, in.now);
+    }
+    if (state_ == LoopState::kRun) {
+      if (!in.all_drives_closed_loop) raise(Fault::kDriveLeftClosedLoop, in.now);
+      if (!in.feedback_fresh) raise(Fault::kFeedbackStale, in.now);
+      if (in.missed_ticks > t_.max_missed_ticks) raise(Fault::kDeadlineOverrun, in.now);
+    }
+
+    switch (state_) {
+      case LoopState::kBoot:
+        enter(LoopState::kWaitForDrives, in.now);
+        break;
+      case LoopState::kWaitForDrives:
+        if (in.all_heartbeats_fresh && !in.any_drive_error && in.feedback_fresh &&
+            (t_.auto_enable || enable_requested_)) {
+          enable_requested_ = false;
+          enter(LoopState::kEnable, in.now);
+          a.send_enable = true;
+        }
+        break;
+      case LoopState::kEnable:
+        a.send_zero_torque = true;
+        if (in.all_drives_closed_loop && in.feedback_fresh) {
+          enter(LoopState::kRun, in.now);
+          a.start_run = true;
+          a.send_zero_torque = false;
+          a.send_torque = true;
+        } else if (in_state >= t_.enable_timeout_ticks) {
+          raise(Fault::kDriveEnableTimeout, in.now);
+        } else if (in_state % t_.enable_retry_ticks == 0) {
+          a.send_enable = true;
+        }
+        break;
+      case LoopState::kRun:
+        a.send_torque = true;
+        break;
+      case LoopState::kSafeStop:
+        a.send_zero_torque = true;
+        if (resume_requested_ && in.feedback_fresh && in.all_drives_closed_loop) {
+          resume_requested_ = false;
+          latched_ = Fault::kNone;
+          enter(LoopState::kRun, in.now);
+          a.start_run = true;
+          a.send_zero_torque = false;
+          a.send_torque = true;
+        }
+        break;
+      case LoopState::kFault:
+        if (recovery_requested_) {
+          recovery_requested_ = false;
+          latched_ = Fault::kNone;
+          a.send_clear_errors = true;
+          a.recover_bus = true;
+          enter(LoopState::kWaitForDrives, in.now);
+        } else if (pending_estop_ || in_state % t_.estop_repeat_ticks == 0) {
+          a.send_estop = true;
+        }
+        pending_estop_ = false;
+        break;
+    }
+    // A fault raised during this update (e.g. enable timeout) must stop torque at once.
+    if (state_ == LoopState::kFault) {
+      a.send_torque = a.send_zero_torque = a.start_run = false;
+      if (pending_estop_) a.send_estop = true;
+      pending_estop_ = false;
+    } else if (state_ == LoopState::kSafeStop) {
+      a.send_torque = a.start_run = false;
+      a.send_zero_torque = true;
+    }
+    return a;
+  }
+
+ private:
+  void enter(LoopState s, Tick now) {
+    if (s != state_) ++transitions_;
+    state_ = s;
+    entered_ = now;
+  }
+
+  SupervisorTimeouts t_;
+  LoopState state_ = LoopState::kBoot;
+  Fault latched_ = Fault::kNone;
+  Tick entered_ = 0;
+  std::uint32_t faults_raised_ = 0;
+  std::uint32_t transitions_ = 0;
+  bool enable_requested_ = false;
+  bool resume_requested_ = false;
+  bool recovery_requested_ = false;
+  bool pending_estop_ = false;
+};
+
+}  // namespace fj

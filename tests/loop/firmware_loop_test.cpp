@@ -1,0 +1,248 @@
+// The firmware loop against a scripted bus: bring-up, torque frames, faults and recovery,
+// malformed frames, saturation, and no heap in tick().
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "alloc_trap.hpp"
+#include "fake_bus.hpp"
+#include "fj/control/nonadaptive_controller.hpp"
+#include "fj/loop/firmware_loop.hpp"
+#include "fj/model/two_link_planar_arm.hpp"
+
+namespace fj {
+namespace {
+
+namespace od = protocol::odrive;
+using Arm = TwoLinkPlanarArm<double>;
+using Ctrl = NonadaptiveController<Arm>;
+
+LoopOptions<double, 2> options() {
+  LoopOptions<double, 2> o;
+  o.bus = protocol::reference_two_joint_layout();
+  for (auto& e : o.bus.link_encoders) {
+    e.counts_per_rev = 1u << 20;
+    e.max_position_counts = (1 << 20) - 1;
+  }
+  o.drives[0].gear_ratio = 100;
+  o.drives[1].gear_ratio = 100;
+  return o;
+}
+
+bool is_cmd(const hal::CanFrame& f, od::Cmd cmd) { return od::cmd_of(f.id) == static_cast<std::uint8_t>(cmd); }
+
+Ctrl make_controller() {
+  const TrackingGains<double, 2> gains;
+  return Ctrl(Arm::from_physical(TwoLinkPhysicalParams<double>()), paper_trajectory<double>(), gains, 1e-3);
+}
+
+// Plays the drives and link encoders: answers Set_Axis_State, sends feedback every tick.
+struct Harness {
+  test::FakeBus bus;
+  LoopOptions<double, 2> opt = options();
+  Ctrl ctrl = make_controller();
+  FirmwareLoop<Ctrl> loop{opt, ctrl, bus};
+  std::array<od::AxisState, 2> axis_state{od::AxisState::kIdle, od::AxisState::kIdle};
+  std::array<std::uint32_t, 2> axis_error{0, 0};
+  std::uint8_t seq = 0;
+  bool feedback = true;
+  bool heartbeats = true;
+  Tick now = 0;
+  std::array<double, 2> ql{1.1, 1.1}, qm{1.16, 1.12};
+
+  void publish() {
+    for (std::size_t j = 0; j < 2; ++j) {
+      const std::uint8_t node = opt.bus.drive_node_ids[j];
+      if (heartbeats && now % 10 == 0) {
+        od::Heartbeat hb;
+        hb.axis_error = axis_error[j];
+        hb.axis_state = axis_state[j];
+        bus.push(od::encode_heartbeat(node, hb));
+      }
+      if (!feedback) continue;
+      const od::EncoderEstimates est{opt.drives[j].motor_position_rev(qm[j]), 0.0f};
+      bus.push(*od::encode_encoder_estimates(node, est));
+      protocol::link::LinkEncoderState s;
+      s.position_counts = static_cast<std::int32_t>(std::lround(ql[j] / (2 * M_PI) * (1 << 20)));
+      s.sequence = seq;
+      bus.push(protocol::link::encode_link_encoder_state(opt.bus.link_encoders[j].node_id, s));
+    }
+    ++seq;
+  }
+  void react_to_sent() {
+    for (std::size_t i = 0; i < bus.sent_count(); ++i) {
+      const auto& f = bus.sent(i);
+      const std::size_t j = od::node_of(f.id) == opt.bus.drive_node_ids[0] ? 0 : 1;
+      if (is_cmd(f, od::Cmd::kSetAxisState)) axis_state[j] = od::AxisState::kClosedLoopControl;
+      if (is_cmd(f, od::Cmd::kEstop)) axis_state[j] = od::AxisState::kIdle;
+      if (is_cmd(f, od::Cmd::kClearErrors)) axis_error[j] = 0;
+    }
+  }
+  void step() {
+    publish();
+    bus.clear_sent();
+    loop.tick(now++);
+    react_to_sent();
+  }
+  int count_sent(od::Cmd cmd) const {
+    int n = 0;
+    for (std::size_t i = 0; i < bus.sent_count(); ++i) n += is_cmd(bus.sent(i), cmd);
+    return n;
+  }
+  void run_until(LoopState s, int max_ticks = 200) {
+    for (int i = 0; i < max_ticks && loop.state() != s; ++i) step();
+    ASSERT_EQ(loop.state(), s);
+  }
+};
+
+TEST(FirmwareLoop, BringsUpTheDrivesAndSendsOneTorqueFramePerDrivePerTick) {
+  Harness h;
+  ASSERT_TRUE(h.loop.config_status().ok());
+  h.run_until(LoopState::kRun);
+  h.step();
+  EXPECT_EQ(h.count_sent(od::Cmd::kSetInputTorque), 2);
+  EXPECT_EQ(h.bus.sent_count(), 2u);
+  // The torque on the wire is the controller's joint torque divided by the gear ratio.
+  const auto t0 = od::decode_set_input_torque(h.bus.sent(0));
+  ASSERT_TRUE(t0.ok());
+  EXPECT_NEAR(static_cast<double>(*t0.get()) * 100.0, h.loop.last_torque_Nm()(0), 1e-4 * std::fabs(h.loop.last_torque_Nm()(0)));
+  EXPECT_EQ(h.loop.stats().frames_rejected, 0u);
+}
+
+TEST(FirmwareLoop, StoppedFeedbackGivesSafeStopWithinTheStaleTicksAndZeroTorque) {
+  Harness h;
+  h.run_until(LoopState::kRun);
+  h.step();
+  h.feedback = false;
+  int ticks = 0;
+  while (h.loop.state() == LoopState::kRun && ticks < 50) {
+    h.step();
+    ++ticks;
+  }
+  EXPECT_EQ(h.loop.state(), LoopState::kSafeStop);
+  EXPECT_EQ(h.loop.latched_fault(), Fault::kFeedbackStale);
+  EXPECT_LE(ticks, static_cast<int>(h.opt.stale_after_ticks) + 1);
+  ASSERT_EQ(h.count_sent(od::Cmd::kSetInputTorque), 2);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(*od::decode_set_input_torque(h.bus.sent(i)).get(), 0.0f);
+  // Feedback back and a resume request: the run restarts.
+  h.feedback = true;
+  h.step();
+  EXPECT_EQ(h.loop.state(), LoopState::kSafeStop);
+  h.loop.request_resume();
+  h.step();
+  EXPECT_EQ(h.loop.state(), LoopState::kRun);
+}
+
+TEST(FirmwareLoop, HeartbeatLossIsAFaultWithEstopAndRecoveryClearsErrors) {
+  Harness h;
+  h.run_until(LoopState::kRun);
+  h.heartbeats = false;
+  h.run_until(LoopState::kFault, 400);
+  EXPECT_EQ(h.loop.latched_fault(), Fault::kDriveHeartbeatLost);
+  h.heartbeats = true;
+  h.step();
+  h.loop.request_recovery();
+  h.step();
+  EXPECT_EQ(h.count_sent(od::Cmd::kClearErrors), 2);
+  h.run_until(LoopState::kRun);
+}
+
+TEST(FirmwareLoop, DriveErrorAndBusOffAreFaultsAndRecover) {
+  Harness h;
+  h.run_until(LoopState::kRun);
+  h.axis_error[1] = 0x100;
+  h.run_until(LoopState::kFault, 20);
+  EXPECT_EQ(h.loop.latched_fault(), Fault::kDriveReportsError);
+  EXPECT_EQ(h.count_sent(od::Cmd::kEstop), 2);  // sent in the tick that latched the fault
+  h.loop.request_recovery();
+  h.step();
+  h.run_until(LoopState::kRun);
+
+  h.bus.set_state(hal::BusState::kBusOff);
+  h.step();
+  EXPECT_EQ(h.loop.state(), LoopState::kFault);
+  EXPECT_EQ(h.loop.latched_fault(), Fault::kBusOff);
+  h.loop.request_recovery();
+  h.step();
+  EXPECT_EQ(h.bus.recovery_requests, 1);
+  h.run_until(LoopState::kRun);
+}
+
+TEST(FirmwareLoop, MalformedFramesAreRejectedCountedAndNeverUsed) {
+  Harness h;
+  h.run_until(LoopState::kRun);
+  const double ql_before = h.loop.last_measurement().qm_rad(0);
+  hal::CanFrame nan_frame = *od::encode_encoder_estimates(0, {1.0f, 0.0f});
+  const float nan = std::nanf("");
+  std::memcpy(nan_frame.data.data(), &nan, 4);
+  h.feedback = false;  // only the bad frame this tick
+  h.bus.push(nan_frame);
+  hal::CanFrame short_frame = nan_frame;
+  short_frame.dlc = 7;
+  h.bus.push(short_frame);
+  h.step();
+  EXPECT_EQ(h.loop.stats().frames_rejected, 2u);
+  EXPECT_EQ(h.loop.reject_counters().total_rejected(), 2u);
+  EXPECT_TRUE(std::isfinite(h.loop.last_measurement().qm_rad(0)));
+  EXPECT_EQ(h.loop.last_measurement().qm_rad(0), ql_before);
+}
+
+TEST(FirmwareLoop, TorqueIsSaturatedAndSlewLimited) {
+  Harness h;
+  h.opt.torque_limit_Nm << 0.5, 0.5;
+  h.opt.torque_slew_Nm_per_s << 100, 100;  // 0.1 N m per tick
+  FirmwareLoop<Ctrl> loop(h.opt, h.ctrl, h.bus);
+  // Drive the second loop by hand with the same harness feedback.
+  for (int i = 0; i < 100 && loop.state() != LoopState::kRun; ++i) {
+    h.publish();
+    h.bus.clear_sent();
+    loop.tick(h.now++);
+    h.react_to_sent();
+  }
+  ASSERT_EQ(loop.state(), LoopState::kRun);
+  double prev = loop.last_torque_Nm()(0);
+  for (int i = 0; i < 20; ++i) {
+    h.publish();
+    loop.tick(h.now++);
+    const auto& tau = loop.last_torque_Nm();
+    EXPECT_LE(tau.cwiseAbs().maxCoeff(), 0.5 + 1e-12);
+    EXPECT_LE(std::fabs(tau(0) - prev), 0.1 + 1e-12);
+    prev = tau(0);
+  }
+  EXPECT_GT(loop.stats().torque_saturated_ticks + loop.stats().torque_slew_limited_ticks, 0u);
+}
+
+TEST(FirmwareLoop, MissedPeriodsAreCountedAndBeyondTheLimitSafeStop) {
+  Harness h;
+  h.run_until(LoopState::kRun);
+  h.now += 5;  // five periods skipped
+  h.step();
+  EXPECT_EQ(h.loop.stats().missed_ticks, 5u);
+  EXPECT_EQ(h.loop.latched_fault(), Fault::kDeadlineOverrun);
+}
+
+TEST(FirmwareLoop, InvalidOptionsNeverLeaveBoot) {
+  Harness h;
+  h.opt.period_s = -1;
+  FirmwareLoop<Ctrl> loop(h.opt, h.ctrl, h.bus);
+  EXPECT_FALSE(loop.config_status().ok());
+  for (int i = 0; i < 10; ++i) {
+    h.publish();
+    h.bus.clear_sent();
+    loop.tick(h.now++);
+    EXPECT_EQ(h.bus.sent_count(), 0u);
+  }
+  EXPECT_EQ(loop.latched_fault(), Fault::kInvalidConfig);
+}
+
+TEST(FirmwareLoop, TickDoesNotTouchTheHeap) {
+  Harness h;
+  h.run_until(LoopState::kRun);
+  fj::test::NoHeapScope scope;
+  for (int i = 0; i < 200; ++i) h.step();
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(h.loop.state(), LoopState::kRun);
+}
+
+}  // namespace
+}  // namespace fj

@@ -29,3 +29,11 @@ if(FJ_BUILD_HOST)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Bare-metal builds (presets cortex-m4f, cortex-m7; FJ_BUILD_HOST=OFF): the QEMU MPS2 board
+# port and the processor-in-the-loop images with their budget tests.
+if(CMAKE_CROSSCOMPILING AND FJ_TARGET_CORE)
+  add_subdirectory(firmware/board/qemu_mps2)
+  enable_testing()
+  add_subdirectory(tests/pil)
+endif()

@@ -1,5 +1,8 @@
 # Thin wrapper: the README's two commands. Every target first installs what is missing.
 PRESETS ?= host-release host-debug host-asan
+# Cross builds for the emulated MCUs; their pil tests compare against host-release's fj-sim,
+# so they run after the host presets.
+TARGET_PRESETS ?= cortex-m4f cortex-m7
 JOBS ?= $(shell nproc)
 PYTHON ?= /usr/bin/python3
 DEMO_DIR := build/demo
@@ -21,7 +24,7 @@ demo: build
 	@echo "demo: figures in $(DEMO_DIR)/"
 
 test: setup
-	@set -e; for p in $(PRESETS); do \
+	@set -e; for p in $(PRESETS) $(TARGET_PRESETS); do \
 	  echo "== preset $$p"; \
 	  cmake --preset $$p; \
 	  cmake --build --preset $$p -j $(JOBS); \

@@ -6,9 +6,14 @@ set -euo pipefail
 
 core_pkgs=(cmake make g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
            libgtest-dev libgmock-dev python3 python3-matplotlib python3-numpy)
-can_pkgs=(clang libclang-rt-14-dev python3-can python3-canmatrix)
+can_pkgs=(clang libclang-rt-14-dev python3-can python3-canmatrix
+          user-mode-linux kmod iproute2 can-utils)
+# Cortex-M cross build and processor-in-the-loop under QEMU (issue 5); python3-yaml reads the
+# scenario YAML when the PIL config header is generated.
+mcu_pkgs=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+          python3-yaml)
 
-want=("${core_pkgs[@]}" "${can_pkgs[@]}")
+want=("${core_pkgs[@]}" "${can_pkgs[@]}" "${mcu_pkgs[@]}")
 
 missing=()
 for p in "${want[@]}"; do

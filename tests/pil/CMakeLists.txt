@@ -1,0 +1,142 @@
+# Target images and their tests (bare-metal presets cortex-m4f and cortex-m7 only):
+#   fj-pil-paper-caseN   closed loop: controller in the SysTick tick, plant in the background
+#   fj-ctrl-paper-caseN  controller image: the tick alone, for the footprint/stack budgets
+#   fj-board-selftest, fj-board-fault   the board port's own checks
+# Every test runs QEMU or the binutils on the linked image; a test whose tool is missing exits
+# 77 and ctest reports it as skipped with the reason.
+find_program(FJ_QEMU_SYSTEM_ARM qemu-system-arm)
+find_program(FJ_ARM_NM arm-none-eabi-nm)
+find_program(FJ_ARM_OBJDUMP arm-none-eabi-objdump)
+find_program(FJ_ARM_SIZE arm-none-eabi-size)
+set(FJ_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 (sees python3-yaml)")
+set(FJ_HOST_SIM ${PROJECT_SOURCE_DIR}/build/host-release/host_sim/fj-sim CACHE FILEPATH
+    "Host fj-sim (double) that the PIL runs are compared with")
+set(FJ_PIL_DURATION_S 3 CACHE STRING "Simulated seconds per PIL run")
+set(FJ_PIL_TRACE_TICKS 300 CACHE STRING "Leading ticks printed by the PIL image for the close comparison")
+# -icount shift=0: 1 instruction = 1 ns of virtual time, so a 1 ms period holds 10^6
+# instructions (enough for the soft-double RK4 plant on the M4F between ticks) and SysTick
+# (25 MHz) counts once per 40 instructions.
+set(FJ_QEMU_ICOUNT_SHIFT 0 CACHE STRING "QEMU -icount shift for target runs")
+if(FJ_TARGET_CORE STREQUAL "cortex-m4f")
+  set(FJ_PIL_SCALAR float)
+  set(FJ_BENCH_CLOCK_HZ 168000000 CACHE STRING "Core clock for the loop-rate estimate (STM32F4-class M4F)")
+else()
+  set(FJ_PIL_SCALAR double)
+  set(FJ_BENCH_CLOCK_HZ 400000000 CACHE STRING "Core clock for the loop-rate estimate (STM32H7-class M7)")
+endif()
+
+set(scenario_dir ${PROJECT_SOURCE_DIR}/host_sim/scenarios)
+set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${gen_dir}/paper_scenarios.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+  COMMAND ${FJ_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen_scenario_header.py ${gen_dir}/paper_scenarios.hpp
+          kPaperCase1=${scenario_dir}/paper-case1.yaml kPaperCase2=${scenario_dir}/paper-case2.yaml
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gen_scenario_header.py ${scenario_dir}/paper-case1.yaml
+          ${scenario_dir}/paper-case2.yaml
+  COMMENT "Generating the PIL scenario header from the paper YAML")
+add_custom_target(fj_pil_scenarios DEPENDS ${gen_dir}/paper_scenarios.hpp)
+
+# Per-function stack limit (-Wstack-usage, an error with -Werror): a frame above this is a
+# design change to review, not a silent growth. The tick's whole call tree is bounded by the
+# stack test against budgets.json.
+set(FJ_STACK_USAGE_WARN_BYTES 1024)
+
+function(fj_add_target_image name)
+  cmake_parse_arguments(A "" "MAIN_STACK_BYTES;STACK_WARN_BYTES" "SOURCES;DEFINES" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  set_target_properties(${name} PROPERTIES SUFFIX .elf)
+  target_link_libraries(${name} PRIVATE fj_board_qemu_mps2 fj_core fj_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${gen_dir}
+                             ${PROJECT_SOURCE_DIR}/host_sim/include)
+  target_compile_definitions(${name} PRIVATE ${A_DEFINES})
+  target_compile_options(${name} PRIVATE -fstack-usage -fcallgraph-info=su
+                         -Wstack-usage=${A_STACK_WARN_BYTES})
+  target_link_options(${name} PRIVATE -Wl,-Map=$<TARGET_FILE:${name}>.map
+                      -Wl,--defsym=__main_stack_size=${A_MAIN_STACK_BYTES})
+  add_dependencies(${name} fj_pil_scenarios)
+endfunction()
+
+set(core ${FJ_TARGET_CORE})
+set(tools ${CMAKE_CURRENT_SOURCE_DIR})
+set(board_obj_dir ${PROJECT_BINARY_DIR}/firmware/board/qemu_mps2/CMakeFiles/fj_board_qemu_mps2.dir)
+set(qemu_args --qemu ${FJ_QEMU_SYSTEM_ARM} --machine ${FJ_QEMU_MACHINE} --icount-shift ${FJ_QEMU_ICOUNT_SHIFT})
+set(budgets ${CMAKE_CURRENT_SOURCE_DIR}/budgets.json)
+
+function(fj_add_image_test name label)
+  add_test(NAME ${name} COMMAND ${FJ_PYTHON} ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS "${label}" SKIP_RETURN_CODE 77 TIMEOUT 600)
+endfunction()
+
+foreach(n 1 2)
+  set(scenario paper-case${n})
+  set(common_defs FJ_PIL_SCALAR=${FJ_PIL_SCALAR} FJ_PIL_SCENARIO=kPaperCase${n})
+  fj_add_target_image(fj-pil-${scenario} SOURCES src/pil_main.cpp MAIN_STACK_BYTES 8192
+    STACK_WARN_BYTES 2048
+    DEFINES ${common_defs} FJ_PIL_DURATION_S=${FJ_PIL_DURATION_S} FJ_PIL_TRACE_TICKS=${FJ_PIL_TRACE_TICKS})
+  # Main stack = background worst path (the constructors) + the tick, measured by
+  # check_stack.py (M4F: 952 + 1716 B, M7: 1848 + 3204 B for case 2); the test fails if the
+  # reservation no longer holds both.
+  if(core STREQUAL "cortex-m4f")
+    set(ctrl_stack_bytes 4096)
+  else()
+    set(ctrl_stack_bytes 6144)
+  endif()
+  fj_add_target_image(fj-ctrl-${scenario} SOURCES src/controller_image_main.cpp
+    MAIN_STACK_BYTES ${ctrl_stack_bytes} STACK_WARN_BYTES ${FJ_STACK_USAGE_WARN_BYTES}
+    DEFINES ${common_defs} FJ_CTRL_TICKS=1000)
+
+  set(pil_img $<TARGET_FILE:fj-pil-${scenario}>)
+  set(ctrl_img $<TARGET_FILE:fj-ctrl-${scenario}>)
+  fj_add_image_test(pil.${core}.${scenario}.matches_host pil ${tools}/run_pil.py ${qemu_args}
+    --image ${pil_img} --fj-sim ${FJ_HOST_SIM} --scenario ${scenario} --duration ${FJ_PIL_DURATION_S}
+    --tolerances ${tools}/pil_tolerances.json --core ${core}
+    --out ${CMAKE_CURRENT_BINARY_DIR}/pil-out/${scenario})
+  fj_add_image_test(bench.${core}.${scenario}.instructions_per_tick "pil;bench" ${tools}/run_bench.py
+    ${qemu_args} --image ${pil_img} --scenario ${scenario} --core ${core}
+    --clock-hz ${FJ_BENCH_CLOCK_HZ} --headroom 0.5
+    --out ${CMAKE_CURRENT_BINARY_DIR}/bench/target_cost_${core}_${scenario}.json)
+  fj_add_image_test(pil.${core}.ctrl-${scenario}.runs pil ${tools}/run_image.py ${qemu_args}
+    --image ${ctrl_img} --expect-status 0 --expect-output "CTRL_IMAGE ticks=1000 faults=0")
+  foreach(img fj-pil-${scenario} fj-ctrl-${scenario})
+    fj_add_image_test(budget.${core}.${img}.no_heap_exceptions_rtti "pil;budget"
+      ${tools}/check_symbols.py --nm ${FJ_ARM_NM} --image $<TARGET_FILE:${img}>)
+  endforeach()
+  fj_add_image_test(budget.${core}.fj-ctrl-${scenario}.footprint "pil;budget" ${tools}/check_footprint.py
+    --size ${FJ_ARM_SIZE} --image ${ctrl_img} --budgets ${budgets} --core ${core}
+    --out ${CMAKE_CURRENT_BINARY_DIR}/bench/footprint_${core}_fj-ctrl-${scenario}.json)
+  fj_add_image_test(budget.${core}.fj-ctrl-${scenario}.tick_stack "pil;budget" ${tools}/check_stack.py
+    --objdump ${FJ_ARM_OBJDUMP} --image ${ctrl_img} --root SysTick_Handler
+    --su-dir ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/fj-ctrl-${scenario}.dir --su-dir ${board_obj_dir}
+    --budgets ${budgets} --core ${core} --budget-key fj-ctrl-${scenario}
+    --out ${CMAKE_CURRENT_BINARY_DIR}/bench/stack_${core}_fj-ctrl-${scenario}.json)
+  if(core STREQUAL "cortex-m4f")
+    fj_add_image_test(budget.${core}.fj-ctrl-${scenario}.no_soft_double_in_tick "pil;budget"
+      ${tools}/check_soft_double.py --objdump ${FJ_ARM_OBJDUMP} --image ${ctrl_img} --root SysTick_Handler)
+    fj_add_image_test(budget.${core}.fj-pil-${scenario}.no_soft_double_in_tick "pil;budget"
+      ${tools}/check_soft_double.py --objdump ${FJ_ARM_OBJDUMP} --image ${pil_img} --root SysTick_Handler)
+  endif()
+endforeach()
+
+fj_add_target_image(fj-board-selftest SOURCES src/board_selftest_main.cpp MAIN_STACK_BYTES 2048
+  STACK_WARN_BYTES ${FJ_STACK_USAGE_WARN_BYTES})
+fj_add_target_image(fj-board-fault SOURCES src/board_selftest_main.cpp MAIN_STACK_BYTES 2048
+  STACK_WARN_BYTES ${FJ_STACK_USAGE_WARN_BYTES} DEFINES FJ_SELFTEST_FAULT)
+fj_add_image_test(board.${core}.selftest pil ${tools}/run_image.py ${qemu_args}
+  --image $<TARGET_FILE:fj-board-selftest> --expect-status 0 --expect-output "SELFTEST systick_counts=")
+fj_add_image_test(board.${core}.hard_fault_exits_nonzero pil ${tools}/run_image.py ${qemu_args}
+  --image $<TARGET_FILE:fj-board-fault> --expect-status 3 --expect-output "fatal: hard fault pc=")
+
+# The checkers must fail on an image that breaks the rules (WILL_FAIL: these pass only when the
+# checker reports the violation).
+fj_add_target_image(fj-budget-canary SOURCES src/budget_canary_main.cpp MAIN_STACK_BYTES 2048
+  STACK_WARN_BYTES ${FJ_STACK_USAGE_WARN_BYTES})
+fj_add_image_test(budget.${core}.symbol_check_catches_heap "pil;budget" ${tools}/check_symbols.py
+  --nm ${FJ_ARM_NM} --image $<TARGET_FILE:fj-budget-canary>)
+set_tests_properties(budget.${core}.symbol_check_catches_heap PROPERTIES WILL_FAIL TRUE)
+if(core STREQUAL "cortex-m4f")
+  fj_add_image_test(budget.${core}.soft_double_check_catches_double "pil;budget"
+    ${tools}/check_soft_double.py --objdump ${FJ_ARM_OBJDUMP} --image $<TARGET_FILE:fj-budget-canary>
+    --root SysTick_Handler)
+  set_tests_properties(budget.${core}.soft_double_check_catches_double PROPERTIES WILL_FAIL TRUE)
+endif()

@@ -1,0 +1,128 @@
+#!/usr/bin/python3
+"""PIL test: runs a closed-loop image under QEMU and compares it with fj-sim (host, double).
+
+Two comparisons, with the limits of pil_tolerances.json (which says why they are what they
+are):
+  - close: the first N ticks of the trace, tick by tick (el_1, el_2, tau_1, tau_2, k), where
+    float and double runs must agree to accumulated rounding;
+  - loose: the summary statistics of the whole run (rms and max |e_l| per joint, max |tau|,
+    min |k|, k zero events), which stay close even where individual ticks around the k = 0
+    events differ.
+Writes OUT/comparison.json with every measured difference.
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+
+import armtools
+
+
+def parse_image_output(text):
+    summary, trace = None, []
+    for line in text.splitlines():
+        if line.startswith("PIL_SUMMARY "):
+            summary = json.loads(line[len("PIL_SUMMARY "):])
+        elif line.startswith("PIL_TRACE "):
+            trace.append([float(v) for v in line.split()[1:]])
+    return summary, trace
+
+
+def rel_diff(a, b):
+    return abs(a - b) / max(abs(b), 1e-300)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--qemu", required=True)
+    ap.add_argument("--machine", required=True)
+    ap.add_argument("--icount-shift", type=int, default=0)
+    ap.add_argument("--image", required=True)
+    ap.add_argument("--fj-sim", required=True)
+    ap.add_argument("--scenario", required=True)
+    ap.add_argument("--duration", required=True)
+    ap.add_argument("--tolerances", required=True)
+    ap.add_argument("--core", required=True)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    if not os.path.exists(a.fj_sim):
+        armtools.skip(f"host fj-sim not built at {a.fj_sim}; build it with `cmake --preset "
+                      "host-release && cmake --build --preset host-release --target fj-sim` "
+                      "or pass -DFJ_HOST_SIM=...")
+    os.makedirs(a.out, exist_ok=True)
+    status, out = armtools.run_qemu(a.qemu, a.machine, a.icount_shift, a.image)
+    with open(os.path.join(a.out, "image_output.txt"), "w", encoding="utf-8") as f:
+        f.write(out)
+    summary, trace = parse_image_output(out)
+    if summary is None:
+        armtools.fail(f"no PIL_SUMMARY line (status {status}):\n{out[-3000:]}")
+    if status != 0 or not summary["complete"]:
+        armtools.fail(f"image run incomplete (status {status}): {summary.get('stop_reason')}")
+
+    host_dir = os.path.join(a.out, "host")
+    subprocess.run([a.fj_sim, "--scenario", a.scenario, "--duration", a.duration, "--out", host_dir],
+                   check=True, stdout=subprocess.DEVNULL)
+    with open(os.path.join(host_dir, "summary.json"), encoding="utf-8") as f:
+        host = json.load(f)
+    with open(os.path.join(host_dir, "trace.csv"), encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    with open(a.tolerances, encoding="utf-8") as f:
+        tol = json.load(f)[summary["scalar"]]
+
+    errors = []
+    cmp = {"scenario": a.scenario, "core": a.core, "scalar": summary["scalar"],
+           "image": summary, "host": {k: host[k] for k in (
+               "ticks", "rms_error_rad", "max_abs_error_rad", "max_abs_torque_Nm", "min_abs_k",
+               "k_zero_events")}}
+    if summary["ticks"] != host["ticks"]:
+        errors.append(f"ticks {summary['ticks']} != host {host['ticks']}")
+
+    # Close: leading ticks.
+    cols = ["el_1", "el_2", "tau_1", "tau_2", "k"]
+    n = min(len(trace), len(rows), tol["close_ticks"])
+    worst = {c: 0.0 for c in cols}
+    for i in range(n):
+        if abs(trace[i][0] - float(rows[i]["t"])) > 1e-9:
+            errors.append(f"trace row {i}: t {trace[i][0]} != host {rows[i]['t']}")
+            break
+        for j, c in enumerate(cols):
+            worst[c] = max(worst[c], abs(trace[i][j + 1] - float(rows[i][c])))
+    cmp["close_ticks"] = n
+    cmp["close_max_abs_diff"] = worst
+    if n < tol["close_ticks"]:
+        errors.append(f"only {n} trace ticks to compare, want {tol['close_ticks']}")
+    for c in cols:
+        limit = tol["close_abs"][c]
+        if worst[c] > limit:
+            errors.append(f"first {n} ticks: max |diff| of {c} = {worst[c]:.3g} > {limit:.3g}")
+
+    # Loose: summary statistics.
+    loose = {}
+    for key in ("rms_error_rad", "max_abs_error_rad", "max_abs_torque_Nm"):
+        diffs = [rel_diff(x, y) for x, y in zip(summary[key], host[key])]
+        loose[key] = diffs
+        if max(diffs) > tol["summary_rel"][key]:
+            errors.append(f"{key}: relative diff {max(diffs):.3g} > {tol['summary_rel'][key]:.3g} "
+                          f"(image {summary[key]}, host {host[key]})")
+    loose["min_abs_k"] = rel_diff(summary["min_abs_k"], host["min_abs_k"])
+    if loose["min_abs_k"] > tol["summary_rel"]["min_abs_k"]:
+        errors.append(f"min_abs_k: relative diff {loose['min_abs_k']:.3g}")
+    dz = abs(summary["k_zero_events"] - host["k_zero_events"])
+    loose["k_zero_events_abs"] = dz
+    if dz > tol["k_zero_events_abs"]:
+        errors.append(f"k_zero_events {summary['k_zero_events']} vs host {host['k_zero_events']}")
+    cmp["summary_diff"] = loose
+    cmp["plant_late_ticks"] = summary["plant_late_ticks"]
+    cmp["passed"] = not errors
+    with open(os.path.join(a.out, "comparison.json"), "w", encoding="utf-8") as f:
+        json.dump(cmp, f, indent=2)
+    print(json.dumps({k: cmp[k] for k in ("close_ticks", "close_max_abs_diff", "summary_diff",
+                                          "plant_late_ticks")}, indent=2))
+    if errors:
+        armtools.fail("\n  ".join([f"{a.scenario} on {a.core} differs from the host:"] + errors))
+    print(f"ok: {a.scenario} on {a.core} ({summary['scalar']}) matches the host run")
+
+
+if __name__ == "__main__":
+    main()

@@ -10,3 +10,6 @@ target_compile_definitions(fj_sim PRIVATE FJ_SCENARIO_DIR="${CMAKE_CURRENT_SOURC
 
 add_executable(fj-sim src/fj_sim_main.cpp)
 target_link_libraries(fj-sim PRIVATE fj_sim CLI11::CLI11 fj_warnings)
+# Simulated hardware (issue 3, item 4): CAN bus, drives, link encoders, the lockstep rig.
+target_sources(fj_sim PRIVATE src/sim_can_bus.cpp src/sim_drive.cpp src/sim_link_encoder.cpp
+                              src/hardware_rig.cpp)

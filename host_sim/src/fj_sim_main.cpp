@@ -1,5 +1,5 @@
 // fj-sim: runs one scenario in closed loop and writes DIR/trace.csv and DIR/summary.json.
-//   fj-sim --scenario NAME|FILE [--duration S] [--out DIR]
+//   fj-sim --scenario NAME|FILE [--duration S] [--out DIR] [--path direct|firmware]
 // A progress bar goes to stderr when it is a terminal; otherwise the tool is quiet. Bad options
 // or files give one line on stderr and exit status 2; a diverged run still writes its files
 // and exits 0 (divergence is a result, recorded in summary.json).
@@ -39,6 +39,11 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "simulated duration [s], overrides the scenario")
       ->check(CLI::PositiveNumber);
   app.add_option("--out", out_dir, "output directory (created)");
+  std::string path;
+  app.add_option("--path", path,
+                 "direct: the controller reads the plant state; firmware: the firmware loop over "
+                 "the simulated CAN bus (overrides the scenario's `path`)")
+      ->check(CLI::IsMember({"direct", "firmware"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -51,6 +56,7 @@ int main(int argc, char** argv) {
   try {
     fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(scenario_arg));
     if (duration_s > 0) sc.duration_s = duration_s;
+    if (!path.empty()) sc.path = path;
     std::filesystem::create_directories(out_dir);
 
     const bool tty = isatty(STDERR_FILENO) != 0;

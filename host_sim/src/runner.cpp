@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "fj/sim/builders.hpp"
+#include "fj/sim/firmware_path.hpp"
 #include "fj/sim/lyapunov.hpp"
 
 namespace fj::sim {
@@ -73,15 +74,47 @@ struct Probe<AdaptiveController<Model>> {
 
 constexpr double kErrorWindow_s = 5.0;
 
+// The direct path: the controller reads the plant state exactly, the plant holds its torque.
 template <class Model, class Controller>
-RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, const ProgressFn& progress) {
+class DirectPath {
+ public:
+  static constexpr int N = Model::kDof;
+  DirectPath(const Scenario& sc, const Model& truth)
+      : plant_(truth, build_plant_options<N>(sc.plant)), x_(build_initial_state<N>(sc.initial)),
+        h_(sc.period_s / sc.plant_substeps), substeps_(sc.plant_substeps) {}
+
+  const PlantState<double, N>& state() const { return x_; }
+  const Plant<Model>& plant() const { return plant_; }
+
+  // Tick i's control at time t. Returns an empty string, or why the run must stop.
+  std::string control(Controller& ctrl, std::size_t, double t, Vec<double, N>& tau_Nm) {
+    const JointMeasurement<double, N> y{x_.ql_rad, x_.dql_rad_s, x_.qm_rad, x_.dqm_rad_s};
+    const auto cmd = ctrl.step(y, t);
+    if (cmd.fault != StepFault::kNone)
+      return std::string("controller fault at t=") + std::to_string(t) + ": " + describe(cmd.fault);
+    tau_Nm = cmd.tau_Nm;
+    return {};
+  }
+
+  void advance(const Vec<double, N>& tau_Nm) {
+    for (int j = 0; j < substeps_; ++j) x_ = plant_.step(x_, tau_Nm, h_);
+  }
+
+  void summarize(nlohmann::json& s) const { s["path"] = "direct"; }
+
+ private:
+  Plant<Model> plant_;
+  PlantState<double, N> x_;
+  double h_;
+  int substeps_;
+};
+
+template <class Model, class Controller, class Path>
+RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& path,
+              const ProgressFn& progress) {
   constexpr int N = Model::kDof;
   constexpr bool kAdaptive = !std::is_same_v<Controller, NonadaptiveController<Model>>;
-  if (!ctrl.config_status().ok())
-    throw ScenarioError(sc.name + ": " + ctrl.config_status().field + ": " +
-                        describe(ctrl.config_status().error));
-  const Plant<Model> plant(truth, build_plant_options<N>(sc.plant));
-  PlantState<double, N> x = build_initial_state<N>(sc.initial);
+  const Plant<Model>& plant = path.plant();
 
   RunResult out;
   auto& cols = out.trace.columns;
@@ -95,23 +128,22 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, const Pr
 
   const double T = sc.period_s;
   const auto ticks = static_cast<std::size_t>(std::llround(sc.duration_s / T));
-  const double h = T / sc.plant_substeps;
   out.trace.data.reserve(ticks * cols.size());
 
   bool diverged = false;
   std::string reason;
   std::vector<double> row;
+  Vec<double, N> tau = Vec<double, N>::Zero();
   const std::size_t progress_every = std::max<std::size_t>(1, ticks / 100);
   for (std::size_t i = 0; i < ticks; ++i) {
     const double t = static_cast<double>(i) * T;
-    JointMeasurement<double, N> y{x.ql_rad, x.dql_rad_s, x.qm_rad, x.dqm_rad_s};
+    const PlantState<double, N> x = path.state();
     const double k_before = ctrl.k_status().k;
     InitialEstimates<double, N, Model::kParams> est_before{};
     if constexpr (kAdaptive) est_before = ctrl.estimates();
-    const auto cmd = ctrl.step(y, t);
-    if (cmd.fault != StepFault::kNone) {
+    reason = path.control(ctrl, i, t, tau);
+    if (!reason.empty()) {
       diverged = true;
-      reason = std::string("controller fault at t=") + std::to_string(t) + ": " + describe(cmd.fault);
       break;
     }
     const auto& ev = ctrl.last();
@@ -123,7 +155,7 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, const Pr
     push(row, x.qm_rad);
     push(row, x.dqm_rad_s);
     push(row, Probe<Controller>::q_md(ctrl));
-    push(row, cmd.tau_Nm);
+    push(row, tau);
     push(row, ev.s_l);
     push(row, Probe<Controller>::s_m(ctrl));
     row.push_back(k_before);
@@ -142,13 +174,13 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, const Pr
     row.push_back(plant.energy_J(x));
     out.trace.data.insert(out.trace.data.end(), row.begin(), row.end());
 
-    for (int j = 0; j < sc.plant_substeps; ++j) x = plant.step(x, cmd.tau_Nm, h);
-    if (!x.finite()) {
+    path.advance(tau);
+    if (!path.state().finite()) {
       diverged = true;
       reason = "plant state not finite at t=" + std::to_string(t + T);
       break;
     }
-    const double err = (x.ql_rad - ctrl.last().desired.q_rad).cwiseAbs().maxCoeff();
+    const double err = (path.state().ql_rad - ctrl.last().desired.q_rad).cwiseAbs().maxCoeff();
     if (err > sc.divergence_threshold_rad) {
       diverged = true;
       reason = "link error above divergence_threshold_rad at t=" + std::to_string(t + T);
@@ -178,12 +210,11 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, const Pr
       maxe[j] = std::max(maxe[j], std::fabs(e));
     }
   }
-  for (auto& v : rms) v = count ? std::sqrt(v / static_cast<double>(count)) : 0.0;
+  for (auto& val : rms) val = count ? std::sqrt(val / static_cast<double>(count)) : 0.0;
   const auto& ks = ctrl.k_status();
   out.summary = {
       {"scenario", sc.name},
       {"controller", sc.controller.type},
-      {"path", "direct"},
       {"duration_s", sc.duration_s},
       {"simulated_s", static_cast<double>(rows) * T},
       {"ticks", rows},
@@ -198,6 +229,7 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, const Pr
       {"diverged", diverged},
       {"diverged_reason", reason},
   };
+  path.summarize(out.summary);
   return out;
 }
 
@@ -209,13 +241,25 @@ RunResult simulate_model(const Scenario& sc, const ProgressFn& progress) {
   const Model truth = build_model<Model>(sc.model);
   const auto traj = build_trajectory<double, N>(sc.trajectory);
   const auto gains = build_tracking_gains<double, N>(sc.controller);
+  auto go = [&](auto& c) {
+    using C = std::remove_reference_t<decltype(c)>;
+    if (!c.config_status().ok())
+      throw ScenarioError(sc.name + ": " + c.config_status().field + ": " +
+                          describe(c.config_status().error));
+    if (sc.path == "firmware") {
+      FirmwarePath<Model, C> path(sc, truth, c);
+      return run(sc, truth, c, path, progress);
+    }
+    DirectPath<Model, C> path(sc, truth);
+    return run(sc, truth, c, path, progress);
+  };
   if (sc.controller.type == "adaptive") {
     AdaptiveController<Model> c(traj, gains, build_adaptation_gains<double, N, P>(sc.controller),
                                 build_initial_estimates<double, N, P>(sc.controller), sc.period_s);
-    return run(sc, truth, c, progress);
+    return go(c);
   }
   NonadaptiveController<Model> c(truth, traj, gains, sc.period_s);
-  return run(sc, truth, c, progress);
+  return go(c);
 }
 
 }  // namespace

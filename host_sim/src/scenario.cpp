@@ -204,7 +204,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin) {
 
   r.check_keys(root, "",
                {"name", "description", "duration_s", "control", "model", "plant", "trajectory",
-                "controller", "initial_state", "divergence_threshold_rad"});
+                "controller", "initial_state", "divergence_threshold_rad", "path", "hardware"});
   Scenario s;
   s.name = r.text(root, "", "name");
   s.description = r.text(root, "", "description", std::string{});
@@ -334,6 +334,48 @@ Scenario parse_scenario(const std::string& text, const std::string& origin) {
   } else {
     s.initial.qm_rad = r.vector(init, "initial_state", "qm_rad", dof);
   }
+
+  s.path = r.text(root, "", "path", std::string("direct"));
+  if (s.path != "direct" && s.path != "firmware") r.fail("path", "must be 'direct' or 'firmware'");
+  if (const YAML::Node hw = root["hardware"]) {
+    const std::string hp = "hardware";
+    r.check_keys(hw, hp,
+                 {"gear_ratio", "link_encoder_counts_per_rev", "link_encoder_noise_counts",
+                  "link_velocity", "motor_velocity", "estimator_bandwidth_rad_s", "bus_bitrate_bps",
+                  "bus_latency_us", "bus_latency_jitter_us", "bus_drop_probability", "seed",
+                  "watchdog_timeout_us", "loop_torque_limit_Nm", "loop_torque_slew_Nm_per_s",
+                  "stale_after_ticks", "heartbeat_timeout_ticks"});
+    auto& h = s.hardware;
+    h.gear_ratio = r.vector(hw, hp, "gear_ratio", dof, false);
+    h.link_encoder_counts_per_rev = r.vector(hw, hp, "link_encoder_counts_per_rev", dof, false);
+    h.link_encoder_noise_counts = r.vector(hw, hp, "link_encoder_noise_counts", dof, false);
+    h.loop_torque_limit_Nm = r.vector(hw, hp, "loop_torque_limit_Nm", dof, false);
+    h.link_velocity = r.text(hw, hp, "link_velocity", std::string("reported"));
+    h.motor_velocity = r.text(hw, hp, "motor_velocity", std::string("reported"));
+    for (const auto* v : {&h.link_velocity, &h.motor_velocity})
+      if (*v != "reported" && *v != "estimated")
+        r.fail("hardware.link_velocity", "must be 'reported' or 'estimated'");
+    h.estimator_bandwidth_rad_s = r.number(hw, hp, "estimator_bandwidth_rad_s", 250.0);
+    h.bus_bitrate_bps = r.number(hw, hp, "bus_bitrate_bps", 0.0);
+    h.bus_latency_us = r.number(hw, hp, "bus_latency_us", 0.0);
+    h.bus_latency_jitter_us = r.number(hw, hp, "bus_latency_jitter_us", 0.0);
+    h.bus_drop_probability = r.number(hw, hp, "bus_drop_probability", 0.0);
+    h.seed = r.number(hw, hp, "seed", 1.0);
+    h.watchdog_timeout_us = r.number(hw, hp, "watchdog_timeout_us", 0.0);
+    h.loop_torque_slew_Nm_per_s = r.number(hw, hp, "loop_torque_slew_Nm_per_s", 1e5);
+    h.stale_after_ticks = r.number(hw, hp, "stale_after_ticks", 3.0);
+    h.heartbeat_timeout_ticks = r.number(hw, hp, "heartbeat_timeout_ticks", 250.0);
+    if (h.bus_drop_probability < 0 || h.bus_drop_probability > 1)
+      r.fail("hardware.bus_drop_probability", "must be in [0, 1]");
+    for (double v : {h.bus_bitrate_bps, h.bus_latency_us, h.bus_latency_jitter_us, h.seed,
+                     h.watchdog_timeout_us, h.stale_after_ticks, h.heartbeat_timeout_ticks})
+      if (v < 0 || std::floor(v) != v) r.fail("hardware", "bitrate, latencies, seed, watchdog and stale ticks must be non-negative integers");
+    for (double v : h.link_encoder_counts_per_rev)
+      if (v < 2 || v > 2147483647.0 || std::floor(v) != v)
+        r.fail("hardware.link_encoder_counts_per_rev", "must be an integer in [2, 2^31)");
+    for (double v : h.gear_ratio)
+      if (v == 0) r.fail("hardware.gear_ratio", "must be nonzero");
+  }
   return s;
 }
 
@@ -370,7 +412,26 @@ nlohmann::json to_json(const Scenario& s) {
     ctl["J_hat0"] = c.J_hat0;
     ctl["K_hat0"] = c.K_hat0;
   }
+  const auto& h = s.hardware;
+  json hw = {{"link_velocity", h.link_velocity},
+             {"motor_velocity", h.motor_velocity},
+             {"estimator_bandwidth_rad_s", h.estimator_bandwidth_rad_s},
+             {"bus_bitrate_bps", h.bus_bitrate_bps},
+             {"bus_latency_us", h.bus_latency_us},
+             {"bus_latency_jitter_us", h.bus_latency_jitter_us},
+             {"bus_drop_probability", h.bus_drop_probability},
+             {"seed", h.seed},
+             {"watchdog_timeout_us", h.watchdog_timeout_us},
+             {"loop_torque_slew_Nm_per_s", h.loop_torque_slew_Nm_per_s},
+             {"stale_after_ticks", h.stale_after_ticks},
+             {"heartbeat_timeout_ticks", h.heartbeat_timeout_ticks}};
+  if (!h.gear_ratio.empty()) hw["gear_ratio"] = h.gear_ratio;
+  if (!h.link_encoder_counts_per_rev.empty()) hw["link_encoder_counts_per_rev"] = h.link_encoder_counts_per_rev;
+  if (!h.link_encoder_noise_counts.empty()) hw["link_encoder_noise_counts"] = h.link_encoder_noise_counts;
+  if (!h.loop_torque_limit_Nm.empty()) hw["loop_torque_limit_Nm"] = h.loop_torque_limit_Nm;
   return json{
+      {"path", s.path},
+      {"hardware", hw},
       {"name", s.name},
       {"description", s.description},
       {"duration_s", s.duration_s},

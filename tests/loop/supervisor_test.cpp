@@ -189,3 +189,40 @@ TEST(Supervisor, FaultRepeatsEstopPeriodically) {
 
 }  // namespace
 }  // namespace fj
+
+namespace fj {
+namespace {
+
+TEST(Supervisor, RecoveryRepeatsClearErrorsWhileADriveStillReportsAnErrorButNeverUnasked) {
+  SupervisorTimeouts t;
+  t.enable_retry_ticks = 10;
+  Supervisor s(t);
+  bring_up(s);
+  auto in = healthy(3);
+  in.any_drive_error = true;
+  s.update(in);
+  ASSERT_EQ(s.state(), LoopState::kFault);
+  // Without a request, no Clear_Errors ever.
+  for (Tick now = 4; now < 40; ++now) {
+    in.now = now;
+    EXPECT_FALSE(s.update(in).send_clear_errors);
+  }
+  s.request_recovery();
+  in.now = 40;
+  EXPECT_TRUE(s.update(in).send_clear_errors);
+  int repeats = 0;
+  for (Tick now = 41; now < 71; ++now) {
+    in.now = now;
+    repeats += s.update(in).send_clear_errors;
+  }
+  EXPECT_EQ(repeats, 3);  // at 50, 60, 70
+  EXPECT_EQ(s.state(), LoopState::kWaitForDrives);
+  in.any_drive_error = false;
+  in.now = 71;
+  s.update(in);
+  EXPECT_EQ(s.state(), LoopState::kEnable);
+  // A later drive error in WaitForDrives (after this recovery) is not cleared automatically.
+}
+
+}  // namespace
+}  // namespace fj

@@ -10,6 +10,8 @@
 //     │                        │  └── request_resume(), feedback fresh again (restarts the run)
 //     │                        └──▶ SafeStop (2xx: stale feedback, deadline overrun)
 //     └── request_recovery(): Clear_Errors (and bus-off recovery) ──▶ WaitForDrives
+//         (while a drive still reports an error there, Clear_Errors is repeated every
+//          enable_retry_ticks until Enable; no error is ever cleared without a request)
 //
 // Reactions: Run sends the controller's torque; Enable and SafeStop send zero torque (drives
 // stay armed, their watchdogs stay fed); entering Fault sends Estop to every drive, repeated every
@@ -111,11 +113,10 @@ class Supervisor {
       return a;
     }
     // Faults that apply in every active state.
-    // (In WaitForDrives a drive error or a missing heartbeat only blocks enabling.)
-    if (state_ != LoopState::kBoot && state_ != LoopState::kFault) {
-      if (in.bus_off) raise(Fault::kBusOff, in.now);
-    }
+    // In WaitForDrives a drive error, a missing heartbeat or bus-off only block enabling (after a
+    // recovery request the CAN controller needs a moment to rejoin the bus).
     if (state_ == LoopState::kRun || state_ == LoopState::kEnable || state_ == LoopState::kSafeStop) {
+      if (in.bus_off) raise(Fault::kBusOff, in.now);
       if (in.any_drive_error) raise(Fault::kDriveReportsError, in.now);
       if (!in.all_heartbeats_fresh) raise(Fault::kDriveHeartbeatLost, in.now);
     }
@@ -130,11 +131,18 @@ class Supervisor {
         enter(LoopState::kWaitForDrives, in.now);
         break;
       case LoopState::kWaitForDrives:
-        if (in.all_heartbeats_fresh && !in.any_drive_error && in.feedback_fresh &&
+        if (in.all_heartbeats_fresh && !in.any_drive_error && in.feedback_fresh && !in.bus_off &&
             (t_.auto_enable || enable_requested_)) {
           enable_requested_ = false;
+          recovering_ = false;
           enter(LoopState::kEnable, in.now);
           a.send_enable = true;
+        } else if (recovering_ && in.any_drive_error && in_state > 0 &&
+                   in_state % t_.enable_retry_ticks == 0) {
+          // The operator asked to recover and a drive still reports an error: the Clear_Errors
+          // may have been lost (e.g. sent while bus-off) or the drive raised one since (its
+          // watchdog fired while we could not send). Retry, only within this recovery.
+          a.send_clear_errors = true;
         }
         break;
       case LoopState::kEnable:
@@ -167,6 +175,7 @@ class Supervisor {
       case LoopState::kFault:
         if (recovery_requested_) {
           recovery_requested_ = false;
+          recovering_ = true;
           latched_ = Fault::kNone;
           a.send_clear_errors = true;
           a.recover_bus = true;
@@ -205,6 +214,7 @@ class Supervisor {
   bool enable_requested_ = false;
   bool resume_requested_ = false;
   bool recovery_requested_ = false;
+  bool recovering_ = false;  // between request_recovery() and the next Enable
   bool pending_estop_ = false;
 };
 

@@ -64,6 +64,28 @@ struct InitialStateSpec {
   bool qm_static = false;  // qm = spring equilibrium with gravity at ql (resolved on load)
 };
 
+// The simulated hardware of the firmware path (ignored by the direct path). Defaults are the
+// ideal rig: an ideal wire (no bit time, no latency, no loss), a 20-bit link encoder, reported
+// velocities - the configuration that must match the direct path.
+struct HardwareSpec {
+  std::vector<double> gear_ratio;                  // motor rev per joint rev; empty: 100 each
+  std::vector<double> link_encoder_counts_per_rev; // empty: 2^20 each
+  std::vector<double> link_encoder_noise_counts;   // std dev [counts]; empty: 0
+  std::string link_velocity = "reported";          // "reported" | "estimated"
+  std::string motor_velocity = "reported";
+  double estimator_bandwidth_rad_s = 250;
+  double bus_bitrate_bps = 0;                      // 0: ideal wire; 1e6: serialised classic CAN
+  double bus_latency_us = 0;
+  double bus_latency_jitter_us = 0;
+  double bus_drop_probability = 0;
+  double seed = 1;
+  double watchdog_timeout_us = 0;                  // 0: off
+  std::vector<double> loop_torque_limit_Nm;        // empty: 50 each
+  double loop_torque_slew_Nm_per_s = 1e5;
+  double stale_after_ticks = 3;
+  double heartbeat_timeout_ticks = 250;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -76,6 +98,8 @@ struct Scenario {
   TrajectorySpec trajectory;
   ControllerSpec controller;
   InitialStateSpec initial;
+  std::string path = "direct";  // "direct" | "firmware" (fj-sim --path overrides)
+  HardwareSpec hardware;
 };
 
 // Resolves NAME to host_sim/scenarios/NAME.yaml (directory from $FJ_SCENARIO_DIR, else the

@@ -1,0 +1,216 @@
+// The firmware loop in closed loop through the simulated CAN bus, drives and link encoders:
+// agreement with the direct path, realistic sensors, and every fault with its reaction.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "fj/control/nonadaptive_controller.hpp"
+#include "fj/sim/builders.hpp"
+#include "fj/sim/firmware_path.hpp"
+#include "fj/sim/runner.hpp"
+
+namespace fj::sim {
+namespace {
+
+namespace od = protocol::odrive;
+using Arm = TwoLinkPlanarArm<double>;
+using Ctrl = NonadaptiveController<Arm>;
+
+Scenario scenario(const char* name, double duration_s) {
+  Scenario s = load_scenario(std::string(FJ_SCENARIO_DIR) + "/" + name + ".yaml");
+  s.duration_s = duration_s;
+  return s;
+}
+
+double max_column_difference(const TraceTable& a, const TraceTable& b, const char* col) {
+  const std::size_t ca = a.column(col), cb = b.column(col);
+  double worst = 0;
+  for (std::size_t r = 0; r < std::min(a.rows(), b.rows()); ++r)
+    worst = std::max(worst, std::fabs(a.at(r, ca) - b.at(r, cb)));
+  return worst;
+}
+
+// Ideal rig (ideal wire, 2^20-count link encoders, reported velocities). The firmware path sees
+// the plant through the wire formats: motor angle as float32 rev behind a 100:1 gear (about
+// 6e-8 rad at the joint), link angle in 2^20 counts (3e-6 rad), link velocity in 1e-3 rad/s
+// steps, torque as float32. Measured on paper-case1 and -case2 over 5 s: max |e_l| difference
+// 2.4e-6 and 1.9e-6 rad (the size of the link quantum), and the same number of k = 0 events.
+// Bound: 2e-5 rad, ten times that, and far below the 0.05 rad the errors themselves reach.
+TEST(FirmwarePath, WithIdealSensorsMatchesTheDirectPath) {
+  for (const char* name : {"paper-case1", "paper-case2"}) {
+    Scenario s = scenario(name, 5.0);
+    s.path = "direct";
+    const RunResult direct = simulate(s);
+    s.path = "firmware";
+    const RunResult fw = simulate(s);
+    ASSERT_FALSE(fw.summary["diverged"].get<bool>()) << fw.summary["diverged_reason"];
+    ASSERT_EQ(direct.trace.rows(), fw.trace.rows());
+    const double d1 = max_column_difference(direct.trace, fw.trace, "el_1");
+    const double d2 = max_column_difference(direct.trace, fw.trace, "el_2");
+    std::printf("%s: max |e_l| difference %.3g, %.3g rad; k=0 events %d vs %d\n", name, d1, d2,
+                direct.summary["k_zero_events"].get<int>(), fw.summary["k_zero_events"].get<int>());
+    EXPECT_LT(std::max(d1, d2), 2e-5) << name;
+    EXPECT_EQ(fw.summary["firmware"]["frames_rejected"].get<int>(), 0);
+    EXPECT_EQ(fw.summary["firmware"]["link_frames_lost"].get<int>(), 0);
+    EXPECT_EQ(fw.summary["path"], "firmware");
+  }
+}
+
+// Realistic sensors: 14-bit link encoders with 0.5 count noise and velocity estimated from
+// positions, a serialised 1 Mbit/s bus and 1 ms of added latency (one tick). The paper cases
+// still run to the end; the numbers are printed and quoted in docs/can/protocol.md's sibling
+// docs/firmware_path.md.
+TEST(FirmwarePath, WithQuantisedEncodersAndOneTickOfLatencyStillRunsThePaperCases) {
+  for (const char* name : {"paper-case1", "paper-case2"}) {
+    Scenario s = scenario(name, 20.0);
+    s.path = "firmware";
+    s.hardware.link_encoder_counts_per_rev = {16384, 16384};
+    s.hardware.link_encoder_noise_counts = {0.5, 0.5};
+    s.hardware.link_velocity = "estimated";
+    s.hardware.bus_bitrate_bps = 1e6;
+    s.hardware.bus_latency_us = 1000;
+    const RunResult r = simulate(s);
+    std::printf("%s realistic: diverged %d, rms e_l [%.4f, %.4f] rad, max tau [%.3g, %.3g] N m\n",
+                name, r.summary["diverged"].get<bool>(), r.summary["rms_error_rad"][0].get<double>(),
+                r.summary["rms_error_rad"][1].get<double>(), r.summary["max_abs_torque_Nm"][0].get<double>(),
+                r.summary["max_abs_torque_Nm"][1].get<double>());
+    EXPECT_FALSE(r.summary["diverged"].get<bool>()) << r.summary["diverged_reason"];
+    EXPECT_EQ(r.trace.rows(), 20000u);
+  }
+}
+
+// Random loss of 10 % of all frames: the loop keeps running (staleness threshold raised to 10
+// ticks: with p = 0.1, eleven losses in a row on one stream have probability 1e-11 per tick;
+// heartbeat timeout 650 ms tolerates six lost heartbeats in a row, p = 1e-6 per heartbeat - with
+// 450 ms (four lost, p = 1e-4) this seed did lose four of drive 0's in a row at t = 4.4 s and the
+// loop correctly faulted) and counts the losses.
+TEST(FirmwarePath, TenPercentFrameLossKeepsRunningWithTheLossesCounted) {
+  Scenario s = scenario("paper-case1", 10.0);
+  s.path = "firmware";
+  s.hardware.bus_drop_probability = 0.1;
+  s.hardware.stale_after_ticks = 10;
+  s.hardware.heartbeat_timeout_ticks = 650;
+  const RunResult r = simulate(s);
+  ASSERT_FALSE(r.summary["diverged"].get<bool>()) << r.summary["diverged_reason"];
+  const auto& fw = r.summary["firmware"];
+  const double dropped = fw["bus_frames_dropped"].get<double>();
+  const double lost_link = fw["link_frames_lost"].get<double>();
+  std::printf("10%% loss: dropped %.0f frames, link frames lost %.0f, rms e_l [%.4f, %.4f]\n", dropped,
+              lost_link, r.summary["rms_error_rad"][0].get<double>(), r.summary["rms_error_rad"][1].get<double>());
+  // 2 link encoders x 10 000 ticks at p = 0.1: 2000 expected, binomial sd 42.
+  EXPECT_NEAR(lost_link, 2000, 5 * 42);
+  EXPECT_GT(dropped, lost_link);
+}
+
+// Fault scenarios drive the firmware path tick by tick.
+struct Rig {
+  Scenario sc = [] {
+    Scenario s = scenario("paper-case1", 1.0);
+    s.path = "firmware";
+    s.hardware.watchdog_timeout_us = 50'000;
+    return s;
+  }();
+  Arm truth = build_model<Arm>(sc.model);
+  Ctrl ctrl{truth, build_trajectory<double, 2>(sc.trajectory), build_tracking_gains<double, 2>(sc.controller), sc.period_s};
+  FirmwarePath<Arm, Ctrl> path{sc, truth, ctrl};
+
+  void step(int n = 1) {
+    for (int i = 0; i < n; ++i) {
+      path.tick();
+      path.advance();
+    }
+  }
+  LoopState state() { return path.loop().state(); }
+  // Ticks until the loop reaches `s` (at most `limit`); returns the ticks taken or -1.
+  int until(LoopState s, int limit) {
+    for (int i = 0; i < limit; ++i) {
+      if (state() == s) return i;
+      step();
+    }
+    return state() == s ? limit : -1;
+  }
+};
+
+TEST(FirmwarePathFaults, FeedbackStopsGivesSafeStopWithinTheConfiguredTicksAndZeroTorque) {
+  Rig r;
+  r.step(100);
+  ASSERT_EQ(r.state(), LoopState::kRun);
+  r.path.rig().encoder(0).stop();
+  const int ticks = r.until(LoopState::kSafeStop, 50);
+  ASSERT_GE(ticks, 0);
+  // The frame published just before stop() still arrives; then stale_after_ticks = 3 ticks of
+  // age are allowed, and the next tick (age 4) stops: at most 3 + 2 ticks after stop().
+  EXPECT_LE(ticks, 3 + 2);
+  EXPECT_EQ(r.path.loop().latched_fault(), Fault::kFeedbackStale);
+  r.step(2);
+  EXPECT_EQ(r.path.loop().last_torque_Nm().norm(), 0.0);
+  EXPECT_EQ(r.path.rig().drive(0).applied_motor_torque_Nm(), 0.0);
+  EXPECT_EQ(r.path.rig().drive(1).applied_motor_torque_Nm(), 0.0);
+  // Feedback back, resume on request.
+  r.path.rig().encoder(0).start();
+  r.step(2);
+  r.path.loop().request_resume();
+  r.step();
+  EXPECT_EQ(r.state(), LoopState::kRun);
+}
+
+TEST(FirmwarePathFaults, DriveRebootIsAHeartbeatFaultAndRecoversOnRequest) {
+  Rig r;
+  r.step(100);
+  r.path.rig().drive(1).reboot();
+  ASSERT_GE(r.until(LoopState::kFault, 600), 0);
+  EXPECT_EQ(r.path.loop().latched_fault(), Fault::kDriveHeartbeatLost);
+  // The drive boots within boot_time (1 s); then recovery: Clear_Errors, wait, enable, run.
+  r.step(1200);
+  r.path.loop().request_recovery();
+  ASSERT_GE(r.until(LoopState::kRun, 500), 0) << describe(r.state());
+  EXPECT_TRUE(r.path.rig().drive(1).armed());
+}
+
+TEST(FirmwarePathFaults, BusOffIsAFaultThenRecovers) {
+  Rig r;
+  r.step(100);
+  // The firmware's endpoint is the first one attached.
+  auto& fw = const_cast<SimCanEndpoint&>(r.path.bus().endpoint(0));
+  ASSERT_EQ(fw.name(), "firmware");
+  r.path.bus().set_bus_off(fw, true);
+  r.step();
+  EXPECT_EQ(r.state(), LoopState::kFault);
+  EXPECT_EQ(r.path.loop().latched_fault(), Fault::kBusOff);
+  r.step(10);
+  r.path.loop().request_recovery();
+  ASSERT_GE(r.until(LoopState::kRun, 500), 0) << describe(r.state());
+  EXPECT_EQ(fw.bus_state(), hal::BusState::kErrorActive);
+}
+
+TEST(FirmwarePathFaults, ANanInAFrameIsRejectedAndTheLoopKeepsRunning) {
+  Rig r;
+  auto& intruder = r.path.bus().attach("intruder");
+  r.step(100);
+  hal::CanFrame f = *od::encode_encoder_estimates(0, {1.0f, 2.0f});
+  const float nan = std::nanf("");
+  std::memcpy(f.data.data() + 4, &nan, 4);
+  ASSERT_EQ(intruder.send(f), hal::IoResult::kOk);
+  r.step(5);
+  EXPECT_EQ(r.state(), LoopState::kRun);
+  EXPECT_EQ(r.path.loop().stats().frames_rejected, 1u);
+  EXPECT_EQ(r.path.loop().reject_counters().of(protocol::RejectReason::kNonFinite), 1u);
+  EXPECT_TRUE(r.path.loop().last_measurement().finite());
+}
+
+TEST(FirmwarePathFaults, WhenCommandsStopTheDriveWatchdogDisarmsTheMotor) {
+  Rig r;
+  r.step(100);
+  ASSERT_TRUE(r.path.rig().drive(0).armed());
+  // The firmware stops (no more ticks); the rig keeps going.
+  for (int i = 0; i < 49; ++i) r.path.advance();
+  EXPECT_TRUE(r.path.rig().drive(0).armed());  // 49 ms < 50 ms watchdog
+  for (int i = 0; i < 3; ++i) r.path.advance();
+  EXPECT_FALSE(r.path.rig().drive(0).armed());
+  EXPECT_FALSE(r.path.rig().drive(1).armed());
+  EXPECT_EQ(r.path.rig().applied_torque_Nm().norm(), 0.0);
+}
+
+}  // namespace
+}  // namespace fj::sim

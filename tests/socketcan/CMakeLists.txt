@@ -1,0 +1,40 @@
+# SocketCAN backend tests (label `socketcan`).
+#  - fj_socketcan_unit: what needs no CAN bus (error-frame mapping, frame and time conversion,
+#    option checks, the no-CAN-kernel message); runs directly on any host.
+#  - fj_socketcan_test: the backend on a live vcan0, plus cansend -> FrameDecoder interop.
+#    Registered as one ctest test run through toolchain/with-vcan: directly where the host has
+#    vcan0, else inside a User-Mode Linux guest (one boot, ~4 s, for the whole binary).
+#  - socketcan_candump_decode: candump -L a few cansend frames (with-vcan), decode the log with
+#    the DBC on the host (tools/decode_candump.py, python3-can + python3-canmatrix), check values.
+set(FJ_WITH_VCAN ${PROJECT_SOURCE_DIR}/toolchain/with-vcan)
+set(FJ_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with python3-can and python3-canmatrix")
+
+fj_add_test(fj_socketcan_unit socketcan SOURCES
+  error_frame_state_test.cpp frame_conversion_test.cpp open_errors_test.cpp
+  LIBS fj_socketcan)
+
+add_executable(fj_socketcan_test
+  vcan_main.cpp vcan_io_test.cpp vcan_bus_state_test.cpp cansend_decode_test.cpp)
+target_link_libraries(fj_socketcan_test PRIVATE
+  fj_socketcan fj_core fj_test_support GTest::gtest fj_warnings)
+
+# AddressSanitizer reserves shadow memory far above the ~512 GiB address space of a process in
+# the UML guest and aborts there; a sanitizer build runs this test only on a host with vcan0.
+set(fj_vcan_guest_option)
+if(FJ_SANITIZE)
+  set(fj_vcan_guest_option --no-guest
+      "AddressSanitizer cannot map its shadow memory inside User-Mode Linux")
+endif()
+add_test(NAME socketcan_vcan
+  COMMAND ${FJ_WITH_VCAN} ${fj_vcan_guest_option} $<TARGET_FILE:fj_socketcan_test>)
+set_tests_properties(socketcan_vcan PROPERTIES LABELS socketcan TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+add_test(NAME socketcan_candump_decode
+  COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/candump_decode_test.py
+          --with-vcan ${FJ_WITH_VCAN}
+          --capture ${CMAKE_CURRENT_SOURCE_DIR}/candump_capture.sh
+          --decoder ${PROJECT_SOURCE_DIR}/tools/decode_candump.py
+          --dbc ${PROJECT_SOURCE_DIR}/docs/can/flexjoint.dbc
+          --workdir ${CMAKE_CURRENT_BINARY_DIR}/candump_decode)
+set_tests_properties(socketcan_candump_decode PROPERTIES
+  LABELS socketcan TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Inside a machine with IFACE up (toolchain/with-vcan runs it): records `candump -L IFACE` into
+# LOG while sending each SPEC with `cansend`, in order. Exit 77 when candump/cansend or IFACE
+# are missing, 1 when candump never started listening.
+#   candump_capture.sh IFACE LOG SPEC...
+set -uo pipefail
+iface=$1 log=$2
+shift 2
+for tool in candump cansend stdbuf; do
+  command -v $tool >/dev/null || { echo "SKIPPED: $tool not found (can-utils: bash toolchain/setup.sh)"; exit 77; }
+done
+[ -e "/sys/class/net/$iface" ] || { echo "SKIPPED: no $iface here; run via toolchain/with-vcan"; exit 77; }
+
+# Line-buffered so the log can be watched; a marker frame (id 0x7FE) is sent until it shows up,
+# which proves candump is listening before the frames under test go out.
+stdbuf -oL candump -L "$iface" >"$log" &
+dump=$!
+trap 'kill $dump 2>/dev/null' EXIT
+for _ in $(seq 100); do
+  cansend "$iface" 7FE#F1E2
+  sleep 0.1
+  grep -q '7FE#F1E2' "$log" && break
+done
+grep -q '7FE#F1E2' "$log" || { echo "FAIL: candump never logged the marker frame"; exit 1; }
+for spec in "$@"; do
+  cansend "$iface" "$spec" || { echo "FAIL: cansend $iface $spec"; exit 1; }
+done
+sleep 0.2
+kill -INT $dump
+wait $dump 2>/dev/null
+trap - EXIT
+echo "captured $# frames on $iface into $log"

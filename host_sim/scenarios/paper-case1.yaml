@@ -46,6 +46,16 @@ controller:
   delta: 1.0
   k0: 1.0
   k_integration: energy
+# The run goes through the firmware loop, CANSimple over the simulated bus, simulated drives and
+# link encoders (docs/firmware_path.md). The hardware is the ideal rig: an ideal wire, 2^20-count
+# link encoders, reported velocities, 100:1 gears; it matches the direct path to 2.3e-6 rad
+# (tests/closed_loop/firmware_path_test.cpp). `fj-sim --path direct` runs without it.
+path: firmware
+hardware:
+  gear_ratio: [100, 100]
+  link_encoder_counts_per_rev: [1048576, 1048576]
+  bus_bitrate_bps: 0
+  bus_latency_us: 0
 initial_state:
   ql_rad: [1.1, 1.1]
   dql_rad_s: [0, 0]

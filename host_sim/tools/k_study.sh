@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The k study of docs/reproduction.md: both paper cases with k(0) in {1, 3, 10} and with the naive
-# Euler discretisation of k' = g/k instead of the energy form. Prints a Markdown table.
+# Euler discretisation of k' = g/k instead of the energy form, on the direct path (the law
+# itself, no torque limit). Prints a Markdown table.
 # Usage: host_sim/tools/k_study.sh [FJ_SIM] [OUT_DIR]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
@@ -16,7 +17,7 @@ for case in paper-case1 paper-case2; do
     f="$out/$case-k$k0-$integ.yaml"
     sed -e "s/^  k0: .*/  k0: $k0/" -e "s/^  k_integration: .*/  k_integration: $integ/" \
       "$here/host_sim/scenarios/$case.yaml" > "$f"
-    "$sim" --scenario "$f" --out "$out/$case-k$k0-$integ" >/dev/null
+    "$sim" --scenario "$f" --path direct --out "$out/$case-k$k0-$integ" >/dev/null
     /usr/bin/python3 - "$out/$case-k$k0-$integ/summary.json" "$case" "$k0" "$integ" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))

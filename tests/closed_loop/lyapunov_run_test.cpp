@@ -18,8 +18,11 @@
 namespace fj::sim {
 namespace {
 
+// The theorems are about the continuous plant and the law: the direct path (exact measurements).
 Scenario scenario(const char* name) {
-  return load_scenario(std::string(FJ_SCENARIO_DIR) + "/" + name + ".yaml");
+  Scenario s = load_scenario(std::string(FJ_SCENARIO_DIR) + "/" + name + ".yaml");
+  s.path = "direct";
+  return s;
 }
 
 struct RateCheck {

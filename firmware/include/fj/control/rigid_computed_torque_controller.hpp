@@ -1,0 +1,82 @@
+#pragma once
+// Rigid-model computed torque that ignores the elasticity (the baseline that shows why the
+// elasticity matters; docs/derivation_baselines.md, section 2):
+//   e   = q_l - q_ld
+//   tau = M(q_l) (q_ld'' - Kd e' - Kp e) + C(q_l, q_l') q_l' + G(q_l)
+// computed from link measurements only and applied at the motors as if they were the links. It
+// treats the arm as rigid with no rotor inertia: the spring and J are both ignored. (The rigid
+// law with the total inertia M + J is the slow part of SingularPerturbationController.)
+#include "fj/config_status.hpp"
+#include "fj/control/checked_step.hpp"
+#include "fj/control/computed_torque_gains.hpp"
+#include "fj/control/k_state.hpp"
+#include "fj/control/measurement.hpp"
+#include "fj/math/checks.hpp"
+#include "fj/model/flexible_joint_model.hpp"
+#include "fj/trajectory/desired_trajectory.hpp"
+
+namespace fj {
+
+template <class T, int N>
+struct RigidComputedTorqueEvaluation {
+  TrajectorySample<T, N> desired{};
+  Vec<T, N> e_l = Vec<T, N>::Zero();
+  Vec<T, N> de_l = Vec<T, N>::Zero();
+  Vec<T, N> v = Vec<T, N>::Zero();  // commanded link acceleration [rad/s^2]
+  Vec<T, N> tau_Nm = Vec<T, N>::Zero();
+};
+
+template <FlexibleJointModel Model>
+class RigidComputedTorqueController {
+ public:
+  using T = typename Model::Scalar;
+  static constexpr int N = Model::kDof;
+  using Measurement = JointMeasurement<T, N>;
+  using Evaluation = RigidComputedTorqueEvaluation<T, N>;
+  using Gains = ComputedTorqueGains<T, N>;
+
+  RigidComputedTorqueController(const Model& model, const DesiredTrajectory<T, N>& trajectory,
+                                const Gains& gains, T period_s)
+      : model_(model), trajectory_(trajectory), gains_(gains), period_s_(period_s) {
+    config_ = first_error({check_finite_positive(period_s, "control.period_s"), check_model(model),
+                           trajectory.validate(), gains.validate()});
+  }
+
+  ConfigStatus config_status() const { return config_; }
+  // Stateless law: restart only forgets the last evaluation.
+  void restart() { last_ = {}; }
+
+  Evaluation evaluate(const Measurement& y, T t_s) const {
+    Evaluation e;
+    e.desired = trajectory_.sample(t_s);
+    e.e_l = y.ql_rad - e.desired.q_rad;
+    e.de_l = y.dql_rad_s - e.desired.dq_rad_s;
+    e.v = e.desired.ddq_rad_s2 - gains_.Kd * e.de_l - gains_.Kp * e.e_l;
+    e.tau_Nm = model_.inertia(y.ql_rad) * e.v +
+               model_.coriolis(y.ql_rad, y.dql_rad_s) * y.dql_rad_s + model_.gravity(y.ql_rad);
+    return e;
+  }
+
+  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
+    return checked_step(
+        config_, y, t_s, [this](const Measurement& m, T t) { return evaluate(m, t); }, last_);
+  }
+
+  const Evaluation& last() const { return last_; }
+  // No k state: the default status, for the firmware loop's telemetry.
+  const KStatus<T>& k_status() const { return k_status_; }
+  const Model& model() const { return model_; }
+  const Gains& gains() const { return gains_; }
+  T period_s() const { return period_s_; }
+
+ private:
+  Model model_;
+  DesiredTrajectory<T, N> trajectory_;
+  Gains gains_;
+  T period_s_;
+  ConfigStatus config_{};
+  KStatus<T> k_status_{};
+  Evaluation last_{};
+};
+
+}  // namespace fj

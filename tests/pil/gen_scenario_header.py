@@ -11,7 +11,10 @@ import sys
 
 import yaml
 
-IGNORED_TOP = {"name", "description", "duration_s"}  # duration comes from the test
+# duration comes from the test; `path` and `hardware` configure fj-sim's firmware path (CAN,
+# simulated drives and encoders), which the PIL image does not model: it runs the law directly on
+# its plant, and run_pil.py compares it with fj-sim --path direct.
+IGNORED_TOP = {"name", "description", "duration_s", "path", "hardware"}
 
 
 def fail(msg):

@@ -61,7 +61,10 @@ def main():
         armtools.fail(f"image run incomplete (status {status}): {summary.get('stop_reason')}")
 
     host_dir = os.path.join(a.out, "host")
-    subprocess.run([a.fj_sim, "--scenario", a.scenario, "--duration", a.duration, "--out", host_dir],
+    # The image runs the law directly on its plant (no CAN), so the host reference is fj-sim's
+    # direct path, whatever path the scenario selects by default.
+    subprocess.run([a.fj_sim, "--scenario", a.scenario, "--duration", a.duration, "--path", "direct",
+                    "--out", host_dir],
                    check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(host_dir, "summary.json"), encoding="utf-8") as f:
         host = json.load(f)

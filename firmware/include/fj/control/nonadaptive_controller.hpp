@@ -14,6 +14,7 @@
 // Discrete time: step(measurement, t) evaluates the law at the tick's sample and then advances
 // k over one period (KState, energy form). Allocation-free; no exceptions; bounded time.
 #include "fj/config_status.hpp"
+#include "fj/control/checked_step.hpp"
 #include "fj/control/desired_regressor.hpp"
 #include "fj/control/k_state.hpp"
 #include "fj/control/measurement.hpp"
@@ -49,11 +50,7 @@ class NonadaptiveController {
   NonadaptiveController(const Model& model, const DesiredTrajectory<T, N>& trajectory,
                         const TrackingGains<T, N>& gains, T period_s)
       : model_(model), trajectory_(trajectory), gains_(gains), period_s_(period_s) {
-    config_ = first_error({check_finite_positive(period_s, "control.period_s"),
-                           check_finite(model.theta, "model.theta"),
-                           check_all_positive(model.motor_inertia_kgm2, "model.motor_inertia_kgm2"),
-                           check_all_positive(model.stiffness_Nm_per_rad,
-                                              "model.stiffness_Nm_per_rad"),
+    config_ = first_error({check_finite_positive(period_s, "control.period_s"), check_model(model),
                            trajectory.validate(), gains.validate()});
     reset(gains.k0);
   }

@@ -31,6 +31,24 @@ test: setup
 	  ctest --preset $$p -j $(JOBS); \
 	done
 
+# Benchmarks (issue 6; docs/benchmarks.md): host micro-benchmarks, loop jitter beside
+# cyclictest, fj-sim speed, and the cortex presets' instructions-per-tick tests; writes
+# build/bench/results.json, results.md and jitter_histograms.png (tools/bench/run_all.sh).
+# A cortex preset that fails to build is recorded in build/bench/target_presets.txt and the
+# report then shows the target-cost files already on disk with their write time.
+BENCH_PRESETS ?= cortex-m4f cortex-m7
+bench: setup
+	cmake --preset host-release
+	cmake --build --preset host-release -j $(JOBS) --target fj_bench fj-jitter fj-sim
+	@mkdir -p build/bench; : > build/bench/target_presets.txt; \
+	for p in $(BENCH_PRESETS); do \
+	  echo "== bench: preset $$p (ctest -L bench)"; \
+	  if cmake --preset $$p && cmake --build --preset $$p -j $(JOBS) && ctest --preset $$p -L bench; \
+	  then echo "$$p ok" >> build/bench/target_presets.txt; \
+	  else echo "$$p FAILED (configure, build or ctest -L bench; see the log above)" >> build/bench/target_presets.txt; fi; \
+	done
+	bash tools/bench/run_all.sh
+
 # Refreshes the committed figures from a demo run.
 figures: demo
 	cp $(DEMO_DIR)/*.png docs/figures/

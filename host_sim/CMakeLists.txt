@@ -13,3 +13,21 @@ target_link_libraries(fj-sim PRIVATE fj_sim CLI11::CLI11 fj_warnings)
 # Simulated hardware (issue 3, item 4): CAN bus, drives, link encoders, the lockstep rig.
 target_sources(fj_sim PRIVATE src/sim_can_bus.cpp src/sim_drive.cpp src/sim_link_encoder.cpp
                               src/hardware_rig.cpp)
+# Hardware in the loop on SocketCAN (issue 4, items 2, 3 and 6): fj-controller, fj-plant, fj-replay.
+if(TARGET fj_socketcan)
+  add_library(fj_hil STATIC src/hil/realtime_clock.cpp src/hil/stop_signal.cpp src/hil/candump_log.cpp)
+  target_link_libraries(fj_hil PUBLIC fj_sim fj_socketcan PRIVATE fj_warnings)
+  add_executable(fj-controller src/fj_controller_main.cpp)
+  target_link_libraries(fj-controller PRIVATE fj_hil CLI11::CLI11 fj_warnings)
+  add_executable(fj-plant src/fj_plant_main.cpp)
+  target_link_libraries(fj-plant PRIVATE fj_hil CLI11::CLI11 fj_warnings)
+  add_executable(fj-replay src/fj_replay_main.cpp)
+  target_link_libraries(fj-replay PRIVATE fj_hil CLI11::CLI11 fj_warnings)
+endif()
+# Loop jitter on the host, measured as cyclictest does (issue 6, item 2; tools/bench/).
+add_executable(fj-jitter src/fj_jitter_main.cpp)
+target_link_libraries(fj-jitter PRIVATE fj_sim CLI11::CLI11 fj_warnings)
+# The controller comparison (issue 7, item 3): Monte Carlo trials over mismatch and hardware.
+target_sources(fj_sim PRIVATE src/sweep.cpp)
+add_executable(fj-sweep src/fj_sweep_main.cpp)
+target_link_libraries(fj-sweep PRIVATE fj_sim CLI11::CLI11 fj_warnings)

@@ -17,7 +17,7 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(closed_loop)
-foreach(dir protocol sim_hw loop baselines socketcan bench)
+foreach(dir protocol sim_hw loop baselines socketcan bench hil comparison)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

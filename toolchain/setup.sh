@@ -5,6 +5,7 @@
 set -euo pipefail
 
 core_pkgs=(cmake make g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+           libbenchmark-dev rt-tests
            libgtest-dev libgmock-dev python3 python3-matplotlib python3-numpy)
 can_pkgs=(clang libclang-rt-14-dev python3-can python3-canmatrix
           user-mode-linux kmod iproute2 can-utils)

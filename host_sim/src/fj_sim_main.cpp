@@ -1,5 +1,7 @@
 // fj-sim: runs one scenario in closed loop and writes DIR/trace.csv and DIR/summary.json.
 //   fj-sim --scenario NAME|FILE [--duration S] [--out DIR] [--path direct|firmware]
+//          [--controller nonadaptive|adaptive|rigid_ct|motor_pd|singular_perturbation|
+//                        feedback_linearization]
 // A progress bar goes to stderr when it is a terminal; otherwise the tool is quiet. Bad options
 // or files give one line on stderr and exit status 2; a diverged run still writes its files
 // and exits 0 (divergence is a result, recorded in summary.json).
@@ -44,6 +46,11 @@ int main(int argc, char** argv) {
                  "direct: the controller reads the plant state; firmware: the firmware loop over "
                  "the simulated CAN bus (overrides the scenario's `path`)")
       ->check(CLI::IsMember({"direct", "firmware"}));
+  std::string controller;
+  app.add_option("--controller", controller,
+                 "controller law, overrides the scenario's controller.type (its gains come from "
+                 "the scenario's controller section; a baseline's missing gains default)")
+      ->check(CLI::IsMember(fj::sim::controller_types()));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -54,7 +61,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(scenario_arg));
+    fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(scenario_arg), controller);
     if (duration_s > 0) sc.duration_s = duration_s;
     if (!path.empty()) sc.path = path;
     std::filesystem::create_directories(out_dir);

@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "fj/control/feedback_linearization_controller.hpp"
+#include "fj/control/rigid_computed_torque_controller.hpp"
 #include "fj/sim/builders.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/lyapunov.hpp"
@@ -72,7 +74,38 @@ struct Probe<AdaptiveController<Model>> {
   static const auto& s_m(const AdaptiveController<Model>& c) { return c.last().s_m_hat; }
 };
 
-constexpr double kErrorWindow_s = 5.0;
+// The baselines (issue 7) have no s_l, s_m, k, V, Vdot_claimed or tau_l: those trace columns are
+// written as NaN (never 0, so that nothing mistakes them for a measured zero), and summary.json's
+// min_abs_k, k_final, k_zero_events and k_energy_deficit are null. qmd is motor_pd's q_m* (the
+// motor set point holding gravity) and NaN for the other three.
+template <class Controller>
+inline constexpr bool kPaperLaw = false;
+template <class Model>
+inline constexpr bool kPaperLaw<NonadaptiveController<Model>> = true;
+template <class Model>
+inline constexpr bool kPaperLaw<AdaptiveController<Model>> = true;
+constexpr double kNoMeaning = std::numeric_limits<double>::quiet_NaN();
+
+template <class Controller>
+struct BaselineProbe {
+  static std::vector<std::string> extra_columns() { return {}; }
+  static Vec<double, Controller::N> q_md(const Controller&) {
+    return Vec<double, Controller::N>::Constant(kNoMeaning);
+  }
+};
+template <class Model>
+struct Probe<RigidComputedTorqueController<Model>> : BaselineProbe<RigidComputedTorqueController<Model>> {};
+template <class Model>
+struct Probe<SingularPerturbationController<Model>> : BaselineProbe<SingularPerturbationController<Model>> {};
+template <class Model>
+struct Probe<FeedbackLinearizationController<Model>>
+    : BaselineProbe<FeedbackLinearizationController<Model>> {};
+template <class Model>
+struct Probe<MotorPdGravityController<Model>> : BaselineProbe<MotorPdGravityController<Model>> {
+  static const auto& q_md(const MotorPdGravityController<Model>& c) { return c.last().qm_star_rad; }
+};
+
+constexpr double kErrorWindow_s = kTrackingWindow_s;
 
 // The direct path: the controller reads the plant state exactly, the plant holds its torque.
 template <class Model, class Controller>
@@ -113,7 +146,8 @@ template <class Model, class Controller, class Path>
 RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& path,
               const ProgressFn& progress) {
   constexpr int N = Model::kDof;
-  constexpr bool kAdaptive = !std::is_same_v<Controller, NonadaptiveController<Model>>;
+  constexpr bool kAdaptive = std::is_same_v<Controller, AdaptiveController<Model>>;
+  constexpr bool kPaper = kPaperLaw<Controller>;
   const Plant<Model>& plant = path.plant();
 
   RunResult out;
@@ -156,21 +190,27 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
     push(row, x.dqm_rad_s);
     push(row, Probe<Controller>::q_md(ctrl));
     push(row, tau);
-    push(row, ev.s_l);
-    push(row, Probe<Controller>::s_m(ctrl));
-    row.push_back(k_before);
-    double v = 0;
-    if constexpr (kAdaptive) {
-      Probe<Controller>::extra_values(row, ctrl, est_before);
-      v = lyapunov_v2(truth, x.ql_rad, ev.s_l, ev.s_m_hat, k_before, est_before, ctrl.adaptation());
+    if constexpr (kPaper) {
+      push(row, ev.s_l);
+      push(row, Probe<Controller>::s_m(ctrl));
+      row.push_back(k_before);
+      double v = 0;
+      if constexpr (kAdaptive) {
+        Probe<Controller>::extra_values(row, ctrl, est_before);
+        v = lyapunov_v2(truth, x.ql_rad, ev.s_l, ev.s_m_hat, k_before, est_before, ctrl.adaptation());
+      } else {
+        v = lyapunov_v1(truth, x.ql_rad, ev.s_l, ev.s_m, k_before);
+      }
+      push(row, x.ql_rad - ev.desired.q_rad);
+      row.push_back(ev.tau_l);
+      row.push_back(v);
+      row.push_back(claimed_rate(ctrl.gains().K_l, ctrl.gains().K_m, ev.s_l,
+                                 Probe<Controller>::s_m(ctrl)));
     } else {
-      v = lyapunov_v1(truth, x.ql_rad, ev.s_l, ev.s_m, k_before);
+      row.insert(row.end(), static_cast<std::size_t>(2 * N + 1), kNoMeaning);  // sl, sm, k
+      push(row, x.ql_rad - ev.desired.q_rad);
+      row.insert(row.end(), 3, kNoMeaning);  // tau_l, V, Vdot_claimed
     }
-    push(row, x.ql_rad - ev.desired.q_rad);
-    row.push_back(ev.tau_l);
-    row.push_back(v);
-    row.push_back(claimed_rate(ctrl.gains().K_l, ctrl.gains().K_m, ev.s_l,
-                               Probe<Controller>::s_m(ctrl)));
     row.push_back(plant.energy_J(x));
     out.trace.data.insert(out.trace.data.end(), row.begin(), row.end());
 
@@ -190,27 +230,12 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   }
   if (progress) progress(1.0);
 
-  // Metrics over the last kErrorWindow_s of the run (the whole run if shorter).
   const TraceTable& tr = out.trace;
   const std::size_t rows = tr.rows();
-  const double t_end = rows ? tr.at(rows - 1, 0) : 0.0;
-  const double window_start = std::max(0.0, t_end - kErrorWindow_s + 0.5 * T);
-  std::vector<double> rms(N, 0.0), maxe(N, 0.0), maxtau(N, 0.0);
-  std::size_t count = 0;
-  const std::size_t c_el = tr.column("el_1");
-  const std::size_t c_tau = tr.column("tau_1");
-  for (std::size_t r = 0; r < rows; ++r) {
-    for (std::size_t j = 0; j < static_cast<std::size_t>(N); ++j)
-      maxtau[j] = std::max(maxtau[j], std::fabs(tr.at(r, c_tau + j)));
-    if (tr.at(r, 0) < window_start) continue;
-    ++count;
-    for (std::size_t j = 0; j < static_cast<std::size_t>(N); ++j) {
-      const double e = tr.at(r, c_el + j);
-      rms[j] += e * e;
-      maxe[j] = std::max(maxe[j], std::fabs(e));
-    }
-  }
-  for (auto& val : rms) val = count ? std::sqrt(val / static_cast<double>(count)) : 0.0;
+  const TrackingMetrics m = tracking_metrics(tr, N, T, kErrorWindow_s);
+  const auto& rms = m.rms_error_rad;
+  const auto& maxe = m.max_abs_error_rad;
+  const auto& maxtau = m.max_abs_torque_Nm;
   const auto& ks = ctrl.k_status();
   out.summary = {
       {"scenario", sc.name},
@@ -229,6 +254,9 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       {"diverged", diverged},
       {"diverged_reason", reason},
   };
+  if constexpr (!kPaper)
+    for (const char* key : {"min_abs_k", "k_final", "k_zero_events", "k_energy_deficit"})
+      out.summary[key] = nullptr;
   path.summarize(out.summary);
   return out;
 }
@@ -240,7 +268,6 @@ RunResult simulate_model(const Scenario& sc, const ProgressFn& progress) {
   constexpr int P = Model::kParams;
   const Model truth = build_model<Model>(sc.model);
   const auto traj = build_trajectory<double, N>(sc.trajectory);
-  const auto gains = build_tracking_gains<double, N>(sc.controller);
   auto go = [&](auto& c) {
     using C = std::remove_reference_t<decltype(c)>;
     if (!c.config_status().ok())
@@ -254,11 +281,32 @@ RunResult simulate_model(const Scenario& sc, const ProgressFn& progress) {
     return run(sc, truth, c, path, progress);
   };
   if (sc.controller.type == "adaptive") {
-    AdaptiveController<Model> c(traj, gains, build_adaptation_gains<double, N, P>(sc.controller),
+    AdaptiveController<Model> c(traj, build_tracking_gains<double, N>(sc.controller), build_adaptation_gains<double, N, P>(sc.controller),
                                 build_initial_estimates<double, N, P>(sc.controller), sc.period_s);
     return go(c);
   }
-  NonadaptiveController<Model> c(truth, traj, gains, sc.period_s);
+  const Model model = build_controller_model(truth, sc.controller);  // controller.model_scale
+  const std::string& type = sc.controller.type;
+  if (type == "rigid_ct") {
+    RigidComputedTorqueController<Model> c(model, traj, build_computed_torque_gains<double, N>(sc.controller),
+                                           sc.period_s);
+    return go(c);
+  }
+  if (type == "motor_pd") {
+    MotorPdGravityController<Model> c(model, traj, build_motor_pd_gains<double, N>(sc.controller), sc.period_s);
+    return go(c);
+  }
+  if (type == "singular_perturbation") {
+    SingularPerturbationController<Model> c(
+        model, traj, build_singular_perturbation_gains<double, N>(sc.controller), sc.period_s);
+    return go(c);
+  }
+  if (type == "feedback_linearization") {
+    FeedbackLinearizationController<Model> c(
+        model, traj, build_feedback_linearization_gains<double, N>(sc.controller), sc.period_s);
+    return go(c);
+  }
+  NonadaptiveController<Model> c(model, traj, build_tracking_gains<double, N>(sc.controller), sc.period_s);
   return go(c);
 }
 
@@ -268,6 +316,34 @@ RunResult simulate(const Scenario& sc, const ProgressFn& progress) {
   if (sc.model.type == "two_link_planar_arm") return simulate_model<TwoLinkPlanarArm>(sc, progress);
   if (sc.model.type == "one_link_arm") return simulate_model<OneLinkArm>(sc, progress);
   throw ScenarioError(sc.name + ": model.type: unknown model '" + sc.model.type + "'");
+}
+
+TrackingMetrics tracking_metrics(const TraceTable& tr, int joints, double period_s, double window_s) {
+  // Metrics over the last window_s of the run (the whole run if shorter).
+  const auto n = static_cast<std::size_t>(joints);
+  const std::size_t rows = tr.rows();
+  const double t_end = rows ? tr.at(rows - 1, 0) : 0.0;
+  const double window_start = std::max(0.0, t_end - window_s + 0.5 * period_s);
+  TrackingMetrics m;
+  m.rms_error_rad.assign(n, 0.0);
+  m.max_abs_error_rad.assign(n, 0.0);
+  m.max_abs_torque_Nm.assign(n, 0.0);
+  std::size_t count = 0;
+  const std::size_t c_el = tr.column("el_1");
+  const std::size_t c_tau = tr.column("tau_1");
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t j = 0; j < n; ++j)
+      m.max_abs_torque_Nm[j] = std::max(m.max_abs_torque_Nm[j], std::fabs(tr.at(r, c_tau + j)));
+    if (tr.at(r, 0) < window_start) continue;
+    ++count;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double e = tr.at(r, c_el + j);
+      m.rms_error_rad[j] += e * e;
+      m.max_abs_error_rad[j] = std::max(m.max_abs_error_rad[j], std::fabs(e));
+    }
+  }
+  for (auto& val : m.rms_error_rad) val = count ? std::sqrt(val / static_cast<double>(count)) : 0.0;
+  return m;
 }
 
 void write_trace_csv(const TraceTable& t, const std::string& path) {

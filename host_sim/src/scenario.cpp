@@ -3,6 +3,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +14,14 @@
 #include <set>
 #include <sstream>
 
+#include "fj/control/computed_torque_gains.hpp"
+#include "fj/control/feedback_linearization_gains.hpp"
+#include "fj/control/motor_pd_gravity_controller.hpp"
+#include "fj/control/singular_perturbation_controller.hpp"
+#include "fj/control/computed_torque_gains.hpp"
+#include "fj/control/feedback_linearization_gains.hpp"
+#include "fj/control/motor_pd_gravity_controller.hpp"
+#include "fj/control/singular_perturbation_controller.hpp"
 #include "fj/model/one_link_arm.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
 #include "fj/sim/plant.hpp"
@@ -169,6 +178,117 @@ std::vector<double> static_qm(const ModelSpec& m, const std::vector<double>& ql)
   return to_std(plant.static_motor_position(Vec<double, 1>(ql[0])));
 }
 
+// The keys each controller type owns in `controller` (besides `type`).
+std::vector<std::string> controller_keys(const std::string& type) {
+  const std::vector<std::string> paper{"Lambda_l", "Lambda_m", "K_l", "K_m", "epsilon", "delta", "k0",
+                                       "k_integration"};
+  if (type == "nonadaptive") {
+    std::vector<std::string> v = paper;
+    v.push_back("model_scale");
+    return v;
+  }
+  if (type == "adaptive") {  // no model to scale: its estimates start where the file says
+    std::vector<std::string> v = paper;
+    for (const char* k : {"r", "Gamma_theta", "Gamma_J", "Gamma_K", "theta_hat0", "J_hat0", "K_hat0"})
+      v.push_back(k);
+    return v;
+  }
+  if (type == "rigid_ct") return {"Kp", "Kd", "model_scale"};
+  if (type == "motor_pd") return {"Kp", "Kd", "gravity_gradient_bound_Nm_per_rad", "model_scale"};
+  if (type == "singular_perturbation") return {"Kp", "Kd", "K_f_Nms_per_rad", "model_scale"};
+  if (type == "feedback_linearization")
+    return {"k0_per_s4", "k1_per_s3", "k2_per_s2", "k3_per_s", "model_scale"};
+  return {};
+}
+
+std::vector<double> vector_or(const Reader& r, const YAML::Node& map, const char* key, int size,
+                              double fallback, const std::string& path = "controller") {
+  std::vector<double> v = r.vector(map, path, key, size, false);
+  if (v.empty()) v.assign(static_cast<std::size_t>(size), fallback);
+  return v;
+}
+
+// `controller`: the declared type's keys, plus the override's if one is given (fj-sim
+// --controller). The effective type's keys are read; a baseline's missing keys take the core
+// gains structs' defaults. When the override changes to or from motor_pd, Kp and Kd are not read
+// (their units differ: N m/rad there, 1/s^2 and 1/s in the computed-torque laws).
+ControllerSpec parse_controller(const Reader& r, const YAML::Node& ctl, int dof, int p,
+                                const std::string& override_type) {
+  ControllerSpec c;
+  if (!ctl.IsMap()) r.fail("controller", "expected a mapping");
+  const std::string declared = r.text(ctl, "controller", "type");
+  c.type = override_type.empty() ? declared : override_type;
+  const auto& types = controller_types();
+  for (const std::string& t : {declared, c.type})
+    if (std::find(types.begin(), types.end(), t) == types.end())
+      r.fail("controller.type", "unknown controller '" + t +
+                                    "' (nonadaptive, adaptive, rigid_ct, motor_pd, "
+                                    "singular_perturbation, feedback_linearization)");
+  std::set<std::string> allowed{"type"};
+  for (const auto& t : {declared, c.type})
+    for (const auto& k : controller_keys(t)) allowed.insert(k);
+  for (const auto& kv : ctl) {
+    const auto k = kv.first.as<std::string>();
+    if (!allowed.count(k)) r.fail("controller." + k, "unknown key");
+  }
+  if (c.type == "nonadaptive" || c.type == "adaptive") {
+    c.Lambda_l = r.matrix(ctl, "controller", "Lambda_l", dof);
+    c.Lambda_m = r.matrix(ctl, "controller", "Lambda_m", dof);
+    c.K_l = r.matrix(ctl, "controller", "K_l", dof);
+    c.K_m = r.matrix(ctl, "controller", "K_m", dof);
+    c.epsilon = r.number(ctl, "controller", "epsilon");
+    c.delta = r.number(ctl, "controller", "delta");
+    c.k0 = r.number(ctl, "controller", "k0");
+    c.k_integration = r.text(ctl, "controller", "k_integration", std::string("energy"));
+    if (c.k_integration != "energy" && c.k_integration != "euler")
+      r.fail("controller.k_integration", "must be 'energy' or 'euler'");
+  }
+  if (c.type == "adaptive") {
+    c.r = r.number(ctl, "controller", "r");
+    c.Gamma_theta = r.matrix(ctl, "controller", "Gamma_theta", p);
+    c.Gamma_J = r.matrix(ctl, "controller", "Gamma_J", dof);
+    c.Gamma_K = r.matrix(ctl, "controller", "Gamma_K", dof);
+    c.theta_hat0 = r.vector(ctl, "controller", "theta_hat0", p);
+    c.J_hat0 = r.vector(ctl, "controller", "J_hat0", dof);
+    c.K_hat0 = r.vector(ctl, "controller", "K_hat0", dof);
+  }
+  const bool units_differ = declared != c.type && (declared == "motor_pd" || c.type == "motor_pd");
+  const YAML::Node gains_src = units_differ ? YAML::Node(YAML::NodeType::Map) : ctl;  // Kp, Kd
+  if (c.type == "rigid_ct" || c.type == "singular_perturbation") {
+    const ComputedTorqueGains<double, 1> d;  // the same defaults as SingularPerturbationGains
+    c.Kp = r.matrix(gains_src, "controller", "Kp", dof, d.Kp(0, 0));
+    c.Kd = r.matrix(gains_src, "controller", "Kd", dof, d.Kd(0, 0));
+  }
+  if (c.type == "singular_perturbation")
+    c.K_f_Nms_per_rad = vector_or(r, ctl, "K_f_Nms_per_rad", dof,
+                                  SingularPerturbationGains<double, 1>{}.K_f_Nms_per_rad(0));
+  if (c.type == "motor_pd") {
+    const MotorPdGains<double, 1> d;
+    c.Kp = r.matrix(gains_src, "controller", "Kp", dof, d.Kp(0, 0));
+    c.Kd = r.matrix(gains_src, "controller", "Kd", dof, d.Kd(0, 0));
+    c.gravity_gradient_bound_Nm_per_rad = r.number(
+        ctl, "controller", "gravity_gradient_bound_Nm_per_rad", d.gravity_gradient_bound_Nm_per_rad);
+  }
+  if (c.type == "feedback_linearization") {
+    const FeedbackLinearizationGains<double, 1> d;
+    c.k0_per_s4 = vector_or(r, ctl, "k0_per_s4", dof, d.k0_per_s4(0));
+    c.k1_per_s3 = vector_or(r, ctl, "k1_per_s3", dof, d.k1_per_s3(0));
+    c.k2_per_s2 = vector_or(r, ctl, "k2_per_s2", dof, d.k2_per_s2(0));
+    c.k3_per_s = vector_or(r, ctl, "k3_per_s", dof, d.k3_per_s(0));
+  }
+  if (const YAML::Node ms = ctl["model_scale"]; ms && c.type != "adaptive") {
+    const std::string mp = "controller.model_scale";
+    r.check_keys(ms, mp, {"theta_scale", "J_scale", "K_scale"});
+    c.theta_scale = vector_or(r, ms, "theta_scale", p, 1.0, mp);
+    c.J_scale = vector_or(r, ms, "J_scale", dof, 1.0, mp);
+    c.K_scale = vector_or(r, ms, "K_scale", dof, 1.0, mp);
+    for (const auto* v : {&c.theta_scale, &c.J_scale, &c.K_scale})
+      for (double f : *v)
+        if (!(f > 0)) r.fail(mp, "factors must be > 0");
+  }
+  return c;
+}
+
 }  // namespace
 
 std::string resolve_scenario_path(const std::string& name_or_path) {
@@ -181,15 +301,16 @@ std::string resolve_scenario_path(const std::string& name_or_path) {
   throw ScenarioError(name_or_path + ": no such scenario file, and no " + candidate.string());
 }
 
-Scenario load_scenario(const std::string& path) {
+Scenario load_scenario(const std::string& path, const std::string& controller_type) {
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot open");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_scenario(ss.str(), path);
+  return parse_scenario(ss.str(), path, controller_type);
 }
 
-Scenario parse_scenario(const std::string& text, const std::string& origin) {
+Scenario parse_scenario(const std::string& text, const std::string& origin,
+                        const std::string& controller_type) {
   const Reader r(origin);
   YAML::Node root;
   try {
@@ -292,36 +413,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin) {
 
   // Controller. Gain values are validated by the controller itself (fj::ConfigStatus).
   const YAML::Node ctl = r.child(root, "", "controller", true);
-  auto& c = s.controller;
-  c.type = r.text(ctl, "controller", "type");
-  const int p = param_count(s.model.type);
-  if (c.type == "nonadaptive") {
-    r.check_keys(ctl, "controller", {"type", "Lambda_l", "Lambda_m", "K_l", "K_m", "epsilon", "delta", "k0", "k_integration"});
-  } else if (c.type == "adaptive") {
-    r.check_keys(ctl, "controller",
-                 {"type", "Lambda_l", "Lambda_m", "K_l", "K_m", "epsilon", "delta", "k0",
-                  "k_integration", "r", "Gamma_theta", "Gamma_J", "Gamma_K", "theta_hat0", "J_hat0", "K_hat0"});
-    c.r = r.number(ctl, "controller", "r");
-    c.Gamma_theta = r.matrix(ctl, "controller", "Gamma_theta", p);
-    c.Gamma_J = r.matrix(ctl, "controller", "Gamma_J", dof);
-    c.Gamma_K = r.matrix(ctl, "controller", "Gamma_K", dof);
-    c.theta_hat0 = r.vector(ctl, "controller", "theta_hat0", p);
-    c.J_hat0 = r.vector(ctl, "controller", "J_hat0", dof);
-    c.K_hat0 = r.vector(ctl, "controller", "K_hat0", dof);
-  } else {
-    r.fail("controller.type", "unknown controller '" + c.type + "' (nonadaptive, adaptive)");
-  }
-  c.Lambda_l = r.matrix(ctl, "controller", "Lambda_l", dof);
-  c.Lambda_m = r.matrix(ctl, "controller", "Lambda_m", dof);
-  c.K_l = r.matrix(ctl, "controller", "K_l", dof);
-  c.K_m = r.matrix(ctl, "controller", "K_m", dof);
-  c.epsilon = r.number(ctl, "controller", "epsilon");
-  c.delta = r.number(ctl, "controller", "delta");
-  c.k0 = r.number(ctl, "controller", "k0");
-  c.k_integration = r.text(ctl, "controller", "k_integration", std::string("energy"));
-  if (c.k_integration != "energy" && c.k_integration != "euler")
-    r.fail("controller.k_integration", "must be 'energy' or 'euler'");
-
+  s.controller = parse_controller(r, ctl, dof, param_count(s.model.type), controller_type);
   // Initial state.
   const YAML::Node init = r.child(root, "", "initial_state", true);
   r.check_keys(init, "initial_state", {"ql_rad", "dql_rad_s", "qm_rad", "dqm_rad_s"});
@@ -400,9 +492,19 @@ nlohmann::json to_json(const Scenario& s) {
     traj["move_duration_s"] = s.trajectory.move_duration_s;
   }
   const auto& c = s.controller;
-  json ctl = {{"type", c.type},         {"Lambda_l", c.Lambda_l}, {"Lambda_m", c.Lambda_m},
-              {"K_l", c.K_l},           {"K_m", c.K_m},           {"epsilon", c.epsilon},
-              {"delta", c.delta},       {"k0", c.k0},             {"k_integration", c.k_integration}};
+  json ctl = {{"type", c.type}};
+  if (c.type == "nonadaptive" || c.type == "adaptive")
+    ctl.update({{"Lambda_l", c.Lambda_l}, {"Lambda_m", c.Lambda_m}, {"K_l", c.K_l}, {"K_m", c.K_m},
+                {"epsilon", c.epsilon}, {"delta", c.delta}, {"k0", c.k0},
+                {"k_integration", c.k_integration}});
+  if (!c.Kp.empty()) ctl.update({{"Kp", c.Kp}, {"Kd", c.Kd}});
+  if (c.type == "singular_perturbation") ctl["K_f_Nms_per_rad"] = c.K_f_Nms_per_rad;
+  if (c.type == "motor_pd") ctl["gravity_gradient_bound_Nm_per_rad"] = c.gravity_gradient_bound_Nm_per_rad;
+  if (c.type == "feedback_linearization")
+    ctl.update({{"k0_per_s4", c.k0_per_s4}, {"k1_per_s3", c.k1_per_s3}, {"k2_per_s2", c.k2_per_s2},
+                {"k3_per_s", c.k3_per_s}});
+  if (!c.theta_scale.empty())
+    ctl["model_scale"] = {{"theta_scale", c.theta_scale}, {"J_scale", c.J_scale}, {"K_scale", c.K_scale}};
   if (c.type == "adaptive") {
     ctl["r"] = c.r;
     ctl["Gamma_theta"] = c.Gamma_theta;

@@ -117,8 +117,14 @@ IoResult SocketCanBus::receive(CanFrame& frame) noexcept {
     }
 
     CanFrame f = socketcan::from_linux_frame(k);
+    // The realtime-to-monotonic offset only moves with NTP slewing (<= 500 ppm) or a clock step,
+    // so it is re-measured every kOffsetRefreshFrames frames, not per frame: in a UML guest each
+    // clock read is a system call of 60-200 us and a per-frame bracket made a 1 kHz tick take
+    // 40-84 ms (strace -c, HIL harness). 64 frames is ~10 ms of the 2-joint bus at 1 kHz.
+    if (stamped && frames_since_offset_ == 0) rt_minus_mono_ns_ = realtime_minus_monotonic_ns();
+    if (stamped && ++frames_since_offset_ >= kOffsetRefreshFrames) frames_since_offset_ = 0;
     const std::int64_t mono_stamp =
-        stamped ? stamp_realtime_ns - realtime_minus_monotonic_ns() : clock_ns(CLOCK_MONOTONIC);
+        stamped ? stamp_realtime_ns - rt_minus_mono_ns_ : clock_ns(CLOCK_MONOTONIC);
     f.timestamp_ticks =
         socketcan::monotonic_ns_to_ticks(mono_stamp, tick_origin_ns_, tick_period_ns_);
     if (f.is_error()) {

@@ -96,6 +96,7 @@ SocketCanBus::~SocketCanBus() {
 void SocketCanBus::close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
+  frames_since_offset_ = 0;  // a reopened socket measures the clock offset afresh
 }
 
 SocketCanStatus SocketCanBus::open(const char* iface, const SocketCanOptions& o) {

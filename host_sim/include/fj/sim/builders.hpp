@@ -4,6 +4,10 @@
 // Cortex-M4F runs. Gain validity is the core's job (ConfigStatus); here only shapes are mapped.
 #include <string>
 
+#include "fj/control/computed_torque_gains.hpp"
+#include "fj/control/feedback_linearization_gains.hpp"
+#include "fj/control/motor_pd_gravity_controller.hpp"
+#include "fj/control/singular_perturbation_controller.hpp"
 #include "fj/control/tracking_gains.hpp"
 #include "fj/model/one_link_arm.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
@@ -117,6 +121,57 @@ InitialEstimates<T, N, P> build_initial_estimates(const ControllerSpec& c) {
   e.J_hat = to_vec<T, N>(c.J_hat0);
   e.K_hat = to_vec<T, N>(c.K_hat0);
   return e;
+}
+
+// The baselines' gains (the spec holds them resolved: defaults filled in on load).
+template <class T, int N>
+ComputedTorqueGains<T, N> build_computed_torque_gains(const ControllerSpec& c) {
+  ComputedTorqueGains<T, N> g;
+  g.Kp = to_mat<T, N>(c.Kp);
+  g.Kd = to_mat<T, N>(c.Kd);
+  return g;
+}
+
+template <class T, int N>
+MotorPdGains<T, N> build_motor_pd_gains(const ControllerSpec& c) {
+  MotorPdGains<T, N> g;
+  g.Kp = to_mat<T, N>(c.Kp);
+  g.Kd = to_mat<T, N>(c.Kd);
+  g.gravity_gradient_bound_Nm_per_rad = static_cast<T>(c.gravity_gradient_bound_Nm_per_rad);
+  return g;
+}
+
+template <class T, int N>
+SingularPerturbationGains<T, N> build_singular_perturbation_gains(const ControllerSpec& c) {
+  SingularPerturbationGains<T, N> g;
+  g.Kp = to_mat<T, N>(c.Kp);
+  g.Kd = to_mat<T, N>(c.Kd);
+  g.K_f_Nms_per_rad = to_vec<T, N>(c.K_f_Nms_per_rad);
+  return g;
+}
+
+template <class T, int N>
+FeedbackLinearizationGains<T, N> build_feedback_linearization_gains(const ControllerSpec& c) {
+  FeedbackLinearizationGains<T, N> g;
+  g.k0_per_s4 = to_vec<T, N>(c.k0_per_s4);
+  g.k1_per_s3 = to_vec<T, N>(c.k1_per_s3);
+  g.k2_per_s2 = to_vec<T, N>(c.k2_per_s2);
+  g.k3_per_s = to_vec<T, N>(c.k3_per_s);
+  return g;
+}
+
+// The controller's model: the truth with controller.model_scale's factors applied to theta, J
+// and K (parameter mismatch; the plant keeps the truth). No model_scale: the truth.
+template <class Model>
+Model build_controller_model(const Model& truth, const ControllerSpec& c) {
+  Model m = truth;
+  if (c.theta_scale.empty()) return m;
+  for (int i = 0; i < Model::kParams; ++i) m.theta(i) *= c.theta_scale.at(static_cast<std::size_t>(i));
+  for (int j = 0; j < Model::kDof; ++j) {
+    m.motor_inertia_kgm2(j) *= c.J_scale.at(static_cast<std::size_t>(j));
+    m.stiffness_Nm_per_rad(j) *= c.K_scale.at(static_cast<std::size_t>(j));
+  }
+  return m;
 }
 
 template <int N>

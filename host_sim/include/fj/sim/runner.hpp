@@ -30,6 +30,18 @@ using ProgressFn = std::function<void(double fraction)>;
 // Throws ScenarioError if the controller rejects its configuration.
 RunResult simulate(const Scenario& scenario, const ProgressFn& progress = {});
 
+// The tracking metrics of summary.json: rms and max |el_j| over the rows with
+// t >= t_end - window_s (+ half a period), max |tau_j| over all rows. Needs columns t (first),
+// el_1..el_N and tau_1..tau_N. Shared by fj-sim and the HIL tools (fj-controller, fj-replay).
+inline constexpr double kTrackingWindow_s = 5.0;
+struct TrackingMetrics {
+  std::vector<double> rms_error_rad;
+  std::vector<double> max_abs_error_rad;
+  std::vector<double> max_abs_torque_Nm;
+};
+TrackingMetrics tracking_metrics(const TraceTable& t, int joints, double period_s,
+                                 double window_s = kTrackingWindow_s);
+
 void write_trace_csv(const TraceTable& t, const std::string& path);
 
 }  // namespace fj::sim

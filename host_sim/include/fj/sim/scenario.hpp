@@ -47,7 +47,7 @@ struct TrajectorySpec {
 };
 
 struct ControllerSpec {
-  std::string type;  // "nonadaptive" | "adaptive"
+  std::string type;  // one of controller_types()
   Matrix Lambda_l, Lambda_m, K_l, K_m;
   double epsilon = 0.5;
   double delta = 1;
@@ -57,7 +57,26 @@ struct ControllerSpec {
   double r = 150;
   Matrix Gamma_theta, Gamma_J, Gamma_K;
   std::vector<double> theta_hat0, J_hat0, K_hat0;
+  // The baselines (derivation_baselines.md). Missing keys take the core gains structs' defaults
+  // (resolved on load): rigid_ct and singular_perturbation Kp [1/s^2], Kd [1/s]; motor_pd Kp
+  // [N m/rad], Kd [N m s/rad]; the four k?_per_s? of feedback_linearization.
+  Matrix Kp, Kd;
+  std::vector<double> K_f_Nms_per_rad;               // singular_perturbation
+  double gravity_gradient_bound_Nm_per_rad = 0;      // motor_pd
+  std::vector<double> k0_per_s4, k1_per_s3, k2_per_s2, k3_per_s;  // feedback_linearization
+  // Parameter mismatch (controller.model_scale): the controller's model is the truth with
+  // theta_i, J_j, K_j multiplied by these factors; the plant keeps the truth. Empty: 1 each.
+  // Used by every law that takes a model (nonadaptive and the four baselines); the adaptive law
+  // has no model, its estimates start at theta_hat0, J_hat0, K_hat0 as given.
+  std::vector<double> theta_scale, J_scale, K_scale;
 };
+
+// The controller types of `controller.type` and fj-sim --controller.
+inline const std::vector<std::string>& controller_types() {
+  static const std::vector<std::string> v{"nonadaptive", "adaptive", "rigid_ct", "motor_pd",
+                                          "singular_perturbation", "feedback_linearization"};
+  return v;
+}
 
 struct InitialStateSpec {
   std::vector<double> ql_rad, dql_rad_s, qm_rad, dqm_rad_s;
@@ -107,8 +126,12 @@ struct Scenario {
 std::string resolve_scenario_path(const std::string& name_or_path);
 
 // Parses and validates. Throws ScenarioError("FILE: key: what is wrong").
-Scenario load_scenario(const std::string& path);
-Scenario parse_scenario(const std::string& text, const std::string& origin);
+// controller_type, if not empty, replaces `controller.type` (fj-sim --controller): the section
+// may then hold the keys of both its own type and the new one; the new type's required keys
+// must be present (the baselines have none: their gains default).
+Scenario load_scenario(const std::string& path, const std::string& controller_type = {});
+Scenario parse_scenario(const std::string& text, const std::string& origin,
+                        const std::string& controller_type = {});
 
 // The fully resolved scenario in the file schema (matrices in full, qm explicit).
 nlohmann::json to_json(const Scenario& s);

@@ -85,6 +85,9 @@ class SocketCanBus final : public CanBus {
   std::int64_t tick_origin_ns_ = 0;
   bool pass_error_frames_ = false;
   std::uint32_t kernel_drops_ = 0;  // last SO_RXQ_OVFL value
+  static constexpr std::uint32_t kOffsetRefreshFrames = 64;
+  std::int64_t rt_minus_mono_ns_ = 0;     // CLOCK_REALTIME - CLOCK_MONOTONIC, last measured
+  std::uint32_t frames_since_offset_ = 0;  // 0: measure before converting the next stamp
   socketcan::ErrorFrameState errors_{};
   SocketCanStats stats_{};
 };

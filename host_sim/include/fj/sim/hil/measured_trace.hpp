@@ -1,0 +1,133 @@
+#pragma once
+// The trace of a loop that cannot see the plant (fj-controller, fj-replay): fj-sim's column
+// names where the loop has the value, filled from what the firmware loop measured
+// (last_measurement(): link and motor angles and velocities as decoded from CAN) and from the
+// controller's evaluation of the same tick. Columns: t, qld_*, ql_*, dql_*, qm_*, dqm_*, qmd_*,
+// tau_*, sl_*, sm_*, k, el_* (= measured ql - qld). Rows go into a buffer reserved up front:
+// record() does not allocate while the capacity lasts (later rows are counted, not stored).
+#include <cmath>
+#include <cstddef>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "fj/loop/firmware_loop.hpp"
+#include "fj/sim/runner.hpp"
+#include "fj/sim/scenario.hpp"
+
+namespace fj::sim::hil {
+
+template <class Controller>
+class MeasuredTrace {
+ public:
+  static constexpr int N = Controller::N;
+
+  explicit MeasuredTrace(std::size_t max_rows) {
+    auto add = [&](const char* base) {
+      for (int i = 1; i <= N; ++i) table_.columns.push_back(std::string(base) + "_" + std::to_string(i));
+    };
+    table_.columns.push_back("t");
+    for (const char* base : {"qld", "ql", "dql", "qm", "dqm", "qmd", "tau", "sl", "sm"}) add(base);
+    table_.columns.push_back("k");
+    add("el");
+    width_ = table_.columns.size();
+    table_.data.reserve(max_rows * width_);
+  }
+
+  /// Context: loop, after a tick in which the loop ran the controller. `k_before`: the
+  /// controller's k before that tick (as fj-sim records it). No allocation within capacity.
+  void record(double t_s, const FirmwareLoop<Controller>& loop, const Controller& ctrl, double k_before) {
+    if (table_.data.size() + width_ > table_.data.capacity()) {
+      ++rows_not_stored_;
+      return;
+    }
+    const auto& y = loop.last_measurement();
+    const auto& ev = ctrl.last();
+    auto push = [&](const auto& v) {
+      for (Eigen::Index i = 0; i < v.size(); ++i) table_.data.push_back(static_cast<double>(v(i)));
+    };
+    table_.data.push_back(t_s);
+    push(ev.desired.q_rad);
+    push(y.ql_rad);
+    push(y.dql_rad_s);
+    push(y.qm_rad);
+    push(y.dqm_rad_s);
+    if constexpr (requires { ev.q_md_hat; }) push(ev.q_md_hat);
+    else push(ev.q_md);
+    push(loop.last_torque_Nm());
+    push(ev.s_l);
+    if constexpr (requires { ev.s_m_hat; }) push(ev.s_m_hat);
+    else push(ev.s_m);
+    table_.data.push_back(k_before);
+    push(y.ql_rad - ev.desired.q_rad);
+    const double e = (y.ql_rad - ev.desired.q_rad).cwiseAbs().maxCoeff();
+    last_abs_error_rad_ = e;
+  }
+
+  double last_abs_error_rad() const { return last_abs_error_rad_; }
+  const TraceTable& table() const { return table_; }
+  std::size_t rows_not_stored() const { return rows_not_stored_; }
+
+  /// fj-sim's summary keys computed from the measured trace (the tracking metrics of
+  /// runner.hpp), with `path` ("hil", "replay").
+  nlohmann::json summary(const Scenario& sc, const Controller& ctrl, const char* path, bool diverged,
+                         const std::string& reason) const {
+    const TrackingMetrics m = tracking_metrics(table_, N, sc.period_s);
+    const auto& ks = ctrl.k_status();
+    return {
+        {"scenario", sc.name},
+        {"controller", sc.controller.type},
+        {"path", path},
+        {"duration_s", sc.duration_s},
+        {"simulated_s", static_cast<double>(table_.rows()) * sc.period_s},
+        {"ticks", table_.rows()},
+        {"error_window_s", kTrackingWindow_s},
+        {"rms_error_rad", m.rms_error_rad},
+        {"max_abs_error_rad", m.max_abs_error_rad},
+        {"max_abs_torque_Nm", m.max_abs_torque_Nm},
+        {"min_abs_k", static_cast<double>(ks.min_abs_k)},
+        {"k_final", static_cast<double>(ks.k)},
+        {"k_zero_events", ks.zero_events},
+        {"k_energy_deficit", static_cast<double>(ks.energy_deficit)},
+        {"diverged", diverged},
+        {"diverged_reason", reason},
+        {"trace_rows_not_stored", rows_not_stored_},
+        {"params", to_json(sc)},
+    };
+  }
+
+ private:
+  TraceTable table_;
+  std::size_t width_ = 0;
+  std::size_t rows_not_stored_ = 0;
+  double last_abs_error_rad_ = 0;
+};
+
+/// The loop's counters and state for summary.json's "loop" object.
+template <class Controller>
+nlohmann::json loop_counters_json(const FirmwareLoop<Controller>& loop) {
+  const LoopStats& st = loop.stats();
+  const auto& rc = loop.reject_counters();
+  nlohmann::json reasons = nlohmann::json::array();
+  for (const auto n : rc.rejected) reasons.push_back(n);
+  return {
+      {"ticks", st.ticks},
+      {"run_ticks", st.run_ticks},
+      {"missed_ticks", st.missed_ticks},
+      {"frames_received", st.frames_received},
+      {"frames_accepted", st.frames_accepted},
+      {"frames_rejected", st.frames_rejected},
+      {"frames_rejected_by_reason", reasons},
+      {"frames_sent", st.frames_sent},
+      {"send_busy", st.send_busy},
+      {"send_error", st.send_error},
+      {"rx_drain_limit_hits", st.rx_drain_limit_hits},
+      {"link_frames_lost", st.link_frames_lost},
+      {"torque_saturated_ticks", st.torque_saturated_ticks},
+      {"torque_slew_limited_ticks", st.torque_slew_limited_ticks},
+      {"final_state", describe(loop.state())},
+      {"latched_fault", static_cast<int>(loop.latched_fault())},
+  };
+}
+
+}  // namespace fj::sim::hil

@@ -1,0 +1,44 @@
+#pragma once
+// Builds the scenario's model and controller (as fj-sim does) and hands them to a callable:
+// the composition step the HIL tools (fj-controller, fj-replay) share. Host-only.
+#include <type_traits>
+
+#include "fj/control/adaptive_controller.hpp"
+#include "fj/control/nonadaptive_controller.hpp"
+#include "fj/sim/builders.hpp"
+#include "fj/sim/scenario.hpp"
+
+namespace fj::sim::hil {
+
+// f(const Model& truth, Controller& ctrl) for the scenario's model type and controller type.
+// Throws ScenarioError for an unknown model or a controller that rejects its configuration.
+template <template <class> class ModelT, class F>
+int with_model_controller(const Scenario& sc, F&& f) {
+  using Model = ModelT<double>;
+  constexpr int N = Model::kDof;
+  constexpr int P = Model::kParams;
+  const Model truth = build_model<Model>(sc.model);
+  const auto traj = build_trajectory<double, N>(sc.trajectory);
+  const auto gains = build_tracking_gains<double, N>(sc.controller);
+  auto go = [&](auto& c) {
+    if (!c.config_status().ok())
+      throw ScenarioError(sc.name + ": " + c.config_status().field + ": " + describe(c.config_status().error));
+    return f(truth, c);
+  };
+  if (sc.controller.type == "adaptive") {
+    AdaptiveController<Model> c(traj, gains, build_adaptation_gains<double, N, P>(sc.controller),
+                                build_initial_estimates<double, N, P>(sc.controller), sc.period_s);
+    return go(c);
+  }
+  NonadaptiveController<Model> c(truth, traj, gains, sc.period_s);
+  return go(c);
+}
+
+template <class F>
+int with_scenario_controller(const Scenario& sc, F&& f) {
+  if (sc.model.type == "two_link_planar_arm") return with_model_controller<TwoLinkPlanarArm>(sc, f);
+  if (sc.model.type == "one_link_arm") return with_model_controller<OneLinkArm>(sc, f);
+  throw ScenarioError(sc.name + ": model.type: unknown model '" + sc.model.type + "'");
+}
+
+}  // namespace fj::sim::hil

@@ -1,0 +1,62 @@
+#pragma once
+// fj-sweep's Monte Carlo study (issue 7, item 3): every controller on its shipped scenarios
+// (host_sim/scenarios/<controller>-<trajectory>.yaml, firmware path), with the controller's model
+// parameters theta, J, K scaled by independent factors drawn uniformly in [1 - level, 1 + level]
+// (controller.model_scale; the plant keeps the truth), and the simulated hardware's link-encoder
+// resolution, CAN latency and frame-loss probability drawn from fixed choices. Each trial is
+// independent: its random numbers come from (base seed, trial index) alone, so any subset of
+// trials (a shard) gives the same rows as the full run.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "fj/sim/scenario.hpp"
+
+namespace fj::sim {
+
+struct SweepConfig {
+  std::vector<std::string> controllers = controller_types();
+  std::vector<std::string> trajectories{"paper", "p2p"};
+  std::vector<double> mismatch_levels{0.0, 0.1, 0.3};  // half-widths of the factors' range
+  int trials_per_cell = 50;                             // per controller, trajectory and level
+  double duration_s = 5;
+  std::uint64_t seed = 1;
+  std::vector<double> counts_per_rev_choices{4096, 16384, 65536, 1048576};
+  std::vector<double> latency_us_choices{0, 100, 250, 500};
+  std::vector<double> drop_probability_choices{0, 0.01, 0.05};
+  double settle_s = 1.0;         // rms/max link error over t >= settle_s (skips the start)
+  // failed: rejected by the controller's validation or the boot, stopped (diverged, or the
+  // firmware loop left Run), or a settled max |e| above this: a gross failure, not a ranking.
+  double fail_error_rad = 0.5;
+};
+
+struct Trial {
+  std::size_t index = 0;
+  std::string controller, trajectory;
+  double mismatch_level = 0;
+  std::uint64_t seed = 0;  // from (config seed, index)
+  std::vector<double> theta_scale, J_scale, K_scale;
+  double link_encoder_counts_per_rev = 0;
+  double bus_latency_us = 0;
+  double bus_drop_probability = 0;
+};
+
+// All trials of the sweep in index order (controller, trajectory, level, repetition). Needs the
+// model's parameter count and dof: taken from each controller's scenario.
+std::vector<Trial> make_trials(const SweepConfig& cfg);
+
+// The scenario of a trial: the shipped one with the trial's model_scale, hardware and duration.
+Scenario trial_scenario(const SweepConfig& cfg, const Trial& t);
+
+// Runs one trial; the row of the results table (one JSON object, no timing: rows are
+// reproducible bit for bit).
+nlohmann::json run_trial(const SweepConfig& cfg, const Trial& t);
+
+// Reads JSON-lines shard files and returns their rows sorted by trial index. Throws
+// std::runtime_error on a duplicate trial, on rows of different sweeps (seed, trial count), or
+// on missing trials.
+std::vector<nlohmann::json> merge_rows(const std::vector<std::string>& files);
+
+}  // namespace fj::sim

@@ -1,0 +1,248 @@
+// fj-controller: the firmware loop on Linux, on a SocketCAN interface, at a fixed rate.
+//   fj-controller --iface vcan0 [--rate-hz 1000] --scenario NAME [--duration S] [--out DIR]
+//                 [--no-rt] [--priority P] [--auto-recover S] [--boot-timeout S]
+//                 [--max-missed-ticks N]
+// The controller comes from the scenario, the loop options and bus layout from
+// build_firmware_path_config (the same mapping fj-sim's firmware path and fj-plant use). The
+// loop wakes with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) at origin + k T; a late wake
+// runs the tick of the period it is in (whole periods are skipped and counted; the loop sees the
+// tick number jump). --duration counts from the first entry into Run. Writes DIR/trace.csv
+// (measured: what the loop decoded from CAN) and DIR/summary.json (fj-sim's keys, path "hil",
+// plus "loop" statistics). SIGINT/SIGTERM: zero torque and Set_Axis_State idle to every drive,
+// files written, exit 0. Exit 1: the interface cannot be opened; 2: bad options or scenario.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "fj/hal/socketcan/socket_can_bus.hpp"
+#include "fj/loop/firmware_loop.hpp"
+#include "fj/protocol/odrive_cansimple.hpp"
+#include "fj/sim/firmware_path.hpp"
+#include "fj/sim/hil/controller_filters.hpp"
+#include "fj/sim/hil/measured_trace.hpp"
+#include "fj/sim/hil/realtime_clock.hpp"
+#include "fj/sim/hil/sample_stats.hpp"
+#include "fj/sim/hil/scenario_controller.hpp"
+#include "fj/sim/hil/stop_signal.hpp"
+#include "fj/sim/runner.hpp"
+#include "fj/sim/scenario.hpp"
+
+namespace {
+
+using namespace fj::sim::hil;
+
+struct ControllerCli {
+  std::string iface = "vcan0";
+  double rate_hz = 0;  // 0: the scenario's period
+  std::string scenario;
+  double duration_s = 0;  // 0: the scenario's
+  std::string out_dir = ".";
+  bool no_rt = false;
+  int priority = 80;
+  double auto_recover_s = 0;  // 0: never request recovery
+  double boot_timeout_s = 5;
+  int max_missed_ticks = -1;  // -1: LoopOptions' default
+};
+
+class IfaceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+template <class Controller>
+int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
+  constexpr std::size_t N = static_cast<std::size_t>(Controller::N);
+  auto cfg = fj::sim::build_firmware_path_config<N>(sc);
+  if (o.max_missed_ticks >= 0) cfg.loop.max_missed_ticks = static_cast<std::uint32_t>(o.max_missed_ticks);
+  const std::int64_t period_ns = static_cast<std::int64_t>(cfg.period_us) * 1000;
+  const auto duration_ticks = static_cast<fj::Tick>(std::llround(sc.duration_s / sc.period_s));
+  const auto boot_ticks = static_cast<fj::Tick>(std::llround(o.boot_timeout_s / sc.period_s));
+  const auto recover_ticks = static_cast<fj::Tick>(std::llround(o.auto_recover_s / sc.period_s));
+
+  const auto filters = controller_filters<N>(cfg.loop.bus);
+  const std::int64_t origin_ns = monotonic_ns() + 10 * period_ns;
+  fj::hal::SocketCanOptions so;
+  so.filters = filters;
+  so.tick_period_ns = static_cast<std::uint32_t>(period_ns);
+  so.tick_origin_ns = origin_ns;
+  fj::hal::SocketCanBus bus;
+  if (const auto st = bus.open(o.iface.c_str(), so); !st.ok()) throw IfaceError(st.what());
+
+  fj::FirmwareLoop<Controller> loop(cfg.loop, ctrl, bus);
+  if (!loop.config_status().ok())
+    throw fj::sim::ScenarioError(sc.name + ": " + loop.config_status().field + ": " +
+                                 describe(loop.config_status().error));
+
+  // Everything the tick path touches is allocated here.
+  const std::size_t max_ticks = static_cast<std::size_t>(boot_ticks + duration_ticks) + 16;
+  MeasuredTrace<Controller> trace(max_ticks);
+  SampleStats period_error(max_ticks), exec_time(max_ticks);
+
+  fj::sim::hil::RealtimeSetup rt;
+  if (o.no_rt) {
+    rt.notice = "fj-controller: notice: --no-rt: normal scheduling, memory not locked";
+  } else {
+    rt = enter_realtime("fj-controller", o.priority);
+  }
+  if (!rt.notice.empty()) std::fprintf(stderr, "%s\n", rt.notice.c_str());
+  install_stop_handlers();
+
+  bool diverged = false;
+  std::string reason;
+  bool have_run = false;
+  fj::Tick first_run = 0, end_tick = boot_ticks, fault_since = 0;
+  bool in_fault = false, awaiting_run = false;
+  fj::LoopState last_state = fj::LoopState::kBoot;
+  std::uint64_t overrun_events = 0, skipped_periods = 0, recoveries_requested = 0, faults_seen = 0;
+  nlohmann::json fault_log = nlohmann::json::array();
+  fj::Tick k = 0;
+  bool interrupted = false;
+  for (;;) {
+    const std::int64_t deadline_ns = origin_ns + static_cast<std::int64_t>(k) * period_ns;
+    while (!sleep_until_ns(deadline_ns) && !stop_requested()) {
+    }
+    if (stop_requested()) {
+      interrupted = true;
+      break;
+    }
+    const std::int64_t wake_ns = monotonic_ns();
+    period_error.add(wake_ns - deadline_ns);
+    // The period the wake falls in; later than k after an overrun (whole periods skipped).
+    const auto now = static_cast<fj::Tick>((wake_ns - origin_ns) / period_ns);
+    if (now > k) {
+      ++overrun_events;
+      skipped_periods += now - k;
+    }
+    const double k_before = static_cast<double>(ctrl.k_status().k);
+    const auto run_ticks_before = loop.stats().run_ticks;
+    loop.tick(now);
+    if (loop.stats().run_ticks > run_ticks_before) {
+      if (!have_run) {
+        have_run = true;
+        first_run = now;
+        end_tick = now + duration_ticks;
+      }
+      trace.record(static_cast<double>(now - first_run) * sc.period_s, loop, ctrl, k_before);
+      if (trace.last_abs_error_rad() > sc.divergence_threshold_rad) {
+        diverged = true;
+        reason = "measured link error above divergence_threshold_rad";
+      }
+    }
+    const fj::LoopState state = loop.state();
+    const bool stopped = state == fj::LoopState::kFault || state == fj::LoopState::kSafeStop;
+    if (stopped && (!in_fault || state != last_state)) {  // entered SafeStop / Fault, or escalated
+      if (!in_fault) fault_since = now;
+      if (state == fj::LoopState::kFault) fault_since = now;
+      in_fault = true;
+      ++faults_seen;
+      if (fault_log.size() < 16)  // bounded; a rare event, not per tick
+        fault_log.push_back({{"t_s", have_run ? static_cast<double>(now - first_run) * sc.period_s : 0.0},
+                             {"state", describe(state)},
+                             {"fault", static_cast<int>(loop.latched_fault())}});
+    }
+    if (stopped) awaiting_run = true;
+    if (awaiting_run && state == fj::LoopState::kRun) {  // back in Run (resume or recovery)
+      awaiting_run = false;
+      if (fault_log.size() < 16)
+        fault_log.push_back({{"t_s", static_cast<double>(now - first_run) * sc.period_s}, {"state", "Run"}, {"fault", 0}});
+    }
+    if (!stopped) in_fault = false;
+    last_state = state;
+    if (recover_ticks > 0 && state == fj::LoopState::kFault && now - fault_since >= recover_ticks) {
+      loop.request_recovery();
+      ++recoveries_requested;
+      fault_since = now;  // ask again after another interval if the first did not take
+    }
+    exec_time.add(monotonic_ns() - wake_ns);
+    if (diverged || now + 1 >= end_tick) break;
+    k = now + 1;
+  }
+  if (!have_run && !interrupted) reason = "the loop did not reach Run within --boot-timeout";
+
+  // Leave the drives safe: zero torque, then idle (both twice: a lost frame is not fatal).
+  for (int rep = 0; rep < 2; ++rep)
+    for (std::size_t j = 0; j < N; ++j) {
+      const std::uint8_t node = cfg.loop.bus.drive_node_ids[j];
+      if (const auto f = fj::protocol::odrive::encode_set_input_torque(node, 0.0f)) (void)bus.send(*f);
+      (void)bus.send(fj::protocol::odrive::encode_set_axis_state(node, fj::protocol::odrive::AxisState::kIdle));
+    }
+
+  std::filesystem::create_directories(o.out_dir);
+  fj::sim::write_trace_csv(trace.table(), o.out_dir + "/trace.csv");
+  nlohmann::json s = trace.summary(sc, ctrl, "hil", diverged, reason);
+  nlohmann::json lj = loop_counters_json(loop);
+  lj["iface"] = o.iface;
+  lj["rate_hz"] = 1.0 / sc.period_s;
+  lj["sched_fifo"] = rt.fifo;
+  lj["memory_locked"] = rt.locked;
+  lj["period_error"] = period_error.summary_us();
+  lj["execution_time"] = exec_time.summary_us();
+  lj["overruns"] = overrun_events;
+  lj["skipped_periods"] = skipped_periods;
+  lj["frames_dropped"] = bus.rx_overrun_count();
+  lj["socket_frames_sent"] = bus.stats().frames_sent;
+  lj["socket_frames_received"] = bus.stats().frames_received;
+  lj["socket_send_busy"] = bus.stats().send_busy;
+  lj["socket_send_errors"] = bus.stats().send_errors;
+  lj["socket_receive_errors"] = bus.stats().receive_errors;
+  lj["run_start_tick"] = have_run ? first_run : 0;
+  lj["faults"] = fault_log;
+  lj["faults_seen"] = faults_seen;
+  lj["recoveries_requested"] = recoveries_requested;
+  lj["interrupted"] = interrupted;
+  s["loop"] = lj;
+  s["summary_version"] = 1;
+  std::ofstream js(o.out_dir + "/summary.json");
+  js << s.dump(2) << '\n';
+  if (!js) throw std::runtime_error(o.out_dir + "/summary.json: write failed");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fj-controller: the firmware loop on a SocketCAN interface at a fixed rate"};
+  ControllerCli o;
+  app.add_option("--iface", o.iface, "CAN interface (vcan0, can0)");
+  app.add_option("--rate-hz", o.rate_hz, "loop rate [Hz] (default: the scenario's 1/period_s)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--scenario", o.scenario, "scenario name or file")->required();
+  app.add_option("--duration", o.duration_s, "seconds of Run (from the first entry into Run)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--out", o.out_dir, "output directory (created)");
+  app.add_flag("--no-rt", o.no_rt, "do not ask for SCHED_FIFO and mlockall");
+  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
+  app.add_option("--auto-recover", o.auto_recover_s,
+                 "call request_recovery() once a Fault has lasted this long [s] (0: never)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-missed-ticks", o.max_missed_ticks,
+                 "periods a single overrun may skip before SafeStop 201 (default 2; raise it only "
+                 "where the scheduler cannot hold the period, e.g. in the UML guest)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--boot-timeout", o.boot_timeout_s, "give up if Run is not reached within [s]")
+      ->check(CLI::PositiveNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "fj-controller: %s\n", e.what());
+    return 2;
+  }
+  try {
+    fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(o.scenario));
+    if (o.duration_s > 0) sc.duration_s = o.duration_s;
+    if (o.rate_hz > 0) sc.period_s = 1.0 / o.rate_hz;
+    sc.path = "hil";
+    return with_scenario_controller(sc, [&](const auto&, auto& ctrl) { return run(o, sc, ctrl); });
+  } catch (const IfaceError& e) {
+    std::fprintf(stderr, "fj-controller: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fj-controller: %s\n", e.what());
+    return 2;
+  }
+}

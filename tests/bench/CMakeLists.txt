@@ -1,0 +1,23 @@
+# Micro-benchmarks (issue 6, item 1): Google Benchmark, normal release flags. Not part of the
+# timed test run: `make bench` runs fj_bench directly. With -DFJ_BENCH_CTEST=ON a smoke entry
+# labelled only `bench` is registered (ctest -L bench); by default no ctest entry exists, so a
+# plain `ctest` never times anything.
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "tests/bench: Google Benchmark not found (Debian libbenchmark-dev); fj_bench skipped")
+  return()
+endif()
+
+add_executable(fj_bench
+  bench_main.cpp
+  controller_bench.cpp
+  plant_bench.cpp
+  firmware_tick_bench.cpp)
+target_link_libraries(fj_bench PRIVATE fj_core fj_sim fj_test_support benchmark::benchmark fj_warnings)
+target_compile_definitions(fj_bench PRIVATE FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
+
+option(FJ_BENCH_CTEST "Register fj_bench as a ctest test (label bench only)" OFF)
+if(FJ_BENCH_CTEST)
+  add_test(NAME bench.host.fj_bench COMMAND fj_bench --benchmark_min_time=0.05)
+  set_tests_properties(bench.host.fj_bench PROPERTIES LABELS bench)
+endif()

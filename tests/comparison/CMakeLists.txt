@@ -1,0 +1,24 @@
+# The controller comparison (issue 7, items 2 and 3): fj-sim --controller and the scenarios of
+# every controller, and fj-sweep's sharding.
+fj_add_test(fj_comparison unit SOURCES controller_scenario_test.cpp LIBS fj_sim)
+target_compile_definitions(fj_comparison PRIVATE
+  FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
+
+# Every shipped scenario runs 1 s through fj-sim and writes its summary.
+file(GLOB fj_shipped_scenarios CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host_sim/scenarios/*.yaml)
+foreach(file ${fj_shipped_scenarios})
+  get_filename_component(name ${file} NAME_WE)
+  add_test(NAME fj_sim_scenario_${name}
+           COMMAND ${CMAKE_COMMAND} -DFJ_SIM=$<TARGET_FILE:fj-sim> -DSCENARIO=${file}
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scenario_runs/${name}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_scenario.cmake)
+  set_tests_properties(fj_sim_scenario_${name} PROPERTIES LABELS unit)
+endforeach()
+
+add_test(NAME fj_sweep_sharding
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_sharding_test.sh $<TARGET_FILE:fj-sweep>)
+set_tests_properties(fj_sweep_sharding PROPERTIES LABELS unit)
+
+add_test(NAME fj_sim_controller_option
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_sim_controller_test.sh $<TARGET_FILE:fj-sim>)
+set_tests_properties(fj_sim_controller_option PROPERTIES LABELS unit)

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# fj-sim --controller: replaces the scenario's law (summary and resolved params say so, gains
+# default), refuses unknown names and a paper law whose keys the scenario lacks (exit 2, one line).
+set -euo pipefail
+sim=$1
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+"$sim" --scenario paper-case1 --controller singular_perturbation --duration 0.5 --out "$out/sp"
+grep -q '"controller": "singular_perturbation"' "$out/sp/summary.json" || { echo "summary controller not overridden"; exit 1; }
+grep -q '"K_f_Nms_per_rad"' "$out/sp/summary.json" || { echo "resolved params lack the SP gains"; exit 1; }
+grep -q '"min_abs_k": null' "$out/sp/summary.json" || { echo "min_abs_k not null for a baseline"; exit 1; }
+# The resolved scenario reruns bit for bit.
+"$sim" --scenario "$out/sp/summary.json" --out "$out/sp2"
+cmp "$out/sp/trace.csv" "$out/sp2/trace.csv" || { echo "rerun from summary.json differs"; exit 1; }
+expect_error() {  # expect_error PATTERN ARGS...
+  local pattern=$1; shift
+  set +e
+  "$sim" "$@" --out "$out/err" 2> "$out/stderr"
+  local rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || { echo "exit $rc for $*"; exit 1; }
+  [ "$(wc -l < "$out/stderr")" -eq 1 ] || { echo "not one line for $*:"; cat "$out/stderr"; exit 1; }
+  grep -q "$pattern" "$out/stderr" || { echo "no '$pattern' in: $(cat "$out/stderr")"; exit 1; }
+}
+expect_error "controller" --scenario paper-case1 --controller pid
+expect_error "controller.r: missing" --scenario paper-case1 --controller adaptive
+expect_error "controller.Lambda_l: missing" --scenario rigid_ct-p2p --controller nonadaptive
+echo "fj-sim --controller ok"

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Runs every benchmark of issue 6 against an already built host-release tree and collects them
+# (called by `make bench`, which builds first and runs the cortex presets' bench tests).
+# Env: BENCH_OUT (build/bench), BENCH_JITTER_S (30 s per cyclictest/fj-jitter run),
+#      BENCH_RATES ("1000 10000"), BENCH_MIN_TIME (Google Benchmark --benchmark_min_time, 0.5),
+#      BENCH_RUN_NAME (bench-<UTC date-time>).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+out=${BENCH_OUT:-build/bench}
+jitter_s=${BENCH_JITTER_S:-30}
+rates=${BENCH_RATES:-1000 10000}
+min_time=${BENCH_MIN_TIME:-0.5}
+run_name=${BENCH_RUN_NAME:-bench-$(date -u +%Y%m%dT%H%M%SZ)}
+bin=build/host-release
+load_start=$(cut -d' ' -f1-3 /proc/loadavg)
+started=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+mkdir -p "$out/jitter" "$out/sim"
+
+echo "== bench: micro-benchmarks (fj_bench)"
+"$bin/tests/bench/fj_bench" --benchmark_min_time="$min_time" \
+  --benchmark_out="$out/fj_bench.json" --benchmark_out_format=json
+
+for r in $rates; do
+  echo "== bench: jitter at $r Hz (cyclictest, fj-jitter, cyclictest; ${jitter_s} s each)"
+  tools/bench/jitter_vs_cyclictest.sh "$r" "$jitter_s" "$out/jitter" "$bin/host_sim/fj-jitter"
+done
+
+echo "== bench: simulation speed (fj-sim)"
+/usr/bin/python3 tools/bench/sim_speed.py --fj-sim "$bin/host_sim/fj-sim" --out "$out/sim"
+
+echo "== bench: collect"
+/usr/bin/python3 tools/bench/collect.py --dir "$out" --run-name "$run_name" --load-start "$load_start" \
+  --started "$started"

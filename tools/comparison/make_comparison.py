@@ -1,0 +1,490 @@
+#!/usr/bin/python3
+"""Generates docs/comparison.md and docs/figures/comparison_*.png from a merged fj-sweep table.
+
+    /usr/bin/python3 tools/comparison/make_comparison.py --sweep sweep.jsonl \
+        --run-date "2026-12-13 09:31 UTC" --run-command "fj-sweep --shard 0/2 ... && fj-sweep --merge ..."
+
+The input is the JSON-lines table of `fj-sweep --merge` (one object per trial). Every number in
+the document is computed here from that table; the advice paragraphs quote them.
+"""
+import argparse
+import collections
+import json
+import math
+import os
+import statistics
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+CONTROLLERS = ["nonadaptive", "adaptive", "rigid_ct", "motor_pd", "singular_perturbation",
+               "feedback_linearization"]
+LABEL = {
+    "nonadaptive": "paper, nonadaptive (7)-(8)",
+    "adaptive": "paper, adaptive (11)",
+    "rigid_ct": "rigid computed torque",
+    "motor_pd": "motor PD + gravity (Tomei)",
+    "singular_perturbation": "singular perturbation (Spong)",
+    "feedback_linearization": "feedback linearisation",
+}
+SHORT = {  # plot tick labels
+    "nonadaptive": "paper\nnonadaptive",
+    "adaptive": "paper\nadaptive",
+    "rigid_ct": "rigid\ncomputed\ntorque",
+    "motor_pd": "motor PD\n(Tomei)",
+    "singular_perturbation": "singular\nperturbation",
+    "feedback_linearization": "feedback\nlinearisation",
+}
+TRAJ = {"paper": "paper sinusoid", "p2p": "C4 point-to-point"}
+
+
+def load(path):
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def pct(values, q):
+    v = sorted(values)
+    if not v:
+        return math.nan
+    k = (len(v) - 1) * q
+    lo, hi = math.floor(k), math.ceil(k)
+    return v[lo] + (v[hi] - v[lo]) * (k - lo)
+
+
+def med(values):
+    return statistics.median(values) if values else math.nan
+
+
+def fmt(x, digits=3):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "—"
+    if x == 0:
+        return "0"
+    if abs(x) >= 100:
+        return f"{x:.0f}"
+    return f"{x:.{digits}g}"
+
+
+class Cell:
+    """The trials of one controller, trajectory and mismatch level."""
+
+    def __init__(self, rows):
+        self.rows = rows
+        self.n = len(rows)
+        self.ok = [r for r in rows if not r["failed"]]
+        self.fail_rate = 1 - len(self.ok) / self.n if self.n else math.nan
+        self.causes = collections.Counter(r["failure"] for r in rows if r["failed"])
+        lossless = [r for r in rows if r["bus_drop_probability"] == 0]
+        self.fail_rate_lossless = (sum(r["failed"] for r in lossless) / len(lossless)
+                                   if lossless else math.nan)
+
+    def stat(self, key, f):
+        return f([r[key] for r in self.ok])
+
+
+def cells(rows):
+    out = collections.defaultdict(list)
+    for r in rows:
+        out[(r["controller"], r["trajectory"], r["mismatch_level"])].append(r)
+    return {k: Cell(v) for k, v in out.items()}
+
+
+def main_table(cs, levels, trajectories):
+    lines = ["| trajectory | controller | mismatch | trials | failed | failed, no frame loss | rms error [rad] median (p95) "
+             "| max error [rad] median (worst) | max torque [N m] median | max torque rate [N m/s] median |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for tj in trajectories:
+        for c in CONTROLLERS:
+            for lv in levels:
+                cell = cs.get((c, tj, lv))
+                if not cell:
+                    continue
+                lines.append(
+                    f"| {TRAJ[tj]} | {LABEL[c]} | ±{lv * 100:.0f} % | {cell.n} | {cell.fail_rate * 100:.0f} % "
+                    f"| {cell.fail_rate_lossless * 100:.0f} % "
+                    f"| {fmt(cell.stat('rms_error_rad', med))} ({fmt(cell.stat('rms_error_rad', lambda v: pct(v, 0.95)))}) "
+                    f"| {fmt(cell.stat('max_abs_error_rad', med))} ({fmt(cell.stat('max_abs_error_rad', lambda v: max(v) if v else math.nan))}) "
+                    f"| {fmt(cell.stat('max_abs_torque_Nm', med))} "
+                    f"| {fmt(cell.stat('max_abs_torque_rate_Nm_per_s', med))} |")
+    return "\n".join(lines)
+
+
+def cause_table(rows):
+    causes = ["feedback_stale", "heartbeat_lost", "diverged", "large_error", "rejected"]
+    by = collections.defaultdict(collections.Counter)
+    n = collections.Counter()
+    for r in rows:
+        n[r["controller"]] += 1
+        if r["failed"]:
+            by[r["controller"]][r["failure"]] += 1
+    other = sorted({k for c in by.values() for k in c} - set(causes))
+    cols = causes + other
+    lines = ["| controller | trials | " + " | ".join(cols) + " |", "|---|---|" + "---|" * len(cols)]
+    for c in CONTROLLERS:
+        if n[c]:
+            lines.append(f"| {LABEL[c]} | {n[c]} | " + " | ".join(str(by[c][k]) for k in cols) + " |")
+    return "\n".join(lines)
+
+
+def factor_table(rows, key, unit, values):
+    """Failure rate and median rms error by one hardware factor (all levels, both trajectories)."""
+    head = "| controller | " + " | ".join(f"{fmt(v)} {unit}" for v in values) + " |"
+    lines = [head, "|---|" + "---|" * len(values)]
+    for c in CONTROLLERS:
+        cells_ = []
+        for v in values:
+            sel = [r for r in rows if r["controller"] == c and r[key] == v]
+            if not sel:
+                cells_.append("—")
+                continue
+            ok = [r["rms_error_rad"] for r in sel if not r["failed"]]
+            fr = 1 - len(ok) / len(sel)
+            cells_.append(f"{fr * 100:.0f} % / {fmt(med(ok))}")
+        lines.append(f"| {LABEL[c]} | " + " | ".join(cells_) + " |")
+    return "\n".join(lines)
+
+
+def plots(rows, cs, levels, trajectories, fig_dir):
+    os.makedirs(fig_dir, exist_ok=True)
+    names = []
+    # 1. rms error distribution of the trials that did not fail.
+    fig, axes = plt.subplots(1, len(trajectories), figsize=(6.5 * len(trajectories), 4.5), squeeze=False)
+    for ax, tj in zip(axes[0], trajectories):
+        data, labels, pos = [], [], []
+        for i, c in enumerate(CONTROLLERS):
+            for j, lv in enumerate(levels):
+                cell = cs.get((c, tj, lv))
+                vals = [r["rms_error_rad"] for r in cell.ok] if cell else []
+                data.append(vals if vals else [math.nan])
+                pos.append(i * (len(levels) + 1) + j)
+                labels.append(f"±{lv * 100:.0f}")
+        ax.boxplot(data, positions=pos, widths=0.7, showfliers=True)
+        ax.set_yscale("log")
+        ax.set_xticks([i * (len(levels) + 1) + (len(levels) - 1) / 2 for i in range(len(CONTROLLERS))])
+        ax.set_xticklabels([SHORT[c] for c in CONTROLLERS],
+                           fontsize=7)
+        ax.set_ylabel("rms link error after 1 s [rad]")
+        ax.set_title(f"{TRAJ[tj]}: trials that did not fail (boxes: ±0, ±10, ±30 %)")
+        ax.grid(True, which="both", axis="y", alpha=0.3)
+    fig.tight_layout()
+    names.append("comparison_rms_error.png")
+    fig.savefig(os.path.join(fig_dir, names[-1]), dpi=110)
+    plt.close(fig)
+    # 2. failure rate.
+    fig, axes = plt.subplots(1, len(trajectories), figsize=(6.5 * len(trajectories), 4.0), squeeze=False)
+    width = 0.8 / len(levels)
+    for ax, tj in zip(axes[0], trajectories):
+        for j, lv in enumerate(levels):
+            ys = [100 * cs[(c, tj, lv)].fail_rate if (c, tj, lv) in cs else 0 for c in CONTROLLERS]
+            ax.bar([i + (j - (len(levels) - 1) / 2) * width for i in range(len(CONTROLLERS))], ys, width,
+                   label=f"mismatch ±{lv * 100:.0f} %")
+        ax.set_xticks(range(len(CONTROLLERS)))
+        ax.set_xticklabels([SHORT[c] for c in CONTROLLERS],
+                           fontsize=7)
+        ax.set_ylabel("failed trials [%]")
+        ax.set_ylim(0, 105)
+        ax.set_title(TRAJ[tj])
+        ax.legend(fontsize=8)
+        ax.grid(True, axis="y", alpha=0.3)
+    fig.tight_layout()
+    names.append("comparison_failure_rate.png")
+    fig.savefig(os.path.join(fig_dir, names[-1]), dpi=110)
+    plt.close(fig)
+    # 3. hardware factors: failure rate by encoder resolution, latency, loss.
+    factors = [("link_encoder_counts_per_rev", "link encoder [counts/rev]", True),
+               ("bus_latency_us", "CAN latency [µs]", False),
+               ("bus_drop_probability", "frame loss probability", False)]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.0))
+    for ax, (key, label, logx) in zip(axes, factors):
+        values = sorted({r[key] for r in rows})
+        for c in CONTROLLERS:
+            ys = []
+            for v in values:
+                sel = [r for r in rows if r["controller"] == c and r[key] == v]
+                ys.append(100 * sum(r["failed"] for r in sel) / len(sel) if sel else math.nan)
+            ax.plot(values, ys, marker="o", label=LABEL[c])
+        if logx:
+            ax.set_xscale("log", base=2)
+        ax.set_xlabel(label)
+        ax.set_ylabel("failed trials [%]")
+        ax.set_ylim(-3, 103)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    names.append("comparison_hardware_factors.png")
+    fig.savefig(os.path.join(fig_dir, names[-1]), dpi=110)
+    plt.close(fig)
+    return names
+
+
+def advice(rows, cs, levels):
+    """Plain advice; every number is from the table."""
+    def fr(c, tj, lv):
+        return 100 * cs[(c, tj, lv)].fail_rate if (c, tj, lv) in cs else math.nan
+
+    def rms(c, tj, lv):
+        return cs[(c, tj, lv)].stat("rms_error_rad", med) if (c, tj, lv) in cs else math.nan
+
+    lo, hi = levels[0], levels[-1]
+    mid = levels[1] if len(levels) > 2 else hi
+    bus_stops = collections.Counter(r["failure"] for r in rows if r["failed"])
+    loss_rows = collections.defaultdict(list)
+    for r in rows:
+        if r["controller"] in ("nonadaptive", "singular_perturbation", "motor_pd"):
+            loss_rows[r["bus_drop_probability"]].append(r)
+    hb = {p: 100 * sum(r["failure"] == "heartbeat_lost" for r in v) / len(v) for p, v in sorted(loss_rows.items())}
+    t = []
+    t.append(
+        f"- **Never use rigid computed torque on an elastic arm.** It failed {fr('rigid_ct', 'paper', lo):.0f} % "
+        f"and {fr('rigid_ct', 'p2p', lo):.0f} % of the trials even with the exact model (paper and "
+        "point-to-point runs), as `derivation_baselines.md` §2.2 predicts for any gains on a "
+        "frictionless plant. It is in the table as the reason the others exist.")
+    # The claims below are checked against the numbers; a sweep that contradicts one stops here.
+    def claim(ok, what):
+        if not ok:
+            raise SystemExit(f"make_comparison: the data contradict the advice: {what}")
+
+    claim(rms("nonadaptive", "p2p", lo) < min(rms(c, "p2p", lo) for c in ("singular_perturbation", "feedback_linearization")),
+          "nonadaptive is the most accurate on the exact point-to-point move")
+    claim(rms("singular_perturbation", "paper", lo) < min(rms(c, "paper", lo) for c in ("nonadaptive", "feedback_linearization")),
+          "singular perturbation is the most accurate on the exact paper run")
+    claim(fr("feedback_linearization", "paper", mid) > 50 and fr("feedback_linearization", "p2p", mid) > 50,
+          "feedback linearisation fails most trials at the middle mismatch level")
+    claim(all(fr("singular_perturbation", tj, hi) < fr("nonadaptive", tj, hi) for tj in ("paper", "p2p")),
+          "singular perturbation fails less often than the nonadaptive law at the highest mismatch")
+    t.append(
+        f"- **Exact model, point-to-point: the paper's nonadaptive law.** With no mismatch its median "
+        f"rms error on the move is {fmt(rms('nonadaptive', 'p2p', lo))} rad, against "
+        f"{fmt(rms('singular_perturbation', 'p2p', lo))} (singular perturbation) and "
+        f"{fmt(rms('feedback_linearization', 'p2p', lo))} rad (feedback linearisation). On the paper's "
+        f"sinusoid, started 0.1 rad off, its Λ = 2 converges slowly and the singular-perturbation law "
+        f"is the most accurate: {fmt(rms('singular_perturbation', 'paper', lo))} rad against "
+        f"{fmt(rms('nonadaptive', 'paper', lo))} (nonadaptive) and "
+        f"{fmt(rms('feedback_linearization', 'paper', lo))} rad (feedback linearisation).")
+    t.append(
+        f"- **Feedback linearisation needs the model to within a few per cent.** Its failure rate goes "
+        f"from {fr('feedback_linearization', 'paper', lo):.0f} % (exact) to "
+        f"{fr('feedback_linearization', 'paper', mid):.0f} % at ±{mid * 100:.0f} % and "
+        f"{fr('feedback_linearization', 'paper', hi):.0f} % at ±{hi * 100:.0f} % on the paper trajectory "
+        f"({fr('feedback_linearization', 'p2p', lo):.0f} / {fr('feedback_linearization', 'p2p', mid):.0f} / "
+        f"{fr('feedback_linearization', 'p2p', hi):.0f} % point-to-point): it cancels the spring and "
+        "differentiates the model twice, so a wrong K or J enters with gains of order 10⁴. It is also "
+        "the law most sensitive to the link encoder and to latency (tables above). Use it only on an "
+        "identified arm with a fine encoder.")
+    t.append(
+        f"- **Uncertain parameters: singular perturbation.** At ±{hi * 100:.0f} % mismatch it fails "
+        f"{fr('singular_perturbation', 'paper', hi):.0f} % / {fr('singular_perturbation', 'p2p', hi):.0f} % "
+        f"of the trials (paper / point-to-point; {cs[('singular_perturbation', 'paper', hi)].fail_rate_lossless * 100:.0f} % / "
+        f"{cs[('singular_perturbation', 'p2p', hi)].fail_rate_lossless * 100:.0f} % without frame loss) with median rms "
+        f"{fmt(rms('singular_perturbation', 'paper', hi))} / {fmt(rms('singular_perturbation', 'p2p', hi))} rad; "
+        f"the paper's nonadaptive law fails {fr('nonadaptive', 'paper', hi):.0f} % / {fr('nonadaptive', 'p2p', hi):.0f} % "
+        f"({cs[('nonadaptive', 'paper', hi)].fail_rate_lossless * 100:.0f} % / "
+        f"{cs[('nonadaptive', 'p2p', hi)].fail_rate_lossless * 100:.0f} % without loss). The nonadaptive law's "
+        "median error among the trials that survive is no worse, but it breaks more often (its failures "
+        "at this level include settled errors above 0.5 rad); the singular-perturbation law's error grows "
+        "with the mismatch (×" + f"{rms('singular_perturbation', 'p2p', hi) / rms('singular_perturbation', 'p2p', lo):.1f}"
+        " on the move from exact to ±" + f"{hi * 100:.0f}" + " %) but it does not use K at all.")
+    t.append(
+        f"- **Set-point work with motor sensors only: Tomei's motor PD.** It never tracks (median rms "
+        f"{fmt(rms('motor_pd', 'paper', lo))} rad on the sinusoid, {fmt(rms('motor_pd', 'p2p', lo))} rad "
+        "on the move including the lag during it), but its failure rate hardly moves with the "
+        f"mismatch ({fr('motor_pd', 'p2p', lo):.0f} → {fr('motor_pd', 'p2p', hi):.0f} % point-to-point) "
+        "and it needs no link encoder at all, so encoder resolution cannot hurt it.")
+    t.append(
+        f"- **The paper's adaptive law, in 5 s, is not yet converged:** median rms "
+        f"{fmt(rms('adaptive', 'paper', lo))} rad (paper) and {fmt(rms('adaptive', 'p2p', lo))} rad "
+        "(move) from zero initial estimates — an order of magnitude above the model-based laws. It "
+        "is the only law here that needs no model at all, and its mismatch levels are meaningless "
+        "(its estimates start at zero in every trial): choose it when nothing about the arm is known "
+        "and a slow start is acceptable.")
+    t.append(
+        "- **Frame loss stops the loop, whatever the controller.** Among the nonadaptive, "
+        "singular-perturbation and motor-PD trials, the firmware latched *drive heartbeat lost* in "
+        + ", ".join(f"{v:.0f} %" for v in hb.values()) + " of the trials at loss probability "
+        + ", ".join(f"{p:g}" for p in hb) + " (all causes: "
+        + ", ".join(f"{k} {v}" for k, v in bus_stops.most_common()) + "). "
+        "That is the loop's 250-tick heartbeat timeout with a 100 ms heartbeat: two lost heartbeats in "
+        "a row. On a bus that loses frames, raise `heartbeat_timeout_ticks` before blaming the law.")
+    return "\n".join(t)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sweep", required=True, help="merged fj-sweep table (JSON lines)")
+    ap.add_argument("--out", default="docs/comparison.md")
+    ap.add_argument("--figures", default="docs/figures")
+    ap.add_argument("--run-date", required=True)
+    ap.add_argument("--run-command", required=True)
+    ap.add_argument("--run-wall", default="", help="wall time of the run, free text")
+    args = ap.parse_args()
+
+    rows = load(args.sweep)
+    levels = sorted({r["mismatch_level"] for r in rows})
+    trajectories = [t for t in ("paper", "p2p") if any(r["trajectory"] == t for r in rows)]
+    cs = cells(rows)
+    figs = plots(rows, cs, levels, trajectories, args.figures)
+    rel = os.path.relpath(args.figures, os.path.dirname(args.out) or ".")
+    first = rows[0]
+    per_cell = len(next(iter(cs.values())).rows)
+    cprs = sorted({r["link_encoder_counts_per_rev"] for r in rows})
+    lats = sorted({r["bus_latency_us"] for r in rows})
+    losses = sorted({r["bus_drop_probability"] for r in rows})
+    if not all("fault 300" in r["reason"] for r in rows if r["failure"] == "rejected"):
+        raise SystemExit("make_comparison: a rejected trial is not a boot fault 300; fix the text")
+    ct_rows = [r for r in rows if r["controller"] == "rigid_ct"] or [{"failure": "", "simulated_s": 0}]
+    ct_stale = sum(r["failure"] == "feedback_stale" for r in ct_rows)
+    ct_end = max(r["simulated_s"] for r in ct_rows)
+
+    doc = f"""# Comparison: the paper's two laws and the four standard ones
+
+<!-- Generated by tools/comparison/make_comparison.py from a merged fj-sweep table. Do not edit by
+     hand: rerun the sweep and the script (commands below). -->
+
+Every controller of flexjoint on the same two-link elastic arm (the Section 5 arm of
+`paper-case1.yaml`: J = [0.1, 0.05] kg m², K = [100, 80] N m/rad, frictionless), through the
+firmware path (firmware loop, CANSimple over the simulated bus, simulated drives and link
+encoders), under parameter mismatch, link-encoder quantisation, CAN latency and frame loss.
+Laws and their derivations: `derivation.md` (the paper's), `derivation_baselines.md` (the four
+baselines).
+
+## The run
+
+- **Date:** {args.run_date}
+- **Command:** `{args.run_command}`{(chr(10) + "- **Wall time:** " + args.run_wall) if args.run_wall else ""}
+- **Trials:** {len(rows)} — {len(CONTROLLERS)} controllers × {len(trajectories)} trajectories × {len(levels)} mismatch levels × {per_cell} trials, {first['duration_s']:g} s each, base seed {first['sweep_seed']}.
+- **Scenarios:** `host_sim/scenarios/<controller>-paper.yaml` (the paper's sinusoid from
+  paper-case1's initial state, 0.1 rad off) and `<controller>-p2p.yaml` (the C⁴ rest-to-rest move
+  [0.2, 0.3] → [1.2, 1.0] rad in 2 s, starting at rest on it), each law with its default gains.
+- **Per trial** (independent, seeded from (base seed, trial index)):
+  - mismatch: the controller's model has θ₁…θ₅, J₁, J₂, K₁, K₂ each multiplied by an independent
+    factor uniform in [1 − l, 1 + l], l ∈ {{{", ".join(f"{lv:g}" for lv in levels)}}} (`controller.model_scale`; the
+    plant keeps the truth). The adaptive law has no model: its estimates start at zero in every
+    trial, so its rows differ only in the hardware draws;
+  - link encoder: {", ".join(f"{c:.0f}" for c in cprs)} counts/rev (uniform choice);
+  - CAN latency: {", ".join(f"{v:g}" for v in lats)} µs; frame loss probability: {", ".join(f"{v:g}" for v in losses)}.
+- **Metrics:** rms and max link error over t ≥ {first['settle_s']:g} s (after the initial
+  transient), over both joints; max |τ| and max |Δτ|/T over the whole trial (the torque the
+  firmware loop commands, after its 50 N m limit and 10⁵ N m/s slew limit). **Failed**: the
+  controller or boot rejected the configuration, the run stopped (the firmware loop left Run, or
+  the error passed the divergence threshold), or the settled max error exceeded 0.5 rad. The
+  error and torque columns summarise the trials that did not fail.
+
+## The table
+
+{main_table(cs, levels, trajectories)}
+
+![rms error]({rel}/{figs[0]})
+
+![failure rate]({rel}/{figs[1]})
+
+### Why trials failed
+
+`feedback_stale`: the firmware loop's safe stop, fault 200 (joint feedback older than 3 ticks).
+It is the fault that ends {ct_stale} of the {len(ct_rows)} rigid-computed-torque runs, all within {ct_end:.1f} s,
+so in this table it is mostly how a divergent run ends on the firmware path; we have not traced
+why a diverging arm's feedback goes stale. `heartbeat_lost`: fault 300, no heartbeat from a
+drive for 250 ticks;
+`diverged`: the runner's divergence threshold; `large_error`: settled max error above 0.5 rad;
+`rejected`: the controller's validation refused the configuration or the firmware loop did not
+reach Run during boot (in the default sweep every one is a boot that latched fault 300 under 5 %
+frame loss).
+
+{cause_table(rows)}
+
+### The hardware factors
+
+Failure rate / median rms error [rad] of the trials that did not fail, by one factor, pooled over
+mismatch levels and trajectories.
+
+Link encoder resolution:
+
+{factor_table(rows, "link_encoder_counts_per_rev", "cpr", cprs)}
+
+CAN latency:
+
+{factor_table(rows, "bus_latency_us", "µs", lats)}
+
+Frame loss:
+
+{factor_table(rows, "bus_drop_probability", "", losses)}
+
+![hardware factors]({rel}/{figs[2]})
+
+## Which controller to pick
+
+{advice(rows, cs, levels)}
+
+## The controllers in scenario files and fj-sim
+
+`controller.type` is one of `nonadaptive`, `adaptive` (the paper's laws, keys as in
+`paper-case1.yaml` / `paper-case2.yaml`), `rigid_ct` (`Kp` [1/s²], `Kd` [1/s]), `motor_pd` (`Kp`
+[N m/rad], `Kd` [N m s/rad], `gravity_gradient_bound_Nm_per_rad`), `singular_perturbation`
+(`Kp`, `Kd`, `K_f_Nms_per_rad`) and `feedback_linearization` (`k0_per_s4`, `k1_per_s3`,
+`k2_per_s2`, `k3_per_s`). Matrices take a scalar, a diagonal list or a full matrix; a baseline's
+missing keys take the defaults of the core's gains structs; keys are strict (a key another type
+owns is an error). `controller.model_scale: {{theta_scale: [5], J_scale: [2], K_scale: [2]}}`
+(each optional, default 1) multiplies the controller's model parameters — never the plant's —
+for every law that has a model; the adaptive law rejects it (its estimates are
+`theta_hat0`, `J_hat0`, `K_hat0`).
+
+`fj-sim --scenario S --controller NAME` runs S with another law: the section may then hold the
+keys of both types, the new type's required keys must be present (the baselines have none), and
+`Kp`/`Kd` are not carried between `motor_pd` and the computed-torque laws (different units).
+For the baselines the trace columns `sl_*`, `sm_*`, `k`, `tau_l`, `V`, `Vdot_claimed` are NaN
+(no meaning; never 0), `qmd_*` is motor_pd's q_m* and NaN for the other three, and summary.json's
+`min_abs_k`, `k_final`, `k_zero_events`, `k_energy_deficit` are null.
+
+## Running the sweep
+
+The default sweep (all six controllers, both trajectories, levels 0, 0.1, 0.3, 50 trials per
+cell, 5 s trials) takes about a minute on two cores as two shards:
+
+```sh
+B=build/host-release/host_sim
+for i in 0 1; do $B/fj-sweep --shard $i/2 --out shard-$i-of-2.jsonl & done; wait
+$B/fj-sweep --merge sweep.jsonl shard-0-of-2.jsonl shard-1-of-2.jsonl
+/usr/bin/python3 tools/comparison/make_comparison.py --sweep sweep.jsonl \\
+    --run-date "$(date -u '+%Y-%m-%d %H:%M UTC')" --run-command "..."
+```
+
+Each trial depends only on (`--seed`, trial index), so the shards can run anywhere, in any order,
+and `--merge` checks that every trial is present exactly once and that all rows come from the
+same sweep (seed, trial count). The same options must be given to every shard.
+
+GNU parallel, 16 shards on the local cores:
+
+```sh
+parallel -j "$(nproc)" build/host-release/host_sim/fj-sweep --trials-per-cell 200 \\
+    --shard {{}}/16 --out shard-{{}}.jsonl ::: $(seq 0 15)
+build/host-release/host_sim/fj-sweep --merge sweep.jsonl shard-*.jsonl
+```
+
+Slurm job array, one shard per task (`sbatch sweep.sbatch`, then merge when the array is done,
+e.g. `sbatch --dependency=afterok:<jobid> --wrap "fj-sweep --merge sweep.jsonl shard-*.jsonl"`):
+
+```sh
+#!/bin/bash
+#SBATCH --job-name=fj-sweep
+#SBATCH --array=0-63
+#SBATCH --cpus-per-task=1
+#SBATCH --time=00:30:00
+build/host-release/host_sim/fj-sweep --trials-per-cell 500 \\
+    --shard ${{SLURM_ARRAY_TASK_ID}}/${{SLURM_ARRAY_TASK_COUNT}} --out shard-${{SLURM_ARRAY_TASK_ID}}.jsonl
+```
+
+Options: `--controllers`, `--trajectories paper,p2p`, `--levels`, `--trials-per-cell`,
+`--duration`, `--seed`, `--settle`, `--fail-error`; `fj-sweep --help`. A progress bar goes to
+stderr on a terminal. Tests: `fj_sweep_sharding` (two shards merged equal the unsharded run, byte
+for byte; merge refuses missing or duplicated trials), `fj_comparison` (scenario keys,
+`--controller`, `model_scale`, trial seeding), `fj_sim_controller_option`, and
+`fj_sim_scenario_<name>` (every shipped scenario runs 1 s; only rigid_ct may diverge).
+"""
+    with open(args.out, "w") as f:
+        f.write(doc)
+
+
+if __name__ == "__main__":
+    main()

@@ -77,6 +77,8 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc) {
   const Model truth = fj::sim::build_model<Model>(sc.model);
   fj::sim::HardwareRig<Model> rig(sim, fj::sim::Plant<Model>(truth, fj::sim::build_plant_options<kN>(sc.plant)),
                                   fj::sim::build_initial_state<kN>(sc.initial), cfg.rig);
+  if (const auto& st = rig.config_status(); !st.ok())
+    throw fj::sim::ScenarioError(sc.name + ": hardware: " + st.field + ": " + fj::describe(st.error));
   rig.set_brake(true);
 
   fj::hal::SocketCanBus sock;

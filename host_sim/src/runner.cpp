@@ -112,6 +112,7 @@ template <class Model, class Controller>
 class DirectPath {
  public:
   static constexpr int N = Model::kDof;
+  bool stepped_before_first_row() const { return false; }
   DirectPath(const Scenario& sc, const Model& truth)
       : plant_(truth, build_plant_options<N>(sc.plant)), x_(build_initial_state<N>(sc.initial)),
         h_(sc.period_s / sc.plant_substeps), substeps_(sc.plant_substeps) {}
@@ -172,9 +173,17 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   for (std::size_t i = 0; i < ticks; ++i) {
     const double t = static_cast<double>(i) * T;
     const PlantState<double, N> x = path.state();
-    const double k_before = ctrl.k_status().k;
+    double k_before = ctrl.k_status().k;
     InitialEstimates<double, N, Model::kParams> est_before{};
     if constexpr (kAdaptive) est_before = ctrl.estimates();
+    if (i == 0 && path.stepped_before_first_row()) {
+      // The firmware path's tick 0 ran during boot (the tick that entered Run restarted the
+      // controller and stepped it): the state before it is the restarted controller's.
+      Controller fresh = ctrl;
+      fresh.restart();
+      k_before = fresh.k_status().k;
+      if constexpr (kAdaptive) est_before = fresh.estimates();
+    }
     reason = path.control(ctrl, i, t, tau);
     if (!reason.empty()) {
       diverged = true;

@@ -447,16 +447,16 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     for (const auto* v : {&h.link_velocity, &h.motor_velocity})
       if (*v != "reported" && *v != "estimated")
         r.fail("hardware.link_velocity", "must be 'reported' or 'estimated'");
-    h.estimator_bandwidth_rad_s = r.number(hw, hp, "estimator_bandwidth_rad_s", 250.0);
+    h.estimator_bandwidth_rad_s = r.number(hw, hp, "estimator_bandwidth_rad_s", h.estimator_bandwidth_rad_s);
     h.bus_bitrate_bps = r.number(hw, hp, "bus_bitrate_bps", 0.0);
     h.bus_latency_us = r.number(hw, hp, "bus_latency_us", 0.0);
     h.bus_latency_jitter_us = r.number(hw, hp, "bus_latency_jitter_us", 0.0);
     h.bus_drop_probability = r.number(hw, hp, "bus_drop_probability", 0.0);
-    h.seed = r.number(hw, hp, "seed", 1.0);
+    h.seed = r.number(hw, hp, "seed", h.seed);
     h.watchdog_timeout_us = r.number(hw, hp, "watchdog_timeout_us", 0.0);
-    h.loop_torque_slew_Nm_per_s = r.number(hw, hp, "loop_torque_slew_Nm_per_s", 1e5);
-    h.stale_after_ticks = r.number(hw, hp, "stale_after_ticks", 3.0);
-    h.heartbeat_timeout_ticks = r.number(hw, hp, "heartbeat_timeout_ticks", 250.0);
+    h.loop_torque_slew_Nm_per_s = r.number(hw, hp, "loop_torque_slew_Nm_per_s", h.loop_torque_slew_Nm_per_s);
+    h.stale_after_ticks = r.number(hw, hp, "stale_after_ticks", h.stale_after_ticks);
+    h.heartbeat_timeout_ticks = r.number(hw, hp, "heartbeat_timeout_ticks", h.heartbeat_timeout_ticks);
     if (h.bus_drop_probability < 0 || h.bus_drop_probability > 1)
       r.fail("hardware.bus_drop_probability", "must be in [0, 1]");
     for (double v : {h.bus_bitrate_bps, h.bus_latency_us, h.bus_latency_jitter_us, h.seed,

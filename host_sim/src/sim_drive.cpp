@@ -2,8 +2,6 @@
 #include "fj/sim/sim_drive.hpp"
 
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 namespace fj::sim {
 
@@ -28,10 +26,9 @@ SimDrive::SimDrive(hal::CanBus& can, std::uint8_t node_id, const SimDriveOptions
       last_fed_us_(start_us),
       next_heartbeat_us_(start_us),
       next_estimate_us_(start_us) {
-  const ConfigStatus status = options_.validate();
-  if (!status.ok())
-    throw std::invalid_argument(std::string(status.field) + ": " + describe(status.error));
-  if (node_id > odrive::kMaxNodeId) throw std::invalid_argument("drive.node_id: out of range");
+  config_ = options_.validate();
+  if (config_.ok() && node_id > odrive::kMaxNodeId)
+    config_ = {ConfigError::kOutOfRange, "drive.node_id"};
 }
 
 void SimDrive::observe_time(std::uint64_t now_us) {
@@ -41,6 +38,7 @@ void SimDrive::observe_time(std::uint64_t now_us) {
 
 void SimDrive::process_rx(std::uint64_t now_us) {
   observe_time(now_us);
+  if (!config_.ok()) return;
   hal::CanFrame f;
   while (can_->receive(f) == hal::IoResult::kOk) {
     // A frame that arrived before the (re)boot finished was lost to the booting drive.
@@ -165,7 +163,7 @@ void SimDrive::send(const hal::CanFrame& f) {
 void SimDrive::publish_due(std::uint64_t now_us, double motor_angle_rad,
                            double motor_velocity_rad_s) {
   observe_time(now_us);
-  if (booting_) return;
+  if (booting_ || !config_.ok()) return;
   if (now_us_ >= next_heartbeat_us_) {
     odrive::Heartbeat hb;
     hb.axis_error = axis_error_;

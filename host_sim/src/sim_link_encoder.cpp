@@ -4,8 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <stdexcept>
-#include <string>
 
 #include "fj/protocol/link_encoder_frame.hpp"
 
@@ -28,10 +26,8 @@ SimLinkEncoder::SimLinkEncoder(hal::CanBus& can, const link::LinkEncoderConfig& 
       rng_(options.seed),
       next_due_us_(start_us),
       now_us_(start_us) {
-  ConfigStatus status = wire_.validate();
-  if (status.ok()) status = options_.validate();
-  if (!status.ok())
-    throw std::invalid_argument(std::string(status.field) + ": " + describe(status.error));
+  config_ = wire_.validate();
+  if (config_.ok()) config_ = options_.validate();
 }
 
 double SimLinkEncoder::gaussian_draw() {
@@ -71,7 +67,7 @@ void SimLinkEncoder::start() {
 void SimLinkEncoder::publish_due(std::uint64_t now_us, double link_angle_rad,
                                  double link_velocity_rad_s) {
   if (now_us > now_us_) now_us_ = now_us;
-  if (stopped_ || now_us_ < next_due_us_) return;
+  if (stopped_ || !config_.ok() || now_us_ < next_due_us_) return;
   while (next_due_us_ <= now_us_) next_due_us_ += options_.period_us;
 
   const double sign = wire_.inverted ? -1.0 : 1.0;

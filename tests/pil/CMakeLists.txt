@@ -1,5 +1,7 @@
 # Target images and their tests (bare-metal presets cortex-m4f and cortex-m7 only):
-#   fj-pil-paper-caseN   closed loop: controller in the SysTick tick, plant in the background
+#   fj-pil-paper-caseN   closed loop: FirmwareLoop (controller, CANSimple) in the SysTick tick; the
+#                        simulated drives, link encoders and plant in the background, on an
+#                        in-memory CAN bus
 #   fj-ctrl-paper-caseN  controller image: the tick alone, for the footprint/stack budgets
 #   fj-board-selftest, fj-board-fault   the board port's own checks
 # Every test runs QEMU or the binutils on the linked image; a test whose tool is missing exits
@@ -50,8 +52,10 @@ function(fj_add_target_image name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${gen_dir}
                              ${PROJECT_SOURCE_DIR}/host_sim/include)
   target_compile_definitions(${name} PRIVATE ${A_DEFINES})
+  # -fno-jump-tables: a switch becomes compare-and-branch, not `ldr pc, [table]`, so the tick's
+  # call tree has no indirect branch and check_stack/check_soft_double can follow all of it.
   target_compile_options(${name} PRIVATE -fstack-usage -fcallgraph-info=su
-                         -Wstack-usage=${A_STACK_WARN_BYTES})
+                         -Wstack-usage=${A_STACK_WARN_BYTES} -fno-jump-tables)
   target_link_options(${name} PRIVATE -Wl,-Map=$<TARGET_FILE:${name}>.map
                       -Wl,--defsym=__main_stack_size=${A_MAIN_STACK_BYTES})
   add_dependencies(${name} fj_pil_scenarios)
@@ -71,7 +75,10 @@ endfunction()
 foreach(n 1 2)
   set(scenario paper-case${n})
   set(common_defs FJ_PIL_SCALAR=${FJ_PIL_SCALAR} FJ_PIL_SCENARIO=kPaperCase${n})
-  fj_add_target_image(fj-pil-${scenario} SOURCES src/pil_main.cpp MAIN_STACK_BYTES 8192
+  # The simulated hardware is the host simulator's own code (heap- and exception-free).
+  fj_add_target_image(fj-pil-${scenario} SOURCES src/pil_main.cpp
+    ${PROJECT_SOURCE_DIR}/host_sim/src/sim_drive.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/sim_link_encoder.cpp
+    MAIN_STACK_BYTES 8192
     STACK_WARN_BYTES 2048
     DEFINES ${common_defs} FJ_PIL_DURATION_S=${FJ_PIL_DURATION_S} FJ_PIL_TRACE_TICKS=${FJ_PIL_TRACE_TICKS})
   # Main stack = background worst path (the constructors) + the tick, measured by
@@ -110,6 +117,11 @@ foreach(n 1 2)
     --su-dir ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/fj-ctrl-${scenario}.dir --su-dir ${board_obj_dir}
     --budgets ${budgets} --core ${core} --budget-key fj-ctrl-${scenario}
     --out ${CMAKE_CURRENT_BINARY_DIR}/bench/stack_${core}_fj-ctrl-${scenario}.json)
+  fj_add_image_test(budget.${core}.fj-pil-${scenario}.loop_tick_stack "pil;budget" ${tools}/check_stack.py
+    --tick-only --objdump ${FJ_ARM_OBJDUMP} --image ${pil_img} --root SysTick_Handler
+    --su-dir ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/fj-pil-${scenario}.dir --su-dir ${board_obj_dir}
+    --budgets ${budgets} --core ${core} --budget-key fj-pil-${scenario}
+    --out ${CMAKE_CURRENT_BINARY_DIR}/bench/stack_${core}_fj-pil-${scenario}.json)
   if(core STREQUAL "cortex-m4f")
     fj_add_image_test(budget.${core}.fj-ctrl-${scenario}.no_soft_double_in_tick "pil;budget"
       ${tools}/check_soft_double.py --objdump ${FJ_ARM_OBJDUMP} --image ${ctrl_img} --root SysTick_Handler)

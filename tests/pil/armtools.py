@@ -90,7 +90,7 @@ def disassemble(objdump, image):
             elif base == "blx" or (base == "bx" and ops != "lr"):
                 f.indirect.append(f"{mnem} {ops}")
             elif base in ("ldr", "mov") and ops.split(",")[0].strip() == "pc" and \
-                    not re.match(r"pc, \[sp\], #4$", ops):  # `ldr pc, [sp], #4` is a return
+                    not re.match(r"pc, \[sp\], #\d+$", ops):  # `ldr pc, [sp], #N`: pop pc, a return
                 f.indirect.append(f"{mnem} {ops}")
     return funcs
 

@@ -137,6 +137,9 @@ def main():
     ap.add_argument("--core", required=True)
     ap.add_argument("--budget-key", required=True)
     ap.add_argument("--out", required=True)
+    # For a PIL image, whose background is the test's simulated hardware (the plant, drives and
+    # encoders, which call the bus through hal::CanBus's vtable): bound the tick only.
+    ap.add_argument("--tick-only", action="store_true")
     a = ap.parse_args()
     funcs = armtools.disassemble(a.objdump, a.image)
     frames = ci_frames(a.su_dir)
@@ -146,7 +149,8 @@ def main():
     tick_bytes, tick_path = worst_path(funcs, frames, a.root, {}, notes)
     tick_total = tick_bytes + EXCEPTION_FRAME_BYTES
     ctors = sorted(n for n in funcs if n.startswith("_GLOBAL__sub_I_"))
-    bg_bytes, bg_path = worst_path(funcs, frames, "Reset_Handler", {"Reset_Handler": ctors}, notes)
+    bg_bytes, bg_path = (0, []) if a.tick_only else worst_path(
+        funcs, frames, "Reset_Handler", {"Reset_Handler": ctors}, notes)
     reserved = symbol_value(a.objdump, a.image, "__stack_top") - symbol_value(a.objdump, a.image, "__stack_limit")
     with open(a.budgets, encoding="utf-8") as f:
         budget = json.load(f)["images"][a.core][a.budget_key]["tick_stack_bytes"]
@@ -163,7 +167,7 @@ def main():
     print(json.dumps(result, indent=2))
     if tick_total > budget:
         armtools.fail(f"tick stack {tick_total} B > budget {budget} B")
-    if bg_bytes + tick_total > reserved:
+    if not a.tick_only and bg_bytes + tick_total > reserved:
         armtools.fail(f"background {bg_bytes} B + tick {tick_total} B > reserved main stack {reserved} B")
     print("ok: tick stack within budget and inside the reserved main stack")
 

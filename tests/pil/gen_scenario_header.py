@@ -11,10 +11,40 @@ import sys
 
 import yaml
 
-# duration comes from the test; `path` and `hardware` configure fj-sim's firmware path (CAN,
-# simulated drives and encoders), which the PIL image does not model: it runs the law directly on
-# its plant, and run_pil.py compares it with fj-sim --path direct.
-IGNORED_TOP = {"name", "description", "duration_s", "path", "hardware"}
+# duration comes from the test; `path` chooses fj-sim's default path, and the PIL image always
+# runs the firmware path (FirmwareLoop, CAN, simulated drives and encoders): run_pil.py compares
+# it with fj-sim --path firmware.
+IGNORED_TOP = {"name", "description", "duration_s", "path"}
+
+# The `hardware` keys, in fj::sim::HardwareParams declaration order (designated initializers
+# must follow it). Absent keys are left out, so the C++ defaults (hardware_defaults.hpp) apply:
+# the generator holds no default of its own.
+HARDWARE_PER_JOINT = ("gear_ratio", "link_encoder_counts_per_rev", "link_encoder_noise_counts")
+HARDWARE_ORDER = ("gear_ratio", "link_encoder_counts_per_rev", "link_encoder_noise_counts",
+                  "link_velocity", "motor_velocity", "estimator_bandwidth_rad_s",
+                  "bus_bitrate_bps", "bus_latency_us", "bus_latency_jitter_us",
+                  "bus_drop_probability", "seed", "watchdog_timeout_us", "loop_torque_limit_Nm",
+                  "loop_torque_slew_Nm_per_s", "stale_after_ticks", "heartbeat_timeout_ticks")
+VELOCITY_SOURCES = {"reported": "fj::VelocitySource::kReported",
+                    "estimated": "fj::VelocitySource::kEstimated"}
+
+
+def hardware(section, where):
+    fields = []
+    for key in HARDWARE_ORDER:
+        if key not in section:
+            continue
+        value = section.pop(key)
+        if key in HARDWARE_PER_JOINT or key == "loop_torque_limit_Nm":
+            fields.append(f".{key} = {{{{{', '.join(repr(v) for v in vec(value, 2, where + '.' + key))}}}}}")
+        elif key in ("link_velocity", "motor_velocity"):
+            if value not in VELOCITY_SOURCES:
+                fail(f"{where}.{key}: must be 'reported' or 'estimated'")
+            fields.append(f".{key} = {VELOCITY_SOURCES[value]}")
+        else:
+            fields.append(f".{key} = {float(value)!r}")
+    done(section, where)
+    return "{" + ", ".join(fields) + "}"
 
 
 def fail(msg):
@@ -144,6 +174,8 @@ def convert(ident, path):
     out["qm0_rad"] = [0.0, 0.0] if qm == "static" else vec(qm, 2, "initial_state.qm_rad")
     out["dqm0_rad_s"] = vec(take(init, "dqm_rad_s", "initial_state", [0.0, 0.0]), 2, "initial_state")
     done(init, "initial_state")
+    out["hardware"] = hardware(dict(take(doc, "hardware", path, default={}, required=False) or {}),
+                               "hardware")
     done(doc, path)
 
     order = ["controller", "period_s", "plant_substeps", "link_mass_kg", "link_length_m",
@@ -151,7 +183,7 @@ def convert(ident, path):
              "amplitude_rad", "frequency_rad_s", "phase_rad", "Lambda_l", "Lambda_m", "K_l", "K_m",
              "epsilon", "delta", "k0", "k_integration_energy", "r", "Gamma_theta", "Gamma_J",
              "Gamma_K", "theta_hat0", "J_hat0", "K_hat0", "ql0_rad", "dql0_rad_s", "qm0_static",
-             "qm0_rad", "dqm0_rad_s"]
+             "qm0_rad", "dqm0_rad_s", "hardware"]
     assert set(order) == set(out), set(order) ^ set(out)
     lines = [f"inline constexpr ScenarioConfig {ident} = {{", f'    .name = "{name}",']
     lines += [f"    .{k} = {cxx(out[k])}," for k in order]

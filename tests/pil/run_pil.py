@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """PIL test: runs a closed-loop image under QEMU and compares it with fj-sim (host, double).
 
-Two comparisons, with the limits of pil_tolerances.json (which says why they are what they
+Both run the firmware path: FirmwareLoop over CANSimple against simulated drives, link encoders
+and the plant on the ideal wire. First the structure must agree exactly: the number of boot
+ticks to Run, the loop's frame counts (received, accepted, sent; none rejected, lost, missed or
+overrun), the loop's final state. Then two numeric comparisons, with the limits of pil_tolerances.json (which says why they are what they
 are):
   - close: the first N ticks of the trace, tick by tick (el_1, el_2, tau_1, tau_2, k), where
     float and double runs must agree to accumulated rounding;
@@ -61,9 +64,9 @@ def main():
         armtools.fail(f"image run incomplete (status {status}): {summary.get('stop_reason')}")
 
     host_dir = os.path.join(a.out, "host")
-    # The image runs the law directly on its plant (no CAN), so the host reference is fj-sim's
-    # direct path, whatever path the scenario selects by default.
-    subprocess.run([a.fj_sim, "--scenario", a.scenario, "--duration", a.duration, "--path", "direct",
+    # The image runs the firmware path (FirmwareLoop, CAN, simulated drives and encoders), so the
+    # host reference is fj-sim's firmware path, whatever path the scenario selects by default.
+    subprocess.run([a.fj_sim, "--scenario", a.scenario, "--duration", a.duration, "--path", "firmware",
                     "--out", host_dir],
                    check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(host_dir, "summary.json"), encoding="utf-8") as f:
@@ -80,6 +83,20 @@ def main():
                "k_zero_events")}}
     if summary["ticks"] != host["ticks"]:
         errors.append(f"ticks {summary['ticks']} != host {host['ticks']}")
+    if host.get("path") != "firmware":
+        errors.append(f"host ran path {host.get('path')!r}, not the firmware path")
+    # Structure: the same boot and the same traffic, exactly. The image's counters cover the
+    # whole run including the last tick; fj-sim's are read after the same number of ticks.
+    fw, hfw = summary["firmware"], host.get("firmware", {})
+    cmp["host"]["firmware"] = hfw
+    for key in ("boot_ticks", "final_state", "latched_fault", "frames_received",
+                "frames_accepted", "frames_sent"):
+        if fw[key] != hfw.get(key):
+            errors.append(f"firmware.{key}: image {fw[key]} != host {hfw.get(key)}")
+    for key in ("frames_rejected", "send_busy", "send_error", "link_frames_lost", "missed_ticks",
+                "bus_rx_overruns"):
+        if fw[key] != 0:
+            errors.append(f"firmware.{key} = {fw[key]} on the ideal wire, want 0")
 
     # Close: leading ticks.
     cols = ["el_1", "el_2", "tau_1", "tau_2", "k"]

@@ -323,17 +323,27 @@ TEST(HardwareRig, SameSeedsGiveTheSameRunBitForBitAndAnotherSeedDiffers) {
   EXPECT_NE(a.ql_rad, c.ql_rad);
 }
 
-TEST(HardwareRig, InvalidOptionsAreRefused) {
+TEST(HardwareRig, InvalidOptionsLeaveAnInertRig) {
   HardwareRigOptions<2> opt = reference_two_joint_rig_options();
   opt.plant_substeps = 0;
   SimCanBus bus(ideal_bus());
+  SimCanEndpoint& host = bus.attach("host");
   const Plant<Arm2> plant = two_link_plant();
-  EXPECT_THROW(HardwareRig<Arm2>(bus, plant, at_rest(plant, Vec<double, 2>(0, 0)), opt),
-               std::invalid_argument);
+  const auto x0 = at_rest(plant, Vec<double, 2>(0.3, 0.2));
+  HardwareRig<Arm2> no_substeps(bus, plant, x0, opt);
+  EXPECT_FALSE(no_substeps.config_status().ok());
+  EXPECT_STREQ(no_substeps.config_status().field, "rig.plant_substeps");
   opt = reference_two_joint_rig_options();
   opt.layout.drive_node_ids = {4, 4};
-  EXPECT_THROW(HardwareRig<Arm2>(bus, plant, at_rest(plant, Vec<double, 2>(0, 0)), opt),
-               std::invalid_argument);
+  HardwareRig<Arm2> duplicate_nodes(bus, plant, x0, opt);
+  EXPECT_FALSE(duplicate_nodes.config_status().ok());
+  // Inert: nothing attached or sent, the plant does not move, no torque.
+  duplicate_nodes.advance(1000);
+  EXPECT_EQ(duplicate_nodes.state().ql_rad, x0.ql_rad);
+  EXPECT_EQ(duplicate_nodes.applied_torque_Nm().cwiseAbs().maxCoeff(), 0.0);
+  bus.advance_to(2000);
+  hal::CanFrame f;
+  EXPECT_EQ(host.receive(f), hal::IoResult::kBusy);
 }
 
 }  // namespace

@@ -314,15 +314,38 @@ TEST(SimDrive, EncoderEstimatesAreThePlantMotorStateThroughTheConversionToFloatP
               std::abs(rev_s_exact) * 0x1.0p-24 * 2.0 * std::numbers::pi / 9.0 + 1e-15);
 }
 
-TEST(SimDrive, InvalidOptionsAreRefused) {
+TEST(SimDrive, InvalidOptionsLeaveAnInertDrive) {
+  SimCanBus bus(fj::test::ideal_bus());
+  SimCanEndpoint& host = bus.attach("host");
+  std::uint64_t t_us = 0;
+  auto check_inert = [&](SimDrive& d, const char* field) {
+    EXPECT_FALSE(d.config_status().ok());
+    EXPECT_STREQ(d.config_status().field, field);
+    t_us += 1000;
+    d.publish_due(t_us, 0.1, 0.0);  // due for a valid drive: heartbeat and estimates
+    bus.advance_to(t_us);
+    // The host's closed-loop request must not arm it.
+    ASSERT_EQ(host.send(odrive::encode_set_axis_state(d.node_id() & 0x3F,
+                                                       odrive::AxisState::kClosedLoopControl)),
+              hal::IoResult::kOk);
+    bus.advance_to(t_us + 10);
+    d.process_rx(t_us + 10);
+    EXPECT_FALSE(d.armed());
+    EXPECT_EQ(d.counters().heartbeats_sent, 0u);
+    EXPECT_EQ(d.rx_counters().accepted, 0u);
+  };
   SimDriveOptions o;
   o.conversion.gear_ratio = 0.0;
-  SimCanBus bus(fj::test::ideal_bus());
-  EXPECT_THROW(SimDrive(bus.attach("d"), kNode, o), std::invalid_argument);
+  SimDrive zero_gear(bus.attach("d"), kNode, o);
+  check_inert(zero_gear, "drive.gear_ratio");
   o = SimDriveOptions{};
   o.torque_limit_Nm = -1.0;
-  EXPECT_THROW(SimDrive(bus.attach("e"), kNode, o), std::invalid_argument);
-  EXPECT_THROW(SimDrive(bus.attach("f"), 0x40, SimDriveOptions{}), std::invalid_argument);
+  SimDrive negative_limit(bus.attach("e"), kNode, o);
+  check_inert(negative_limit, "drive.torque_limit_Nm");
+  SimDrive bad_node(bus.attach("f"), 0x40, SimDriveOptions{});
+  check_inert(bad_node, "drive.node_id");
+  hal::CanFrame f;
+  EXPECT_EQ(host.receive(f), hal::IoResult::kBusy);  // none of them said anything
 }
 
 }  // namespace

@@ -1,21 +1,34 @@
-// Processor-in-the-loop image: the paper scenario's controller runs in the SysTick interrupt
-// (the loop context) at the scenario's rate, in the image's scalar (float on M4F, double on
-// M7); the plant (fj::sim::Plant, RK4, double) runs in the background between ticks on the same
-// core, standing in for the arm. At the end the image prints one machine-readable line
+// Processor-in-the-loop image: the firmware as it runs on a board. FirmwareLoop, with the paper
+// scenario's controller in the image's scalar (float on M4F, double on M7), runs in the SysTick
+// interrupt (the loop context) at the scenario's rate and talks CANSimple on an in-memory CAN
+// bus (StaticCanBus: the ideal wire, heap-free) to the simulated hardware: the plant (RK4,
+// double), two ODrive-like drives and two link encoders (HardwareRig, the same code fj-sim's
+// firmware path runs), which run in the background between ticks on the same core.
+//
+// The run is fj-sim's firmware path, step for step (host_sim/include/fj/sim/firmware_path.hpp):
+// boot (Boot -> WaitForDrives -> Enable -> Run) against the braked rig, the tick that enters Run
+// is tick 0 of the run, then each tick is followed by one period of the rig. At the end the
+// image prints one machine-readable line
 //   PIL_SUMMARY {json}
-// and the first FJ_PIL_TRACE_TICKS ticks as `PIL_TRACE t el_1 el_2 tau_1 tau_2 k` lines, and
-// exits through semihosting (status 0: run complete; 1: controller fault or plant diverged).
+// and the first FJ_PIL_TRACE_TICKS ticks of the run as `PIL_TRACE t el_1 el_2 tau_1 tau_2 k`
+// lines, and exits through semihosting (status 0: run complete; 1: the loop left Run, did not
+// boot, or the plant diverged).
 //
 // Compile-time selection (tests/pil/CMakeLists.txt): FJ_PIL_SCALAR, FJ_PIL_SCENARIO,
 // FJ_PIL_DURATION_S, FJ_PIL_TRACE_TICKS.
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 #include "controller_setup.hpp"
 #include "fj/board/console.hpp"
 #include "fj/board/systick.hpp"
+#include "fj/loop/firmware_loop.hpp"
+#include "fj/sim/firmware_path_config.hpp"
+#include "fj/sim/hardware_rig.hpp"
 #include "fj/sim/plant.hpp"
+#include "fj/sim/static_can_bus.hpp"
 #include "paper_scenarios.hpp"
 #include "tick_cost.hpp"
 
@@ -28,6 +41,15 @@ using Setup = fj::pil::ControllerFor<T, kScenario.controller>;
 using Controller = Setup::type;
 using PlantModel = fj::TwoLinkPlanarArm<double>;
 using Plant = fj::sim::Plant<PlantModel>;
+// The firmware's node plus a drive and a link encoder per joint. Depth 32: a tick receives 4
+// frames (plus a heartbeat per drive every 100 ms) and a drive at most 2, so nothing overruns;
+// the summary reports overruns anyway.
+using Bus = fj::sim::StaticCanBus<1 + 2 * 2, 32>;
+using Rig = fj::sim::HardwareRig<PlantModel, Bus>;
+// On the concrete endpoint type (final): the tick calls the bus directly, no virtual dispatch.
+using Loop = fj::FirmwareLoop<Controller, Bus::Endpoint>;
+static_assert(kScenario.hardware.ideal_wire(),
+              "the PIL image models the ideal wire only (StaticCanBus): no bitrate, latency or loss");
 
 constexpr double kDuration_s = FJ_PIL_DURATION_S;
 constexpr auto kTicks = static_cast<std::uint32_t>(kDuration_s / kScenario.period_s + 0.5);
@@ -40,26 +62,32 @@ constexpr std::uint32_t kCountsPerPeriod = fj::board::systick_counts_per_period(
 static_assert(kCountsPerPeriod - 1 <= fj::board::kSysTickMaxReload);
 // fj-sim's error window: the last 5 s of the run (the whole run when shorter).
 constexpr double kErrorWindow_s = 5.0;
+// As fj-sim's FirmwarePath: boot must reach Run within this many ticks.
+constexpr std::uint32_t kMaxBootTicks = 5000;
 
-// Handshake between the plant (background) and the tick (SysTick): the plant publishes a
-// measurement and sets kMeasurementReady; the tick consumes it, publishes the command and sets
-// kCommandReady. A tick that finds no fresh measurement (the plant is slower than the period on
-// this core) does nothing and is counted: simulated time advances only with controller steps.
+// Handshake between the rig (background) and the tick (SysTick): the rig publishes its frames
+// for the coming tick and sets kMeasurementReady; the tick runs the loop (which reads them from
+// the bus and sends its commands) and sets kCommandReady. A tick that finds the rig not ready
+// (the plant is slower than the period on this core) does nothing and is counted: simulated
+// time advances only with loop ticks. The handshake also serialises every access to the bus.
 enum : std::uint32_t { kMeasurementReady = 0, kCommandReady = 1 };
 struct Mailbox {
-  fj::JointMeasurement<T, 2> measurement{};
-  Vec<T, 2> tau_Nm = Vec<T, 2>::Zero();
-  Vec<T, 2> q_desired_rad = Vec<T, 2>::Zero();
   T k_before = T(0);
-  fj::StepFault fault = fj::StepFault::kNone;
   std::atomic<std::uint32_t> state{kCommandReady};
 };
 
+const fj::sim::FirmwarePathConfig<2> g_path = fj::sim::firmware_path_config<2>(
+    kScenario.hardware, kScenario.period_s, kScenario.plant_substeps);
 Controller g_controller = Setup::make(kScenario);  // built by a static constructor
+Bus g_bus;
+Bus::Endpoint& g_firmware_endpoint = g_bus.attach("firmware");  // first, as in fj-sim
+Loop g_loop(fj::sim::cast_loop_options<T>(g_path.loop), g_controller, g_firmware_endpoint);
+std::optional<Rig> g_rig;  // built in main(): its construction publishes the first frames
 Mailbox g_mailbox;
-std::uint32_t g_tick_index = 0;
+fj::Tick g_tick_index = 0;
 std::uint32_t g_plant_late_ticks = 0;
-fj::pil::TickCost g_tick_cost;
+fj::pil::TickCost g_tick_cost;       // ticks in Run (controller, decode, limits, send)
+fj::pil::TickCost g_boot_tick_cost;  // ticks before Run
 
 struct TraceRow {
   double t_s, el_rad[2], tau_Nm[2], k;
@@ -68,31 +96,34 @@ TraceRow g_trace[kTraceTicks > 0 ? kTraceTicks : 1];
 
 }  // namespace
 
-// The loop tick. Context: interrupt (SysTick), the only writer of g_controller.
+// The loop tick. Context: interrupt (SysTick), the only caller of g_loop.
 extern "C" void SysTick_Handler() {
   const std::uint32_t start = fj::board::systick_value();
   if (g_mailbox.state.load(std::memory_order_acquire) != kMeasurementReady) {
     ++g_plant_late_ticks;
     return;
   }
-  const T t_s = static_cast<T>(g_tick_index) * static_cast<T>(kScenario.period_s);
   g_mailbox.k_before = g_controller.k_status().k;
-  const fj::TorqueCommand<T, 2> cmd = g_controller.step(g_mailbox.measurement, t_s);
-  g_mailbox.tau_Nm = cmd.tau_Nm;
-  g_mailbox.fault = cmd.fault;
-  g_mailbox.q_desired_rad = g_controller.last().desired.q_rad;
-  ++g_tick_index;
-  g_tick_cost.add(start, fj::board::systick_value(), kCountsPerPeriod,
-                  fj::board::systick_interrupt_pending());
+  g_loop.tick(g_tick_index++);
+  fj::pil::TickCost& cost = g_loop.state() == fj::LoopState::kRun ? g_tick_cost : g_boot_tick_cost;
+  cost.add(start, fj::board::systick_value(), kCountsPerPeriod,
+           fj::board::systick_interrupt_pending());
   g_mailbox.state.store(kCommandReady, std::memory_order_release);
 }
 
 namespace {
 
-void publish(const Plant::State& x) {
-  g_mailbox.measurement = {x.ql_rad.cast<T>(), x.dql_rad_s.cast<T>(), x.qm_rad.cast<T>(),
-                           x.dqm_rad_s.cast<T>()};
-  g_mailbox.state.store(kMeasurementReady, std::memory_order_release);
+void publish() { g_mailbox.state.store(kMeasurementReady, std::memory_order_release); }
+
+void wait_for_tick() {
+  while (g_mailbox.state.load(std::memory_order_acquire) != kCommandReady) asm volatile("wfi");
+}
+
+fj::board::Console& cost_json(fj::board::Console& c, const fj::pil::TickCost& k) {
+  return c.text("{\"core_clock_hz\":").u64(fj::board::kCoreClock_hz)
+      .text(",\"samples\":").u64(k.samples).text(",\"sum_counts\":").u64(k.sum_counts)
+      .text(",\"max_counts\":").u64(k.max_counts).text(",\"min_counts\":").u64(k.min_counts)
+      .text(",\"overruns\":").u64(k.overruns).text("}");
 }
 
 template <int N>
@@ -106,32 +137,54 @@ fj::board::Console& json_array(fj::board::Console& c, const double (&v)[N]) {
 
 int main() {
   const Plant plant(fj::pil::build_model_double(kScenario), fj::sim::PlantOptions<double, 2>{});
-  Plant::State x;
-  x.ql_rad << kScenario.ql0_rad[0], kScenario.ql0_rad[1];
-  x.dql_rad_s << kScenario.dql0_rad_s[0], kScenario.dql0_rad_s[1];
-  x.qm_rad = kScenario.qm0_static ? plant.static_motor_position(x.ql_rad)
-                                  : Vec<double, 2>(kScenario.qm0_rad[0], kScenario.qm0_rad[1]);
-  x.dqm_rad_s << kScenario.dqm0_rad_s[0], kScenario.dqm0_rad_s[1];
-  const double h_s = kScenario.period_s / kScenario.plant_substeps;
+  Plant::State x0;
+  x0.ql_rad << kScenario.ql0_rad[0], kScenario.ql0_rad[1];
+  x0.dql_rad_s << kScenario.dql0_rad_s[0], kScenario.dql0_rad_s[1];
+  x0.qm_rad = kScenario.qm0_static ? plant.static_motor_position(x0.ql_rad)
+                                   : Vec<double, 2>(kScenario.qm0_rad[0], kScenario.qm0_rad[1]);
+  x0.dqm_rad_s << kScenario.dqm0_rad_s[0], kScenario.dqm0_rad_s[1];
+  Rig& rig = g_rig.emplace(g_bus, plant, x0, g_path.rig);
+  const std::uint64_t period_us = g_path.period_us;
+
+  const char* stop_reason = "";
+  fj::ConfigStatus config = g_loop.config_status();
+  if (config.ok()) config = rig.config_status();
+  if (config.ok()) config = g_bus.config_status();
+  if (config.ok() && period_us == 0) config = {fj::ConfigError::kOutOfRange, "control.period_s"};
 
   const double t_end_s = static_cast<double>(kTicks - 1) * kScenario.period_s;
   const double window_start_s = std::fmax(0.0, t_end_s - kErrorWindow_s + 0.5 * kScenario.period_s);
   double sum_sq[2] = {0, 0}, max_abs_err[2] = {0, 0}, max_abs_tau[2] = {0, 0};
-  std::uint32_t window_rows = 0, rows = 0;
-  const char* stop_reason = "";
-  bool config_ok = g_controller.config_status().ok();
+  std::uint32_t window_rows = 0, rows = 0, boot_ticks = 0;
+  bool running = false;
 
-  publish(x);
-  fj::board::systick_start(kCountsPerPeriod);
-  while (config_ok && rows < kTicks) {
-    while (g_mailbox.state.load(std::memory_order_acquire) != kCommandReady) asm volatile("wfi");
-    if (g_mailbox.fault != fj::StepFault::kNone) {
-      stop_reason = fj::describe(g_mailbox.fault);
+  if (config.ok()) {
+    rig.set_brake(true);
+    publish();
+    fj::board::systick_start(kCountsPerPeriod);
+    // Boot against the braked rig, as fj-sim's FirmwarePath does.
+    for (; boot_ticks < kMaxBootTicks; ++boot_ticks) {
+      wait_for_tick();
+      if (g_loop.state() == fj::LoopState::kRun) {
+        running = true;
+        break;
+      }
+      rig.advance(period_us);
+      publish();
+    }
+    if (!running) stop_reason = "the loop did not reach Run during boot";
+    rig.set_brake(false);
+  }
+  while (running && rows < kTicks) {
+    if (rows > 0) wait_for_tick();
+    if (g_loop.state() != fj::LoopState::kRun) {
+      stop_reason = "the loop left Run";
       break;
     }
     const double t_s = static_cast<double>(rows) * kScenario.period_s;
-    const Vec<double, 2> tau_Nm = g_mailbox.tau_Nm.template cast<double>();
-    const Vec<double, 2> el_rad = x.ql_rad - g_mailbox.q_desired_rad.template cast<double>();
+    const Vec<double, 2> tau_Nm = g_loop.last_torque_Nm().template cast<double>();
+    const Vec<double, 2> el_rad =
+        rig.state().ql_rad - g_controller.last().desired.q_rad.template cast<double>();
     for (int j = 0; j < 2; ++j) {
       max_abs_tau[j] = std::fmax(max_abs_tau[j], std::fabs(tau_Nm(j)));
       if (t_s >= window_start_s) {
@@ -144,23 +197,24 @@ int main() {
       g_trace[rows] = {t_s, {el_rad(0), el_rad(1)}, {tau_Nm(0), tau_Nm(1)},
                        static_cast<double>(g_mailbox.k_before)};
     ++rows;
-    for (int s = 0; s < kScenario.plant_substeps; ++s) x = plant.step(x, tau_Nm, h_s);
-    if (!x.finite()) {
+    rig.advance(period_us);
+    if (!rig.state().finite()) {
       stop_reason = "plant state not finite";
       break;
     }
-    if (rows < kTicks) publish(x);
+    if (rows < kTicks) publish();
   }
   fj::board::systick_stop();
 
   double rms[2];
   for (int j = 0; j < 2; ++j) rms[j] = window_rows ? std::sqrt(sum_sq[j] / window_rows) : 0.0;
   const auto& ks = g_controller.k_status();
-  const bool complete = config_ok && rows == kTicks;
+  const fj::LoopStats& st = g_loop.stats();
+  const bool complete = config.ok() && rows == kTicks;
   auto& c = fj::board::console();
   c.text("PIL_SUMMARY {\"scenario\":\"").text(kScenario.name).text("\",\"scalar\":\"")
-      .text(sizeof(T) == 4 ? "float" : "double").text("\",\"ticks\":").u64(rows)
-      .text(",\"period_s\":").real(kScenario.period_s)
+      .text(sizeof(T) == 4 ? "float" : "double").text("\",\"path\":\"firmware\",\"ticks\":")
+      .u64(rows).text(",\"period_s\":").real(kScenario.period_s)
       .text(",\"duration_s\":").real(kDuration_s).text(",\"error_window_s\":").real(kErrorWindow_s)
       .text(",\"rms_error_rad\":");
   json_array(c, rms).text(",\"max_abs_error_rad\":");
@@ -169,14 +223,21 @@ int main() {
       .text(",\"k_final\":").real(static_cast<double>(ks.k))
       .text(",\"k_zero_events\":").u64(ks.zero_events)
       .text(",\"complete\":").text(complete ? "true" : "false")
-      .text(",\"stop_reason\":\"").text(config_ok ? stop_reason : "invalid configuration")
-      .text("\",\"plant_late_ticks\":").u64(g_plant_late_ticks)
-      .text(",\"tick_cost\":{\"core_clock_hz\":").u64(fj::board::kCoreClock_hz)
-      .text(",\"samples\":").u64(g_tick_cost.samples)
-      .text(",\"sum_counts\":").u64(g_tick_cost.sum_counts)
-      .text(",\"max_counts\":").u64(g_tick_cost.max_counts)
-      .text(",\"min_counts\":").u64(g_tick_cost.min_counts)
-      .text(",\"overruns\":").u64(g_tick_cost.overruns).text("}}\n");
+      .text(",\"stop_reason\":\"").text(config.ok() ? stop_reason : config.field)
+      .text("\",\"firmware\":{\"boot_ticks\":").u64(boot_ticks)
+      .text(",\"final_state\":\"").text(fj::describe(g_loop.state()))
+      .text("\",\"latched_fault\":").u64(static_cast<std::uint64_t>(g_loop.latched_fault()))
+      .text(",\"frames_received\":").u64(st.frames_received)
+      .text(",\"frames_accepted\":").u64(st.frames_accepted)
+      .text(",\"frames_rejected\":").u64(st.frames_rejected)
+      .text(",\"frames_sent\":").u64(st.frames_sent)
+      .text(",\"send_busy\":").u64(st.send_busy).text(",\"send_error\":").u64(st.send_error)
+      .text(",\"link_frames_lost\":").u64(st.link_frames_lost)
+      .text(",\"missed_ticks\":").u64(st.missed_ticks)
+      .text(",\"bus_rx_overruns\":").u64(g_firmware_endpoint.rx_overrun_count())
+      .text("},\"plant_late_ticks\":").u64(g_plant_late_ticks).text(",\"tick_cost\":");
+  cost_json(c, g_tick_cost).text(",\"boot_tick_cost\":");
+  cost_json(c, g_boot_tick_cost).text("}\n");
   for (std::uint32_t i = 0; i < kTraceTicks && i < rows; ++i) {
     const TraceRow& r = g_trace[i];
     c.text("PIL_TRACE ").real(r.t_s).text(" ").real(r.el_rad[0]).text(" ").real(r.el_rad[1])

@@ -1,9 +1,12 @@
 #pragma once
 // The parameters of a paper scenario, as plain constants for an image that cannot parse YAML.
 // Instances are generated at build time from host_sim/scenarios/*.yaml by
-// tests/pil/gen_scenario_header.py (so they cannot drift from what fj-sim runs). Values are the
+// tests/pil/gen_scenario_header.py (so they cannot drift from what fj-sim runs; the hardware defaults are the host's own,
+// fj/sim/hardware_defaults.hpp). Values are the
 // YAML's doubles; the image casts them to its controller scalar. Gain matrices are diagonal
 // (the generator refuses anything else).
+#include "fj/sim/firmware_path_config.hpp"
+
 namespace fj::pil {
 
 enum class ControllerKind { kNonadaptive, kAdaptive };
@@ -47,6 +50,8 @@ struct ScenarioConfig {
   bool qm0_static;
   double qm0_rad[2];
   double dqm0_rad_s[2];
+  // The firmware path's hardware (CAN, drives, link encoders, loop options), as fj-sim reads it.
+  fj::sim::HardwareParams<2> hardware;
 };
 
 }  // namespace fj::pil

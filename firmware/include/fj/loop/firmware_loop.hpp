@@ -10,7 +10,11 @@
 //       the supervisor says).
 // Statically sized; no heap; no exceptions; bounded time (the drain bound and fixed N). The
 // objects it uses (controller, bus) are owned by the composition root and passed by reference.
+// Can: hal::CanBus (virtual dispatch, any backend) or a concrete `final` backend, which the
+// compiler then calls directly: a tick without indirect calls, so its call tree can be checked
+// from the disassembly (tests/pil: stack, soft double).
 #include <cstdint>
+#include <type_traits>
 
 #include "fj/control/tracking_controller.hpp"
 #include "fj/hal/can_bus.hpp"
@@ -25,8 +29,11 @@
 
 namespace fj {
 
-template <TrackingController Controller>
+template <TrackingController Controller, class Can = hal::CanBus>
 class FirmwareLoop {
+  static_assert(std::is_base_of_v<hal::CanBus, Can>, "Can must implement fj::hal::CanBus");
+
+
  public:
   using T = typename Controller::T;
   static constexpr int kN = Controller::N;
@@ -35,7 +42,7 @@ class FirmwareLoop {
   // Two frames per joint per tick plus heartbeats fit with a wide margin (docs/can/protocol.md).
   static constexpr int kMaxFramesPerTick = 16 * kN + 16;
 
-  FirmwareLoop(const Options& options, Controller& controller, hal::CanBus& bus)
+  FirmwareLoop(const Options& options, Controller& controller, Can& bus)
       : opt_(options), controller_(controller), bus_(bus), decoder_(options.bus),
         feedback_(options),
         supervisor_(SupervisorTimeouts{options.heartbeat_timeout_ticks, options.enable_timeout_ticks,
@@ -202,7 +209,7 @@ class FirmwareLoop {
 
   Options opt_;
   Controller& controller_;
-  hal::CanBus& bus_;
+  Can& bus_;
   protocol::FrameDecoder<N> decoder_;
   JointFeedback<T, N> feedback_;
   Supervisor supervisor_;

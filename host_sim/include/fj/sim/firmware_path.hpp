@@ -12,69 +12,54 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/builders.hpp"
+#include "fj/sim/firmware_path_config.hpp"
 #include "fj/sim/hardware_rig.hpp"
 #include "fj/sim/scenario.hpp"
 #include "fj/sim/sim_can_bus.hpp"
 
 namespace fj::sim {
 
+// The scenario's hardware section as HardwareParams (an empty list takes the default for every
+// joint). Throws ScenarioError when the period is not a whole number of microseconds or the
+// loop options do not validate.
 template <std::size_t N>
-struct FirmwarePathConfig {
-  SimCanBusOptions bus;
-  HardwareRigOptions<N> rig;
-  LoopOptions<double, N> loop;
-  std::uint64_t period_us = 1000;
-};
+HardwareParams<N> hardware_params(const HardwareSpec& h) {
+  HardwareParams<N> p;
+  auto take = [](const std::vector<double>& v, std::array<double, N>& out) {
+    if (!v.empty())
+      for (std::size_t j = 0; j < N; ++j) out[j] = v.at(j);
+  };
+  take(h.gear_ratio, p.gear_ratio);
+  take(h.link_encoder_counts_per_rev, p.link_encoder_counts_per_rev);
+  take(h.link_encoder_noise_counts, p.link_encoder_noise_counts);
+  take(h.loop_torque_limit_Nm, p.loop_torque_limit_Nm);
+  p.link_velocity = h.link_velocity == "estimated" ? VelocitySource::kEstimated : VelocitySource::kReported;
+  p.motor_velocity = h.motor_velocity == "estimated" ? VelocitySource::kEstimated : VelocitySource::kReported;
+  p.estimator_bandwidth_rad_s = h.estimator_bandwidth_rad_s;
+  p.bus_bitrate_bps = h.bus_bitrate_bps;
+  p.bus_latency_us = h.bus_latency_us;
+  p.bus_latency_jitter_us = h.bus_latency_jitter_us;
+  p.bus_drop_probability = h.bus_drop_probability;
+  p.seed = h.seed;
+  p.watchdog_timeout_us = h.watchdog_timeout_us;
+  p.loop_torque_slew_Nm_per_s = h.loop_torque_slew_Nm_per_s;
+  p.stale_after_ticks = h.stale_after_ticks;
+  p.heartbeat_timeout_ticks = h.heartbeat_timeout_ticks;
+  return p;
+}
 
 template <std::size_t N>
 FirmwarePathConfig<N> build_firmware_path_config(const Scenario& sc) {
-  const HardwareSpec& h = sc.hardware;
-  FirmwarePathConfig<N> c;
-  const double period_us = sc.period_s * 1e6;
-  if (std::fabs(period_us - std::round(period_us)) > 1e-6 || period_us < 1)
+  const FirmwarePathConfig<N> c =
+      firmware_path_config<N>(hardware_params<N>(sc.hardware), sc.period_s, sc.plant_substeps);
+  if (c.period_us == 0)
     throw ScenarioError(sc.name + ": control.period_s: the firmware path needs a whole number of microseconds");
-  c.period_us = static_cast<std::uint64_t>(std::llround(period_us));
-  auto pick = [](const std::vector<double>& v, std::size_t j, double dflt) {
-    return v.empty() ? dflt : v.at(j);
-  };
-  c.bus.seed = static_cast<std::uint64_t>(h.seed);
-  c.bus.drop_probability = h.bus_drop_probability;
-  c.bus.latency_us = static_cast<std::uint32_t>(h.bus_latency_us);
-  c.bus.latency_jitter_us = static_cast<std::uint32_t>(h.bus_latency_jitter_us);
-  c.bus.bitrate_bps = h.bus_bitrate_bps;
-
-  c.rig.plant_substeps = static_cast<std::uint32_t>(sc.plant_substeps);
-  for (std::size_t j = 0; j < N; ++j) {
-    const auto cpr = static_cast<std::uint32_t>(pick(h.link_encoder_counts_per_rev, j, 1048576.0));
-    auto& enc = c.rig.layout.link_encoders[j];
-    enc.node_id = static_cast<std::uint8_t>(protocol::link::kFirstNodeId + j);
-    enc.counts_per_rev = cpr;
-    enc.min_position_counts = 0;
-    enc.max_position_counts = static_cast<std::int32_t>(cpr - 1);
-    enc.zero_offset_counts = static_cast<std::int32_t>(cpr / 2);  // angles in [-pi, pi)
-    c.rig.layout.drive_node_ids[j] = static_cast<std::uint8_t>(j);
-    c.rig.drives[j].conversion.gear_ratio = pick(h.gear_ratio, j, 100.0);
-    c.rig.drives[j].watchdog_timeout_us = static_cast<std::uint32_t>(h.watchdog_timeout_us);
-    c.rig.drives[j].encoder_period_us = static_cast<std::uint32_t>(c.period_us);
-    c.rig.link_encoders[j].period_us = static_cast<std::uint32_t>(c.period_us);
-    c.rig.link_encoders[j].noise_counts = pick(h.link_encoder_noise_counts, j, 0.0);
-    c.rig.link_encoders[j].seed = static_cast<std::uint64_t>(h.seed) * 1000 + j + 1;
-    c.loop.drives[j] = c.rig.drives[j].conversion;
-    c.loop.torque_limit_Nm(static_cast<int>(j)) = pick(h.loop_torque_limit_Nm, j, 50.0);
-  }
-  c.loop.period_s = sc.period_s;
-  c.loop.bus = c.rig.layout;
-  c.loop.torque_slew_Nm_per_s.setConstant(h.loop_torque_slew_Nm_per_s);
-  c.loop.stale_after_ticks = static_cast<std::uint32_t>(h.stale_after_ticks);
-  c.loop.heartbeat_timeout_ticks = static_cast<std::uint32_t>(h.heartbeat_timeout_ticks);
-  c.loop.link_velocity = h.link_velocity == "estimated" ? VelocitySource::kEstimated : VelocitySource::kReported;
-  c.loop.motor_velocity = h.motor_velocity == "estimated" ? VelocitySource::kEstimated : VelocitySource::kReported;
-  c.loop.estimator_bandwidth_rad_s = h.estimator_bandwidth_rad_s;
   const ConfigStatus s = c.loop.validate();
   if (!s.ok()) throw ScenarioError(sc.name + ": " + s.field + ": " + describe(s.error));
   return c;
@@ -94,6 +79,8 @@ class FirmwarePath {
         rig_(bus_, Plant<Model>(truth, build_plant_options<kN>(sc.plant)),
              build_initial_state<kN>(sc.initial), cfg_.rig),
         loop_(cfg_.loop, ctrl, endpoint_) {
+    if (const ConfigStatus& st = rig_.config_status(); !st.ok())
+      throw ScenarioError(sc.name + ": hardware: " + st.field + ": " + describe(st.error));
     rig_.set_brake(true);
     for (; k_ < kMaxBootTicks; ++k_) {
       loop_.tick(k_);
@@ -109,6 +96,8 @@ class FirmwarePath {
     rig_.set_brake(false);
   }
 
+  // The tick that entered Run (the run's tick 0) stepped the controller during boot.
+  bool stepped_before_first_row() const { return true; }
   const PlantState<double, kN>& state() const { return rig_.state(); }
   const Plant<Model>& plant() const { return rig_.plant(); }
 

@@ -1,6 +1,7 @@
 #pragma once
 // The simulated hardware of one arm: the plant (RK4, double), one SimDrive and one
-// SimLinkEncoder per joint, all on a SimCanBus the caller owns, stepping in lockstep.
+// SimLinkEncoder per joint, all on a bus the caller owns (SimCanBus on the host; the heap-free
+// StaticCanBus where the rig runs on the target, in the PIL image), stepping in lockstep.
 //
 // Data flow (what the firmware path sees): the drive of joint j applies its held torque (motor
 // side, clipped) times its gear ratio as the joint-side torque tau_j of the plant (which applies
@@ -24,13 +25,13 @@
 // time of protocol.md, one period, plus one substep) is the transport latency the firmware
 // must tolerate.
 //
-// Instantiated for OneLinkArm<double> and TwoLinkPlanarArm<double>. Host-only.
+// Heap-free and exception-free itself (fixed storage for the nodes); explicitly instantiated
+// for OneLinkArm<double> and TwoLinkPlanarArm<double> on SimCanBus (hardware_rig.cpp).
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <memory>
+#include <optional>
 #include <type_traits>
-#include <vector>
 
 #include "fj/config_status.hpp"
 #include "fj/model/flexible_joint_model.hpp"
@@ -73,20 +74,30 @@ struct HardwareRigOptions {
 // zero at mid-range) and otherwise default drives and encoders (distinct noise seeds).
 HardwareRigOptions<2> reference_two_joint_rig_options();
 
-template <FlexibleJointModel Model>
+// Endpoint names of the rig's nodes (static strings: StaticCanBus keeps the pointer).
+inline constexpr const char* kRigDriveEndpointNames[] = {"drive0", "drive1", "drive2", "drive3",
+                                                         "drive4", "drive5", "drive6", "drive7"};
+inline constexpr const char* kRigLinkEndpointNames[] = {"link0", "link1", "link2", "link3",
+                                                        "link4", "link5", "link6", "link7"};
+
+// Bus: SimCanBus or StaticCanBus (attach, set_acceptance_filter, set_receive_enabled,
+// advance_to, now_us, and a nested Endpoint implementing hal::CanBus).
+template <FlexibleJointModel Model, class Bus = SimCanBus>
 class HardwareRig {
  public:
   static_assert(std::is_same_v<typename Model::Scalar, double>, "the plant is simulated in double");
   static constexpr int kDof = Model::kDof;
   static constexpr std::size_t kJoints = static_cast<std::size_t>(Model::kDof);
+  static_assert(kJoints <= std::size(kRigDriveEndpointNames), "name more rig endpoints");
   using State = PlantState<double, kDof>;
   using Vector = Vec<double, kDof>;
 
   // Attaches 2 N endpoints to `bus` ("drive<j>" with an acceptance filter on its node id,
   // "link<j>" transmit-only; the bus must outlive the rig) and
-  // starts at bus.now_us() with the plant at `initial`. Throws std::invalid_argument if
-  // options.validate() fails.
-  HardwareRig(SimCanBus& bus, const Plant<Model>& plant, const State& initial,
+  // starts at bus.now_us() with the plant at `initial`. If options.validate() fails,
+  // config_status() names the field and the rig is inert: it attaches nothing and advance()
+  // does nothing (host builders turn that into an exception, see firmware_path.hpp).
+  HardwareRig(Bus& bus, const Plant<Model>& plant, const State& initial,
               const HardwareRigOptions<kJoints>& options);
   HardwareRig(const HardwareRig&) = delete;
   HardwareRig& operator=(const HardwareRig&) = delete;
@@ -101,13 +112,15 @@ class HardwareRig {
   void set_brake(bool engaged) { braked_ = engaged; }
   bool braked() const { return braked_; }
 
+  const ConfigStatus& config_status() const { return config_; }
   const State& state() const { return state_; }
   std::uint64_t now_us() const { return now_us_; }
   const Plant<Model>& plant() const { return plant_; }
-  SimDrive& drive(std::size_t j) { return *drives_.at(j); }
-  const SimDrive& drive(std::size_t j) const { return *drives_.at(j); }
-  SimLinkEncoder& encoder(std::size_t j) { return *encoders_.at(j); }
-  const SimLinkEncoder& encoder(std::size_t j) const { return *encoders_.at(j); }
+  // j < kJoints, on a rig whose config_status() is ok.
+  SimDrive& drive(std::size_t j) { return *drives_[j]; }
+  const SimDrive& drive(std::size_t j) const { return *drives_[j]; }
+  SimLinkEncoder& encoder(std::size_t j) { return *encoders_[j]; }
+  const SimLinkEncoder& encoder(std::size_t j) const { return *encoders_[j]; }
   // Joint-side torques the drives apply now (before the plant's own saturation).
   Vector applied_torque_Nm() const;
   const HardwareRigOptions<kJoints>& options() const { return options_; }
@@ -115,17 +128,89 @@ class HardwareRig {
  private:
   void publish_all(std::uint64_t at_us);
 
-  SimCanBus* bus_;
+  Bus* bus_;
   Plant<Model> plant_;
   State state_;
   HardwareRigOptions<kJoints> options_;
-  std::vector<std::unique_ptr<SimDrive>> drives_;
-  std::vector<std::unique_ptr<SimLinkEncoder>> encoders_;
+  ConfigStatus config_;
+  std::array<std::optional<SimDrive>, kJoints> drives_;
+  std::array<std::optional<SimLinkEncoder>, kJoints> encoders_;
   std::uint64_t now_us_;
   bool braked_ = false;
 };
 
-extern template class HardwareRig<OneLinkArm<double>>;
-extern template class HardwareRig<TwoLinkPlanarArm<double>>;
+template <FlexibleJointModel Model, class Bus>
+HardwareRig<Model, Bus>::HardwareRig(Bus& bus, const Plant<Model>& plant, const State& initial,
+                                     const HardwareRigOptions<kJoints>& options)
+    : bus_(&bus),
+      plant_(plant),
+      state_(initial),
+      options_(options),
+      config_(options_.validate()),
+      now_us_(bus.now_us()) {
+  if (!config_.ok()) return;
+  for (std::size_t j = 0; j < kJoints; ++j) {
+    // A drive's controller accepts only its own node's ids (ODrive filters on the node id);
+    // a link encoder listens to nothing. Only the firmware's endpoint sees the whole bus.
+    const std::uint8_t node = options_.layout.drive_node_ids[j];
+    auto& drive_ep = bus.attach(kRigDriveEndpointNames[j]);
+    bus.set_acceptance_filter(
+        drive_ep, std::uint32_t{node} << protocol::odrive::kNodeShift,
+        std::uint32_t{protocol::odrive::kMaxNodeId} << protocol::odrive::kNodeShift);
+    auto& link_ep = bus.attach(kRigLinkEndpointNames[j]);
+    bus.set_receive_enabled(link_ep, false);
+    drives_[j].emplace(drive_ep, node, options_.drives[j], now_us_);
+    encoders_[j].emplace(link_ep, options_.layout.link_encoders[j], options_.link_encoders[j],
+                         now_us_);
+  }
+  publish_all(now_us_);
+  bus_->advance_to(now_us_);
+}
+
+template <FlexibleJointModel Model, class Bus>
+typename HardwareRig<Model, Bus>::Vector HardwareRig<Model, Bus>::applied_torque_Nm() const {
+  Vector tau = Vector::Zero();
+  if (!config_.ok()) return tau;
+  for (std::size_t j = 0; j < kJoints; ++j)
+    tau(static_cast<Eigen::Index>(j)) = drives_[j]->applied_joint_torque_Nm();
+  return tau;
+}
+
+template <FlexibleJointModel Model, class Bus>
+void HardwareRig<Model, Bus>::publish_all(std::uint64_t at_us) {
+  for (std::size_t j = 0; j < kJoints; ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    drives_[j]->publish_due(at_us, state_.qm_rad(i), state_.dqm_rad_s(i));
+    encoders_[j]->publish_due(at_us, state_.ql_rad(i), state_.dql_rad_s(i));
+  }
+}
+
+template <FlexibleJointModel Model, class Bus>
+void HardwareRig<Model, Bus>::advance(std::uint64_t dt_us) {
+  if (!config_.ok()) return;
+  const std::uint64_t t0 = now_us_;
+  const std::uint64_t n = options_.plant_substeps;
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const std::uint64_t begin_us = t0 + dt_us * k / n;
+    const std::uint64_t end_us = t0 + dt_us * (k + 1) / n;
+    bus_->advance_to(begin_us);
+    for (auto& d : drives_) d->process_rx(begin_us);
+    if (end_us > begin_us && !braked_) {
+      // us / 1e6 is the correctly rounded step, the same double as the direct path's
+      // period_s / plant_substeps for the usual values (0.001 / 10 == 100 / 1e6).
+      const double h_s = static_cast<double>(end_us - begin_us) / 1e6;
+      state_ = plant_.step(state_, applied_torque_Nm(), h_s);
+    }
+    now_us_ = end_us;
+    // The bus must be at end_us before the nodes send, so their frames are ready at end_us;
+    // the second call moves them on (on the ideal wire: delivers them at end_us).
+    bus_->advance_to(end_us);
+    publish_all(end_us);
+    bus_->advance_to(end_us);
+  }
+}
+
+extern template class HardwareRig<OneLinkArm<double>, SimCanBus>;
+extern template class HardwareRig<TwoLinkPlanarArm<double>, SimCanBus>;
 
 }  // namespace fj::sim

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "fj/sim/hardware_defaults.hpp"
+
 namespace fj::sim {
 
 struct ScenarioError : std::runtime_error {
@@ -86,23 +88,24 @@ struct InitialStateSpec {
 // The simulated hardware of the firmware path (ignored by the direct path). Defaults are the
 // ideal rig: an ideal wire (no bit time, no latency, no loss), a 20-bit link encoder, reported
 // velocities - the configuration that must match the direct path.
+// Defaults: fj::sim::hardware_defaults (firmware_path_config.hpp), the one place they live.
 struct HardwareSpec {
   std::vector<double> gear_ratio;                  // motor rev per joint rev; empty: 100 each
   std::vector<double> link_encoder_counts_per_rev; // empty: 2^20 each
   std::vector<double> link_encoder_noise_counts;   // std dev [counts]; empty: 0
   std::string link_velocity = "reported";          // "reported" | "estimated"
   std::string motor_velocity = "reported";
-  double estimator_bandwidth_rad_s = 250;
+  double estimator_bandwidth_rad_s = hardware_defaults::kEstimatorBandwidth_rad_s;
   double bus_bitrate_bps = 0;                      // 0: ideal wire; 1e6: serialised classic CAN
   double bus_latency_us = 0;
   double bus_latency_jitter_us = 0;
   double bus_drop_probability = 0;
-  double seed = 1;
+  double seed = hardware_defaults::kSeed;
   double watchdog_timeout_us = 0;                  // 0: off
   std::vector<double> loop_torque_limit_Nm;        // empty: 50 each
-  double loop_torque_slew_Nm_per_s = 1e5;
-  double stale_after_ticks = 3;
-  double heartbeat_timeout_ticks = 250;
+  double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
+  double stale_after_ticks = hardware_defaults::kStaleAfterTicks;
+  double heartbeat_timeout_ticks = hardware_defaults::kHeartbeatTimeoutTicks;
 };
 
 struct Scenario {

@@ -28,7 +28,8 @@
 //   - Frames addressed to this node that fail validation (wrong DLC, NaN/inf torque, RTR, an
 //     axis state > 255, a command this drive does not implement) are counted by reason in
 //     rx_counters() and never applied. Frames for other nodes are ignored without counting.
-// Host-only; deterministic (no clock of its own: times come from the caller).
+// Deterministic (no clock of its own: times come from the caller). Heap-free and exception-free,
+// so the PIL image runs it on the target (tests/pil/src/pil_main.cpp) as well as the host.
 #include <cstdint>
 #include <limits>
 
@@ -80,8 +81,9 @@ struct SimDriveCounters {
 class SimDrive {
  public:
   // Talks on `can` (kept by reference; must outlive the drive) as CANSimple node `node_id`
-  // (<= 0x3F). Booted and idle at `start_us`, first heartbeat and estimate due then. Throws
-  // std::invalid_argument if options.validate() fails or node_id > 0x3F.
+  // (<= 0x3F). Booted and idle at `start_us`, first heartbeat and estimate due then. If
+  // options.validate() fails or node_id > 0x3F, config_status() names the field and the drive
+  // is inert: it sends nothing, never arms and leaves every received frame unread.
   SimDrive(hal::CanBus& can, std::uint8_t node_id, const SimDriveOptions& options,
            std::uint64_t start_us = 0);
 
@@ -103,6 +105,7 @@ class SimDrive {
   void inject_error(std::uint32_t axis_error_bits);
 
   // ---- observation -----------------------------------------------------------------------
+  const ConfigStatus& config_status() const { return config_; }
   std::uint8_t node_id() const { return node_id_; }
   protocol::odrive::AxisState axis_state() const { return axis_state_; }
   std::uint32_t axis_error() const { return axis_error_; }
@@ -128,6 +131,7 @@ class SimDrive {
   hal::CanBus* can_;
   std::uint8_t node_id_;
   SimDriveOptions options_;
+  ConfigStatus config_;
   protocol::odrive::AxisState axis_state_ = protocol::odrive::AxisState::kIdle;
   std::uint32_t axis_error_ = 0;
   double applied_motor_Nm_ = 0.0;

@@ -16,7 +16,7 @@
 //   sequence     = +1 per frame produced, wrapping 255 -> 0 (also for a frame the endpoint
 //     refused, so the host sees the loss as a gap).
 //   status       = kStatusSensorError while set_sensor_error(true), else 0.
-// Host-only; deterministic.
+// Deterministic, heap-free and exception-free (it also runs on the target in the PIL image).
 #include <cstdint>
 #include <random>
 
@@ -63,7 +63,8 @@ struct SimLinkEncoderCounters {
 class SimLinkEncoder {
  public:
   // Sends on `can` (kept by reference; must outlive this) with `wire`'s node id and scaling.
-  // First frame due at start_us. Throws std::invalid_argument if wire or options are invalid.
+  // First frame due at start_us. If wire or options are invalid, config_status() names the
+  // field and the encoder is inert (sends nothing).
   SimLinkEncoder(hal::CanBus& can, const protocol::link::LinkEncoderConfig& wire,
                  const SimLinkEncoderOptions& options, std::uint64_t start_us = 0);
 
@@ -82,6 +83,7 @@ class SimLinkEncoder {
   void set_sensor_error(bool on) { sensor_error_ = on; }
 
   // ---- observation -----------------------------------------------------------------------
+  const ConfigStatus& config_status() const { return config_; }
   const protocol::link::LinkEncoderConfig& wire() const { return wire_; }
   std::uint8_t next_sequence() const { return sequence_; }
   bool stopped() const { return stopped_; }
@@ -95,6 +97,7 @@ class SimLinkEncoder {
   hal::CanBus* can_;
   protocol::link::LinkEncoderConfig wire_;
   SimLinkEncoderOptions options_;
+  ConfigStatus config_;
   std::mt19937_64 rng_;
   std::uint64_t next_due_us_;
   std::uint64_t now_us_;

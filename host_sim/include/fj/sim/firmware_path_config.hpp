@@ -1,0 +1,141 @@
+#pragma once
+// The scenario's `hardware` section resolved to plain values, and from it the configuration of
+// the firmware path (bus, rig, loop). Heap-free and exception-free: fj-sim builds it from the
+// parsed YAML (firmware_path.hpp) and the PIL image from its generated constexpr scenario
+// (tests/pil/gen_scenario_header.py writes a designated initializer with only the keys the YAML
+// sets), so both run the same firmware configuration and the defaults live only here.
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "fj/loop/loop_options.hpp"
+#include "fj/protocol/link_encoder_config.hpp"
+#include "fj/sim/hardware_defaults.hpp"
+#include "fj/sim/hardware_rig.hpp"
+#include "fj/sim/sim_can_bus.hpp"
+
+namespace fj::sim {
+
+template <std::size_t N>
+constexpr std::array<double, N> filled(double v) {
+  std::array<double, N> a{};
+  for (double& x : a) x = v;
+  return a;
+}
+
+// Field for field the YAML's `hardware` keys (scenario.cpp validates them on the host).
+template <std::size_t N>
+struct HardwareParams {
+  std::array<double, N> gear_ratio = filled<N>(hardware_defaults::kGearRatio);
+  std::array<double, N> link_encoder_counts_per_rev =
+      filled<N>(hardware_defaults::kLinkEncoderCountsPerRev);
+  std::array<double, N> link_encoder_noise_counts = filled<N>(0.0);  // std dev [counts]
+  VelocitySource link_velocity = VelocitySource::kReported;
+  VelocitySource motor_velocity = VelocitySource::kReported;
+  double estimator_bandwidth_rad_s = hardware_defaults::kEstimatorBandwidth_rad_s;
+  double bus_bitrate_bps = 0.0;  // 0: ideal wire
+  double bus_latency_us = 0.0;
+  double bus_latency_jitter_us = 0.0;
+  double bus_drop_probability = 0.0;
+  double seed = hardware_defaults::kSeed;
+  double watchdog_timeout_us = 0.0;  // 0: off
+  std::array<double, N> loop_torque_limit_Nm = filled<N>(hardware_defaults::kLoopTorqueLimit_Nm);
+  double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
+  double stale_after_ticks = hardware_defaults::kStaleAfterTicks;
+  double heartbeat_timeout_ticks = hardware_defaults::kHeartbeatTimeoutTicks;
+
+  // True for the wire StaticCanBus models: no serialisation, latency or loss.
+  constexpr bool ideal_wire() const {
+    return bus_bitrate_bps == 0.0 && bus_latency_us == 0.0 && bus_latency_jitter_us == 0.0 &&
+           bus_drop_probability == 0.0;
+  }
+};
+
+template <std::size_t N>
+struct FirmwarePathConfig {
+  SimCanBusOptions bus;
+  HardwareRigOptions<N> rig;
+  LoopOptions<double, N> loop;
+  std::uint64_t period_us = 1000;
+};
+
+// The period as a whole number of microseconds, or 0 if it is not one (the firmware path's
+// clock counts microseconds).
+constexpr std::uint64_t whole_period_us(double period_s) {
+  const double us = period_s * 1e6;
+  const double rounded = static_cast<double>(static_cast<std::uint64_t>(us + 0.5));
+  return (us >= 1.0 && (us - rounded < 1e-6 && rounded - us < 1e-6))
+             ? static_cast<std::uint64_t>(rounded)
+             : 0;
+}
+
+// The loop options are in double (fj-sim's controller scalar); the PIL image casts them to its
+// own. Check cfg.period_us != 0 and cfg.loop.validate() before use.
+template <std::size_t N>
+FirmwarePathConfig<N> firmware_path_config(const HardwareParams<N>& h, double period_s,
+                                           int plant_substeps) {
+  FirmwarePathConfig<N> c;
+  c.period_us = whole_period_us(period_s);
+  c.bus.seed = static_cast<std::uint64_t>(h.seed);
+  c.bus.drop_probability = h.bus_drop_probability;
+  c.bus.latency_us = static_cast<std::uint32_t>(h.bus_latency_us);
+  c.bus.latency_jitter_us = static_cast<std::uint32_t>(h.bus_latency_jitter_us);
+  c.bus.bitrate_bps = h.bus_bitrate_bps;
+
+  c.rig.plant_substeps = static_cast<std::uint32_t>(plant_substeps);
+  for (std::size_t j = 0; j < N; ++j) {
+    const auto cpr = static_cast<std::uint32_t>(h.link_encoder_counts_per_rev[j]);
+    auto& enc = c.rig.layout.link_encoders[j];
+    enc.node_id = static_cast<std::uint8_t>(protocol::link::kFirstNodeId + j);
+    enc.counts_per_rev = cpr;
+    enc.min_position_counts = 0;
+    enc.max_position_counts = static_cast<std::int32_t>(cpr - 1);
+    enc.zero_offset_counts = static_cast<std::int32_t>(cpr / 2);  // angles in [-pi, pi)
+    c.rig.layout.drive_node_ids[j] = static_cast<std::uint8_t>(j);
+    c.rig.drives[j].conversion.gear_ratio = h.gear_ratio[j];
+    c.rig.drives[j].watchdog_timeout_us = static_cast<std::uint32_t>(h.watchdog_timeout_us);
+    c.rig.drives[j].encoder_period_us = static_cast<std::uint32_t>(c.period_us);
+    c.rig.link_encoders[j].period_us = static_cast<std::uint32_t>(c.period_us);
+    c.rig.link_encoders[j].noise_counts = h.link_encoder_noise_counts[j];
+    c.rig.link_encoders[j].seed = static_cast<std::uint64_t>(h.seed) * 1000 + j + 1;
+    c.loop.drives[j] = c.rig.drives[j].conversion;
+    c.loop.torque_limit_Nm(static_cast<int>(j)) = h.loop_torque_limit_Nm[j];
+  }
+  c.loop.period_s = period_s;
+  c.loop.bus = c.rig.layout;
+  c.loop.torque_slew_Nm_per_s.setConstant(h.loop_torque_slew_Nm_per_s);
+  c.loop.stale_after_ticks = static_cast<std::uint32_t>(h.stale_after_ticks);
+  c.loop.heartbeat_timeout_ticks = static_cast<std::uint32_t>(h.heartbeat_timeout_ticks);
+  c.loop.link_velocity = h.link_velocity;
+  c.loop.motor_velocity = h.motor_velocity;
+  c.loop.estimator_bandwidth_rad_s = h.estimator_bandwidth_rad_s;
+  return c;
+}
+
+// The same loop options in the controller's scalar (the PIL image's float on the M4F): every
+// real number rounded once from the double.
+template <class T, std::size_t N>
+LoopOptions<T, N> cast_loop_options(const LoopOptions<double, N>& d) {
+  LoopOptions<T, N> o;
+  o.period_s = static_cast<T>(d.period_s);
+  o.bus = d.bus;
+  for (std::size_t j = 0; j < N; ++j) {
+    o.drives[j].gear_ratio = static_cast<T>(d.drives[j].gear_ratio);
+    o.drives[j].joint_offset_rad = static_cast<T>(d.drives[j].joint_offset_rad);
+  }
+  o.stale_after_ticks = d.stale_after_ticks;
+  o.heartbeat_timeout_ticks = d.heartbeat_timeout_ticks;
+  o.enable_timeout_ticks = d.enable_timeout_ticks;
+  o.enable_retry_ticks = d.enable_retry_ticks;
+  o.max_missed_ticks = d.max_missed_ticks;
+  o.auto_enable = d.auto_enable;
+  o.torque_limit_Nm = d.torque_limit_Nm.template cast<T>();
+  o.torque_slew_Nm_per_s = d.torque_slew_Nm_per_s.template cast<T>();
+  o.motor_velocity = d.motor_velocity;
+  o.link_velocity = d.link_velocity;
+  o.estimator_bandwidth_rad_s = static_cast<T>(d.estimator_bandwidth_rad_s);
+  return o;
+}
+
+}  // namespace fj::sim

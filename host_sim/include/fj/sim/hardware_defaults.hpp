@@ -1,0 +1,18 @@
+#pragma once
+// The defaults of the scenario's `hardware` keys (docs/firmware_path.md): the ideal rig. The one
+// place they live: HardwareSpec (scenario.hpp, the YAML parser) and HardwareParams
+// (firmware_path_config.hpp, also built into the PIL image) both read them.
+namespace fj::sim {
+
+namespace hardware_defaults {
+inline constexpr double kGearRatio = 100.0;                   // motor rev per joint rev
+inline constexpr double kLinkEncoderCountsPerRev = 1048576.0;  // 2^20
+inline constexpr double kLoopTorqueLimit_Nm = 50.0;            // joint side
+inline constexpr double kEstimatorBandwidth_rad_s = 250.0;
+inline constexpr double kLoopTorqueSlew_Nm_per_s = 1e5;
+inline constexpr double kStaleAfterTicks = 3.0;
+inline constexpr double kHeartbeatTimeoutTicks = 250.0;
+inline constexpr double kSeed = 1.0;
+}  // namespace hardware_defaults
+
+}  // namespace fj::sim

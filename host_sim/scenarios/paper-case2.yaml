@@ -65,6 +65,11 @@ hardware:
   link_encoder_counts_per_rev: [1048576, 1048576]
   bus_bitrate_bps: 0
   bus_latency_us: 0
+  # Plausibility of q_m - q_l (fault 202, SafeStop): what the spring can deflect under the
+  # loop's 50 N m limit, doubled for the overshoot of a torque step (an undamped spring swings to
+  # twice its static deflection), plus the deflection holding gravity: 2 * 50 / K + G_max / K =
+  # 1.08 rad (joint 1) and 1.27 rad (joint 2). A quarter-turn encoder glitch (1.57 rad) trips it.
+  max_deflection_rad: [1.1, 1.3]
 initial_state:
   ql_rad: [1.1, 1.1]
   dql_rad_s: [0, 0]

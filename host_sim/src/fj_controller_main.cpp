@@ -118,7 +118,15 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
     }
     const double k_before = static_cast<double>(ctrl.k_status().k);
     const auto run_ticks_before = loop.stats().run_ticks;
+    const fj::Tick run_start_before = loop.run_start_tick();
     loop.tick(now);
+    // A run (re)started this tick: log the entry into Run even if the same tick left it again
+    // (a fault found on the restarted run's first measurement).
+    if (awaiting_run && loop.run_start_tick() != run_start_before) {
+      awaiting_run = false;
+      if (fault_log.size() < 16)
+        fault_log.push_back({{"t_s", static_cast<double>(now - first_run) * sc.period_s}, {"state", "Run"}, {"fault", 0}});
+    }
     if (loop.stats().run_ticks > run_ticks_before) {
       if (!have_run) {
         have_run = true;

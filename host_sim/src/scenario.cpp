@@ -436,12 +436,15 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
                   "link_velocity", "motor_velocity", "estimator_bandwidth_rad_s", "bus_bitrate_bps",
                   "bus_latency_us", "bus_latency_jitter_us", "bus_drop_probability", "seed",
                   "watchdog_timeout_us", "loop_torque_limit_Nm", "loop_torque_slew_Nm_per_s",
-                  "stale_after_ticks", "heartbeat_timeout_ticks"});
+                  "stale_after_ticks", "heartbeat_timeout_ticks", "max_deflection_rad"});
     auto& h = s.hardware;
     h.gear_ratio = r.vector(hw, hp, "gear_ratio", dof, false);
     h.link_encoder_counts_per_rev = r.vector(hw, hp, "link_encoder_counts_per_rev", dof, false);
     h.link_encoder_noise_counts = r.vector(hw, hp, "link_encoder_noise_counts", dof, false);
     h.loop_torque_limit_Nm = r.vector(hw, hp, "loop_torque_limit_Nm", dof, false);
+    h.max_deflection_rad = r.vector(hw, hp, "max_deflection_rad", dof, false);
+    for (double v : h.max_deflection_rad)
+      if (!(v > 0)) r.fail("hardware.max_deflection_rad", "must be > 0 (omit the key to turn the check off)");
     h.link_velocity = r.text(hw, hp, "link_velocity", std::string("reported"));
     h.motor_velocity = r.text(hw, hp, "motor_velocity", std::string("reported"));
     for (const auto* v : {&h.link_velocity, &h.motor_velocity})
@@ -531,6 +534,7 @@ nlohmann::json to_json(const Scenario& s) {
   if (!h.link_encoder_counts_per_rev.empty()) hw["link_encoder_counts_per_rev"] = h.link_encoder_counts_per_rev;
   if (!h.link_encoder_noise_counts.empty()) hw["link_encoder_noise_counts"] = h.link_encoder_noise_counts;
   if (!h.loop_torque_limit_Nm.empty()) hw["loop_torque_limit_Nm"] = h.loop_torque_limit_Nm;
+  if (!h.max_deflection_rad.empty()) hw["max_deflection_rad"] = h.max_deflection_rad;
   return json{
       {"path", s.path},
       {"hardware", hw},

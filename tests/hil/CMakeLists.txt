@@ -5,7 +5,9 @@
 #    fixture: every check below needs it and is SKIPPED (77) when its run is missing.
 #  - hil_<check>: check_hil.py on the host, one check each (tracking against fj-sim's firmware
 #    path of the same scenario file, no loss without injection, silence -> SafeStop 200,
-#    reboot -> Fault then Run, drops counted, the malformed frame rejected, fj-replay of the log).
+#    reboot -> Fault then Run, drops counted, the malformed frame rejected, fj-replay of the log,
+#    added latency still tracks as fj-sim with that latency, an encoder glitch -> SafeStop 202,
+#    SIGINT -> clean exit with the drives idle).
 if(NOT TARGET fj-controller)
   return()
 endif()
@@ -22,10 +24,10 @@ add_test(NAME hil_runs
   COMMAND ${FJ_WITH_VCAN} ${fj_hil_guest_option} --
           ${CMAKE_CURRENT_SOURCE_DIR}/hil_runs.sh $<TARGET_FILE_DIR:fj-controller>
           ${PROJECT_SOURCE_DIR}/host_sim/scenarios ${fj_hil_runs})
-set_tests_properties(hil_runs PROPERTIES LABELS hil TIMEOUT 240 SKIP_RETURN_CODE 77
+set_tests_properties(hil_runs PROPERTIES LABELS hil TIMEOUT 420 SKIP_RETURN_CODE 77
                      FIXTURES_SETUP fj_hil_runs)
 
-foreach(check tracking no_loss silence reboot drop malformed replay)
+foreach(check tracking no_loss silence reboot drop malformed replay latency glitch sigint)
   add_test(NAME hil_${check}
     COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hil.py --runs ${fj_hil_runs}
             --check ${check} --fj-sim $<TARGET_FILE:fj-sim> --fj-replay $<TARGET_FILE:fj-replay>)

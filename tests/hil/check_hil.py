@@ -58,7 +58,7 @@ def tracking_tolerance(where):
     return 0.002, 0.25
 
 
-def check_tracking(a, s, where, fj_sim, runs):
+def check_tracking(a, s, where, fj_sim, runs, scenario=None, ref_name="fj-sim"):
     l = s["loop"]
     skipped_fraction = l["skipped_periods"] / max(1, l["run_ticks"])
     if where == "guest" and skipped_fraction > 0.02:
@@ -68,10 +68,11 @@ def check_tracking(a, s, where, fj_sim, runs):
         skip("the guest did not hold the loop period (%.1f %% of the periods skipped, period "
              "error p99 %.0f us): tracking not comparable; run on a host with vcan0" % (
                  100 * skipped_fraction, l["period_error"]["p99_us"]))
-    if s["loop"]["final_state"] != "Run" or s["loop"]["latched_fault"] != 0:
-        fail("clean run did not stay in Run: " + loop_line(s))
-    ref_dir = os.path.join(runs, "fj-sim")
-    subprocess.run([fj_sim, "--scenario", os.path.join(runs, "scenario.yaml"), "--path", "firmware",
+    if s["loop"]["final_state"] != "Run" or s["loop"]["latched_fault"] != 0 or s["loop"]["faults"]:
+        fail("the run did not stay in Run: " + loop_line(s))
+    ref_dir = os.path.join(runs, ref_name)
+    scenario = scenario or os.path.join(runs, "scenario.yaml")
+    subprocess.run([fj_sim, "--scenario", scenario, "--path", "firmware",
                     "--duration", str(s["duration_s"]), "--out", ref_dir], check=True)
     ref = load(os.path.join(ref_dir, "summary.json"))
     abs_tol, rel_tol = tracking_tolerance(where)
@@ -90,7 +91,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", required=True)
     ap.add_argument("--check", required=True,
-                    choices=["tracking", "no_loss", "silence", "reboot", "drop", "malformed", "replay"])
+                    choices=["tracking", "no_loss", "silence", "reboot", "drop", "malformed", "replay",
+                             "latency", "glitch", "sigint"])
     ap.add_argument("--fj-sim")
     ap.add_argument("--fj-replay")
     a = ap.parse_args()
@@ -203,6 +205,70 @@ def main():
                 print("%s[%d]: live %.6f replay %.6f bound %.6f" % (key, j, h, q, bound))
                 if abs(h - q) > bound:
                     fail("replayed tracking differs from the live run's")
+    elif a.check == "latency":
+        injected_us = p["latency_us"]
+        if injected_us <= 0:
+            fail("the plant added no latency (latency_us %s)" % injected_us)
+        # The reference is fj-sim's firmware path with the same latency on its simulated bus.
+        # The paper's law is very sensitive to delay at low rates (docs/hil.md: at 100 Hz a
+        # 2 ms latency already drives it into torque-limit chatter that the deflection check
+        # stops): the HIL run must end the way the simulation does - both safe-stopped by the
+        # deflection check, or both in Run with the tracking of `tracking`.
+        text = open(os.path.join(a.runs, "scenario.yaml")).read()
+        if "bus_latency_us: 0\n" not in text:
+            fail("scenario.yaml has no 'bus_latency_us: 0' line to replace")
+        text = text.replace("bus_latency_us: 0\n", "bus_latency_us: %d\n" % injected_us)
+        scenario = os.path.join(a.runs, "scenario-latency.yaml")
+        with open(scenario, "w") as f:
+            f.write(text)
+        print("latency %d us added to every frame (%.0f %% of the period)" % (
+            injected_us, 100 * injected_us * 1e-6 / s["params"]["control"]["period_s"]))
+        ref_dir = os.path.join(a.runs, "fj-sim-latency")
+        subprocess.run([a.fj_sim, "--scenario", scenario, "--path", "firmware", "--duration",
+                        str(s["duration_s"]), "--out", ref_dir], check=True)
+        ref = load(os.path.join(ref_dir, "summary.json"))
+        ref_fw = ref["firmware"]
+        print("fj-sim with the latency: %d ticks, final %s, fault %d, rms %s" % (
+            ref["ticks"], ref_fw["final_state"], ref_fw["latched_fault"], ref["rms_error_rad"]))
+        if ref_fw["final_state"] == "Run":
+            check_tracking(a, s, where, a.fj_sim, a.runs, scenario, "fj-sim-latency")
+        else:
+            first = l["faults"][0] if l["faults"] else {}
+            if ref_fw["latched_fault"] != 202 or first.get("fault") != 202:
+                fail("fj-sim stopped with fault %d, the HIL run's first fault is %s" % (
+                    ref_fw["latched_fault"], l["faults"]))
+            print("both stopped by the deflection check (202): HIL at %.2f s, fj-sim at %.2f s" % (
+                first["t_s"], ref["ticks"] * s["params"]["control"]["period_s"]))
+    elif a.check == "glitch":
+        injected = p["faults_injected"]
+        if not injected or injected[0]["fault"] != "encoder_glitch":
+            fail("the plant injected no encoder glitch: %s" % injected)
+        first = l["faults"][0] if l["faults"] else {}
+        if first.get("fault") != 202 or first.get("state") != "SafeStop":
+            fail("expected SafeStop with fault 202 (deflection out of range) first, got %s" % l["faults"])
+        t, t0 = first["t_s"], injected[0]["at_s"]
+        # The glitched frame reaches the next tick: within a period plus the transport, and
+        # the guest's wake-up delays (up to ~0.2 s measured, docs/hil.md).
+        if not (t0 - 0.05 <= t <= t0 + 0.5):
+            fail("the safe stop came at %.3f s, the glitch at %.3f s" % (t, t0))
+        if l["final_state"] != "SafeStop":
+            fail("expected the loop to stay in SafeStop (no resume requested), final %s" % l["final_state"])
+        print("encoder glitch at %.3f s -> SafeStop fault 202 at %.3f s" % (t0, t))
+    elif a.check == "sigint":
+        if not l["interrupted"]:
+            fail("fj-controller did not report the interruption: %s" % loop_line(s))
+        run_s = l["run_ticks"] * s["params"]["control"]["period_s"]
+        if not (0.5 < run_s < 10):
+            fail("expected a run cut short by SIGINT 3 s after start, ran %.2f s of 30" % run_s)
+        # The parting frames: zero torque and Set_Axis_State idle to every drive; the plant,
+        # still running, shows the drives idle, without error and without a watchdog expiry.
+        for j, dr in enumerate(p["drives"]):
+            if dr["axis_state"] != 1 or dr["axis_error"] != 0 or dr["watchdog_expiries"] != 0:
+                fail("drive %d left in axis_state %d, axis_error %#x, %d watchdog expiries" % (
+                    j, dr["axis_state"], dr["axis_error"], dr["watchdog_expiries"]))
+        if l["final_state"] != "Run" or l["faults"]:
+            fail("the loop was not in Run when interrupted: %s" % loop_line(s))
+        print("SIGINT after %.2f s of Run: summary written, both drives idle without error" % run_s)
     print("PASS")
 
 

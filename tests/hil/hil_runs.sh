@@ -6,6 +6,9 @@
 #   reboot/     drive 0 reboots at 1 s, --auto-recover 1.5                 -> Fault, then Run again
 #   drop/       --drop-rate 0.02 (seeded)                                  -> losses counted
 #   malformed/  cansend of a 4-byte Get_Encoder_Estimates (DLC must be 8)  -> rejected, counted
+#   latency/    --latency-us 0.4 period added to every frame               -> still Run, tracks as fj-sim with it
+#   glitch/     link encoder 0 jumps a quarter turn for 3 frames at 2 s    -> SafeStop, fault 202
+#   sigint/     SIGINT to fj-controller 3 s into a 30 s run                 -> clean exit, drives idle
 # The checks are in check_hil.py (on the host, afterwards). This script fails only when a tool
 # fails (nonzero exit, missing files).
 #   hil_runs.sh BIN_DIR SCENARIO_DIR OUT
@@ -36,10 +39,12 @@ open(sys.argv[2], 'w').write(s)
 PY
   extra=(--max-missed-ticks 1000)
   silence_for=0.35
+  latency_us=4000
   echo "guest" > "$out/where"
 else
   cp "$scenario" "$out/scenario.yaml"
   silence_for=0.1
+  latency_us=400
   echo "host" > "$out/where"
 fi
 sc=$out/scenario.yaml
@@ -66,9 +71,19 @@ run() {
     ( sleep 1.5; cansend vcan0 009#00000000 ) &
   fi
   sleep 0.2
-  "$bin/fj-controller" --iface vcan0 --scenario "$sc" --duration "$dur" --out "$d" "${extra[@]}" \
-      "${copts[@]}" 2> "$d/controller.err"
+  if [ "$name" = sigint ]; then
+    "$bin/fj-controller" --iface vcan0 --scenario "$sc" --duration "$dur" --out "$d" "${extra[@]}" \
+        "${copts[@]}" 2> "$d/controller.err" &
+    local ctl=$!
+    sleep 3; kill -INT "$ctl"; wait "$ctl"
+  else
+    "$bin/fj-controller" --iface vcan0 --scenario "$sc" --duration "$dur" --out "$d" "${extra[@]}" \
+        "${copts[@]}" 2> "$d/controller.err"
+  fi
   local rc=$?
+  # The plant keeps running a little, so it receives the controller's parting frames (zero
+  # torque, idle) and its summary shows the state the drives were left in.
+  sleep 0.5
   kill -TERM "$plant"; wait "$plant"; local prc=$?
   if [ -n "$dump" ]; then sleep 0.1; kill -INT "$dump"; wait "$dump"; fi
   wait
@@ -84,4 +99,7 @@ run silence 5 --silence-at 2 --silence-for "$silence_for"
 run reboot 8 --reboot-drive 0 --reboot-at 1 -- --auto-recover 1.5
 run drop 6 --drop-rate 0.02 --seed 7
 run malformed 4
+run latency 8 --latency-us "$latency_us"
+run glitch 5 --glitch-encoder 0 --glitch-at 2 --glitch-frames 3
+run sigint 30
 exit $status

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "alloc_trap.hpp"
 #include "fake_bus.hpp"
@@ -38,8 +39,9 @@ Ctrl make_controller() {
 
 // Plays the drives and link encoders: answers Set_Axis_State, sends feedback every tick.
 struct Harness {
+  explicit Harness(const LoopOptions<double, 2>& o = options()) : opt(o) {}
   test::FakeBus bus;
-  LoopOptions<double, 2> opt = options();
+  LoopOptions<double, 2> opt;
   Ctrl ctrl = make_controller();
   FirmwareLoop<Ctrl> loop{opt, ctrl, bus};
   std::array<od::AxisState, 2> axis_state{od::AxisState::kIdle, od::AxisState::kIdle};
@@ -219,6 +221,47 @@ TEST(FirmwareLoop, MissedPeriodsAreCountedAndBeyondTheLimitSafeStop) {
   h.step();
   EXPECT_EQ(h.loop.stats().missed_ticks, 5u);
   EXPECT_EQ(h.loop.latched_fault(), Fault::kDeadlineOverrun);
+}
+
+TEST(FirmwareLoop, ALinkEncoderJumpBeyondTheDeflectionLimitSafeStopsBeforeTheController) {
+  LoopOptions<double, 2> o = options();
+  o.max_deflection_rad = Vec<double, 2>(0.2, 0.2);  // the harness holds 0.06 and 0.02 rad
+  Harness h(o);
+  ASSERT_TRUE(h.loop.config_status().ok());
+  h.run_until(LoopState::kRun);
+  for (int i = 0; i < 20; ++i) h.step();  // in range: no trip
+  ASSERT_EQ(h.loop.state(), LoopState::kRun);
+  const auto run_ticks = h.loop.stats().run_ticks;
+  h.ql[1] += M_PI / 2;  // a quarter-turn glitch of link encoder 1 (SimLinkEncoder's default)
+  h.step();
+  EXPECT_EQ(h.loop.state(), LoopState::kSafeStop);
+  EXPECT_EQ(h.loop.latched_fault(), Fault::kDeflectionOutOfRange);
+  // The same tick sends zero torque; the controller never saw the jump as a tracking error.
+  ASSERT_EQ(h.count_sent(od::Cmd::kSetInputTorque), 2);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(*od::decode_set_input_torque(h.bus.sent(i)).get(), 0.0f);
+  EXPECT_EQ(h.loop.stats().run_ticks, run_ticks + 1);
+  // The glitch over and a resume requested: the run restarts.
+  h.ql[1] -= M_PI / 2;
+  h.step();
+  h.loop.request_resume();
+  h.step();
+  EXPECT_EQ(h.loop.state(), LoopState::kRun);
+  // Without the limit (the default, infinity) the same jump reaches the controller.
+  Harness off;
+  off.run_until(LoopState::kRun);
+  off.ql[1] += M_PI / 2;
+  off.step();
+  EXPECT_EQ(off.loop.state(), LoopState::kRun);
+}
+
+TEST(FirmwareLoop, DeflectionLimitMustBePositive) {
+  LoopOptions<double, 2> o = options();
+  o.max_deflection_rad(0) = 0.0;
+  EXPECT_STREQ(o.validate().field, "loop.max_deflection_rad");
+  o.max_deflection_rad(0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(o.validate().ok());
+  o.max_deflection_rad(0) = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(o.validate().ok());
 }
 
 TEST(FirmwareLoop, InvalidOptionsNeverLeaveBoot) {

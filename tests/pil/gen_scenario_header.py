@@ -24,7 +24,8 @@ HARDWARE_ORDER = ("gear_ratio", "link_encoder_counts_per_rev", "link_encoder_noi
                   "link_velocity", "motor_velocity", "estimator_bandwidth_rad_s",
                   "bus_bitrate_bps", "bus_latency_us", "bus_latency_jitter_us",
                   "bus_drop_probability", "seed", "watchdog_timeout_us", "loop_torque_limit_Nm",
-                  "loop_torque_slew_Nm_per_s", "stale_after_ticks", "heartbeat_timeout_ticks")
+                  "loop_torque_slew_Nm_per_s", "stale_after_ticks", "heartbeat_timeout_ticks",
+                  "max_deflection_rad")
 VELOCITY_SOURCES = {"reported": "fj::VelocitySource::kReported",
                     "estimated": "fj::VelocitySource::kEstimated"}
 
@@ -35,7 +36,7 @@ def hardware(section, where):
         if key not in section:
             continue
         value = section.pop(key)
-        if key in HARDWARE_PER_JOINT or key == "loop_torque_limit_Nm":
+        if key in HARDWARE_PER_JOINT or key in ("loop_torque_limit_Nm", "max_deflection_rad"):
             fields.append(f".{key} = {{{{{', '.join(repr(v) for v in vec(value, 2, where + '.' + key))}}}}}")
         elif key in ("link_velocity", "motor_velocity"):
             if value not in VELOCITY_SOURCES:

@@ -162,6 +162,10 @@ class FirmwareLoop {
       supervisor_.raise(Fault::kNonFiniteState, now);
       return stop_torque();
     }
+    if (((y.qm_rad - y.ql_rad).cwiseAbs().array() > opt_.max_deflection_rad.array()).any()) {
+      supervisor_.raise(Fault::kDeflectionOutOfRange, now);
+      return stop_torque();
+    }
     const TorqueCommand<T, kN> cmd = controller_.step(y, run_time_s(now));
     if (cmd.fault != StepFault::kNone) {
       supervisor_.raise(cmd.fault == StepFault::kInvalidConfig ? Fault::kInvalidConfig

@@ -3,6 +3,7 @@
 // defaults, validated once by the composition root (FirmwareLoop's constructor).
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "fj/config_status.hpp"
 #include "fj/math/checks.hpp"
@@ -43,6 +44,12 @@ struct LoopOptions {
 
   Vec<T, kN> torque_limit_Nm = Vec<T, kN>::Constant(T(50));
   Vec<T, kN> torque_slew_Nm_per_s = Vec<T, kN>::Constant(T(1e5));
+  // Plausibility of each joint's feedback: |q_m - q_l| (joint side) above this is
+  // Fault::kDeflectionOutOfRange (SafeStop) instead of a controller step. > 0; infinity (the
+  // default) turns it off. A sound value is a margin above what the spring can deflect:
+  // torque_limit_Nm / stiffness plus the deflection that holds gravity. A jump of a link or
+  // motor encoder larger than that can then never reach the controller as a tracking error.
+  Vec<T, kN> max_deflection_rad = Vec<T, kN>::Constant(std::numeric_limits<T>::infinity());
 
   VelocitySource motor_velocity = VelocitySource::kReported;
   VelocitySource link_velocity = VelocitySource::kReported;
@@ -59,6 +66,8 @@ struct LoopOptions {
       const ConfigStatus s = d.validate();
       if (!s.ok()) return s;
     }
+    if (!(max_deflection_rad.array() > T(0)).all())  // NaN fails too
+      return {ConfigError::kNotPositive, "loop.max_deflection_rad"};
     if (estimator_bandwidth_rad_s * period_s > T(0.5))
       return {ConfigError::kOutOfRange, "loop.estimator_bandwidth_rad_s (w T > 0.5)"};
     if (stale_after_ticks == 0) return {ConfigError::kOutOfRange, "loop.stale_after_ticks"};

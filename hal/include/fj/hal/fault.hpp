@@ -26,6 +26,10 @@ enum class Fault : std::uint16_t {
 
   kFeedbackStale = 200,    // a feedback sample is older than the configured ticks
   kDeadlineOverrun = 201,  // a tick did not finish within its period
+  // |q_m - q_l| of a joint beyond LoopOptions::max_deflection_rad: more than the spring can
+  // deflect under the torque limit, so a sensor is wrong (an encoder glitch or slip) or the
+  // transmission failed. Zero torque rather than acting on it.
+  kDeflectionOutOfRange = 202,
 
   kDriveHeartbeatLost = 300,   // no heartbeat from a drive within the configured time
   kDriveReportsError = 301,    // a drive heartbeat carries a nonzero axis error or error flag
@@ -88,6 +92,8 @@ constexpr const char* describe(Fault f) {
       return "feedback stale";
     case Fault::kDeadlineOverrun:
       return "deadline overrun";
+    case Fault::kDeflectionOutOfRange:
+      return "joint deflection out of range";
     case Fault::kDriveHeartbeatLost:
       return "drive heartbeat lost";
     case Fault::kDriveReportsError:

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "fj/loop/loop_options.hpp"
 #include "fj/protocol/link_encoder_config.hpp"
@@ -44,6 +45,8 @@ struct HardwareParams {
   double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
   double stale_after_ticks = hardware_defaults::kStaleAfterTicks;
   double heartbeat_timeout_ticks = hardware_defaults::kHeartbeatTimeoutTicks;
+  // LoopOptions::max_deflection_rad; infinity: off.
+  std::array<double, N> max_deflection_rad = filled<N>(std::numeric_limits<double>::infinity());
 
   // True for the wire StaticCanBus models: no serialisation, latency or loss.
   constexpr bool ideal_wire() const {
@@ -101,6 +104,7 @@ FirmwarePathConfig<N> firmware_path_config(const HardwareParams<N>& h, double pe
     c.rig.link_encoders[j].seed = static_cast<std::uint64_t>(h.seed) * 1000 + j + 1;
     c.loop.drives[j] = c.rig.drives[j].conversion;
     c.loop.torque_limit_Nm(static_cast<int>(j)) = h.loop_torque_limit_Nm[j];
+    c.loop.max_deflection_rad(static_cast<int>(j)) = h.max_deflection_rad[j];
   }
   c.loop.period_s = period_s;
   c.loop.bus = c.rig.layout;
@@ -132,6 +136,7 @@ LoopOptions<T, N> cast_loop_options(const LoopOptions<double, N>& d) {
   o.auto_enable = d.auto_enable;
   o.torque_limit_Nm = d.torque_limit_Nm.template cast<T>();
   o.torque_slew_Nm_per_s = d.torque_slew_Nm_per_s.template cast<T>();
+  o.max_deflection_rad = d.max_deflection_rad.template cast<T>();
   o.motor_velocity = d.motor_velocity;
   o.link_velocity = d.link_velocity;
   o.estimator_bandwidth_rad_s = static_cast<T>(d.estimator_bandwidth_rad_s);

@@ -106,6 +106,7 @@ struct HardwareSpec {
   double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
   double stale_after_ticks = hardware_defaults::kStaleAfterTicks;
   double heartbeat_timeout_ticks = hardware_defaults::kHeartbeatTimeoutTicks;
+  std::vector<double> max_deflection_rad;          // |q_m - q_l| plausibility; empty: off
 };
 
 struct Scenario {

@@ -161,11 +161,36 @@ TEST(FirmwarePathFaults, DriveRebootIsAHeartbeatFaultAndRecoversOnRequest) {
   r.path.rig().drive(1).reboot();
   ASSERT_GE(r.until(LoopState::kFault, 600), 0);
   EXPECT_EQ(r.path.loop().latched_fault(), Fault::kDriveHeartbeatLost);
+  // The arm's holding brakes engage on the fault (as a real arm's do when its drives disarm),
+  // and are released for the recovery.
+  r.path.rig().set_brake(true);
   // The drive boots within boot_time (1 s); then recovery: Clear_Errors, wait, enable, run.
   r.step(1200);
+  r.path.rig().set_brake(false);
   r.path.loop().request_recovery();
   ASSERT_GE(r.until(LoopState::kRun, 500), 0) << describe(r.state());
   EXPECT_TRUE(r.path.rig().drive(1).armed());
+  r.step(500);
+  EXPECT_EQ(r.state(), LoopState::kRun);
+}
+
+TEST(FirmwarePathFaults, AnArmThatSwungPastPiIsNotRestartedOnItsWrappedLinkAngle) {
+  // Without brakes the frictionless arm hangs limp for 1.2 s and swings more than a turn; the
+  // single-turn link encoder wraps while the drive's motor angle does not, so the measured
+  // deflection jumps by 2 pi. The deflection check (paper-case1: 1.1 / 1.3 rad) stops the
+  // restarted run on its first measurement instead of letting the law act on a 2 pi error.
+  Rig r;
+  r.step(100);
+  r.path.rig().drive(1).reboot();
+  ASSERT_GE(r.until(LoopState::kFault, 600), 0);
+  r.step(1200);
+  const auto& x = r.path.state();
+  ASSERT_GT(x.ql_rad.cwiseAbs().maxCoeff(), M_PI);  // it did swing past the wrap
+  EXPECT_LT((x.qm_rad - x.ql_rad).cwiseAbs().maxCoeff(), 0.5);  // the true deflection is small
+  r.path.loop().request_recovery();
+  ASSERT_GE(r.until(LoopState::kSafeStop, 500), 0) << describe(r.state());
+  EXPECT_EQ(r.path.loop().latched_fault(), Fault::kDeflectionOutOfRange);
+  EXPECT_EQ(r.path.loop().last_torque_Nm().norm(), 0.0);
 }
 
 TEST(FirmwarePathFaults, BusOffIsAFaultThenRecovers) {

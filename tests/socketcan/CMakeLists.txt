@@ -4,6 +4,9 @@
 #  - fj_socketcan_test: the backend on a live vcan0, plus cansend -> FrameDecoder interop.
 #    Registered as one ctest test run through toolchain/with-vcan: directly where the host has
 #    vcan0, else inside a User-Mode Linux guest (one boot, ~4 s, for the whole binary).
+#  - socketcan_vcan_host_branch: boots a guest (a machine with vcan0 up) and runs the same
+#    with-vcan command there, asserting the direct branch was taken and the binary passed: the
+#    path a host with vcan0 takes, which these machines' kernels cannot offer.
 #  - socketcan_candump_decode: candump -L a few cansend frames (with-vcan), decode the log with
 #    the DBC on the host (tools/decode_candump.py, python3-can + python3-canmatrix), check values.
 set(FJ_WITH_VCAN ${PROJECT_SOURCE_DIR}/toolchain/with-vcan)
@@ -28,6 +31,14 @@ endif()
 add_test(NAME socketcan_vcan
   COMMAND ${FJ_WITH_VCAN} ${fj_vcan_guest_option} $<TARGET_FILE:fj_socketcan_test>)
 set_tests_properties(socketcan_vcan PROPERTIES LABELS socketcan TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+if(NOT FJ_SANITIZE)
+  add_test(NAME socketcan_vcan_host_branch
+    COMMAND ${PROJECT_SOURCE_DIR}/toolchain/uml-run --vcan vcan0 --
+            ${CMAKE_CURRENT_SOURCE_DIR}/host_branch_test.sh ${FJ_WITH_VCAN}
+            $<TARGET_FILE:fj_socketcan_test> --gtest_brief=1)
+  set_tests_properties(socketcan_vcan_host_branch PROPERTIES LABELS socketcan TIMEOUT 180)
+endif()
 
 add_test(NAME socketcan_candump_decode
   COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/candump_decode_test.py

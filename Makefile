@@ -24,12 +24,13 @@ demo: build
 	@echo "demo: figures in $(DEMO_DIR)/"
 
 test: setup
-	@set -e; for p in $(PRESETS) $(TARGET_PRESETS); do \
-	  echo "== preset $$p"; \
+	@set -e; mkdir -p build; : > build/test-times.txt; for p in $(PRESETS) $(TARGET_PRESETS); do \
+	  echo "== preset $$p"; t0=$$(date +%s); \
 	  cmake --preset $$p; \
-	  cmake --build --preset $$p -j $(JOBS); \
-	  ctest --preset $$p -j $(JOBS); \
-	done
+	  cmake --build --preset $$p -j $(JOBS); t1=$$(date +%s); \
+	  ctest --preset $$p -j $(JOBS); t2=$$(date +%s); \
+	  echo "preset $$p: configure+build $$((t1 - t0)) s, ctest $$((t2 - t1)) s" | tee -a build/test-times.txt; \
+	done; echo "== times"; cat build/test-times.txt
 
 # Benchmarks (issue 6; docs/benchmarks.md): host micro-benchmarks, loop jitter beside
 # cyclictest, fj-sim speed, and the cortex presets' instructions-per-tick tests; writes

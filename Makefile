@@ -28,7 +28,7 @@ test: setup
 	  echo "== preset $$p"; t0=$$(date +%s); \
 	  cmake --preset $$p; \
 	  cmake --build --preset $$p -j $(JOBS); t1=$$(date +%s); \
-	  ctest --preset $$p -j $(JOBS); t2=$$(date +%s); \
+	  ctest --preset $$p -j $(JOBS) --output-on-failure; t2=$$(date +%s); \
 	  echo "preset $$p: configure+build $$((t1 - t0)) s, ctest $$((t2 - t1)) s" | tee -a build/test-times.txt; \
 	done; echo "== times"; cat build/test-times.txt
 

@@ -198,7 +198,15 @@ def main():
         if abs(r["loop"]["frames_rejected"] - l["frames_rejected"]) > 2 + 0.005 * l["frames_rejected"]:
             fail("the replay rejected %d frames, the live run %d" % (r["loop"]["frames_rejected"], l["frames_rejected"]))
         # The replay sees the recorded link angles, ticking on the log's clock instead of the live
-        # wakes: the measured tracking error must agree closely with the live run's.
+        # wakes: the measured tracking error must agree closely with the live run's - when the
+        # live loop held its period. One that skipped periods has no trace rows (and no torque
+        # updates) where the replay has them; measured in a loaded guest (2026-12-13 12:05):
+        # 80 of 2000 periods skipped, max |e_l| of the replay beyond the bound. As in
+        # `tracking`, such a run says nothing about this comparison.
+        skipped_fraction = l["skipped_periods"] / max(1, l["run_ticks"])
+        if where == "guest" and skipped_fraction > 0.02:
+            skip("the replay reached Run and rejected the same frames, but the live guest loop "
+                 "skipped %.1f %% of its periods: tracking not comparable" % (100 * skipped_fraction))
         for key in ("rms_error_rad", "max_abs_error_rad"):
             for j, (h, q) in enumerate(zip(s[key], r[key])):
                 bound = 0.002 + 0.1 * h

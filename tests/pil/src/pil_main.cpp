@@ -115,8 +115,17 @@ namespace {
 
 void publish() { g_mailbox.state.store(kMeasurementReady, std::memory_order_release); }
 
+// Sleeps until the tick has run. Interrupts are masked from the check to the WFI: a tick that
+// completes in that window would otherwise leave the core asleep until the next SysTick. A
+// pending interrupt wakes WFI even while masked (Armv7-M ARM B1.5.19); it runs at `cpsie i`.
 void wait_for_tick() {
-  while (g_mailbox.state.load(std::memory_order_acquire) != kCommandReady) asm volatile("wfi");
+  for (;;) {
+    asm volatile("cpsid i" ::: "memory");
+    if (g_mailbox.state.load(std::memory_order_acquire) == kCommandReady) break;
+    asm volatile("wfi");
+    asm volatile("cpsie i" ::: "memory");
+  }
+  asm volatile("cpsie i" ::: "memory");
 }
 
 fj::board::Console& cost_json(fj::board::Console& c, const fj::pil::TickCost& k) {

@@ -120,8 +120,9 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
     const auto run_ticks_before = loop.stats().run_ticks;
     const fj::Tick run_start_before = loop.run_start_tick();
     loop.tick(now);
-    // A run (re)started this tick: log the entry into Run even if the same tick left it again
-    // (a fault found on the restarted run's first measurement).
+    // A run (re)started this tick (every entry into Run restarts the run): log the return to Run,
+    // also when the same tick left it again (a fault found on the restarted run's first
+    // measurement).
     if (awaiting_run && loop.run_start_tick() != run_start_before) {
       awaiting_run = false;
       if (fault_log.size() < 16)
@@ -151,12 +152,7 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
                              {"state", describe(state)},
                              {"fault", static_cast<int>(loop.latched_fault())}});
     }
-    if (stopped) awaiting_run = true;
-    if (awaiting_run && state == fj::LoopState::kRun) {  // back in Run (resume or recovery)
-      awaiting_run = false;
-      if (fault_log.size() < 16)
-        fault_log.push_back({{"t_s", static_cast<double>(now - first_run) * sc.period_s}, {"state", "Run"}, {"fault", 0}});
-    }
+    if (stopped) awaiting_run = true;  // the next run start (logged above) is a return to Run
     if (!stopped) in_fault = false;
     last_state = state;
     if (recover_ticks > 0 && state == fj::LoopState::kFault && now - fault_since >= recover_ticks) {

@@ -15,7 +15,8 @@ target_sources(fj_sim PRIVATE src/sim_can_bus.cpp src/sim_drive.cpp src/sim_link
                               src/hardware_rig.cpp)
 # Hardware in the loop on SocketCAN (issue 4, items 2, 3 and 6): fj-controller, fj-plant, fj-replay.
 if(TARGET fj_socketcan)
-  add_library(fj_hil STATIC src/hil/realtime_clock.cpp src/hil/stop_signal.cpp src/hil/candump_log.cpp)
+  add_library(fj_hil STATIC src/hil/realtime_clock.cpp src/hil/stop_signal.cpp src/hil/candump_log.cpp
+                     src/hil/lockstep.cpp)
   target_link_libraries(fj_hil PUBLIC fj_sim fj_socketcan PRIVATE fj_warnings)
   add_executable(fj-controller src/fj_controller_main.cpp)
   target_link_libraries(fj-controller PRIVATE fj_hil CLI11::CLI11 fj_warnings)

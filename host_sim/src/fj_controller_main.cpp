@@ -1,27 +1,33 @@
 // fj-controller: the firmware loop on Linux, on a SocketCAN interface, at a fixed rate.
 //   fj-controller --iface vcan0 [--rate-hz 1000] --scenario NAME [--duration S] [--out DIR]
 //                 [--no-rt] [--priority P] [--auto-recover S] [--boot-timeout S]
-//                 [--max-missed-ticks N]
+//                 [--max-missed-ticks N] [--mode realtime|lockstep] [--lockstep-timeout S]
 // The controller comes from the scenario, the loop options and bus layout from
-// build_firmware_path_config (the same mapping fj-sim's firmware path and fj-plant use). The
-// loop wakes with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) at origin + k T; a late wake
-// runs the tick of the period it is in (whole periods are skipped and counted; the loop sees the
-// tick number jump). --duration counts from the first entry into Run. Writes DIR/trace.csv
-// (measured: what the loop decoded from CAN) and DIR/summary.json (fj-sim's keys, path "hil",
-// plus "loop" statistics). SIGINT/SIGTERM: zero torque and Set_Axis_State idle to every drive,
-// files written, exit 0. Exit 1: the interface cannot be opened; 2: bad options or scenario.
+// build_firmware_path_config (the same mapping fj-sim's firmware path and fj-plant use).
+// --mode realtime (default): the loop wakes with clock_nanosleep(CLOCK_MONOTONIC,
+// TIMER_ABSTIME) at origin + k T; a late wake runs the tick of the period it is in (whole periods
+// are skipped and counted; the loop sees the tick number jump).
+// --mode lockstep (hil/lockstep.hpp): no time source but fj-plant's SYNC frames: tick k is the
+// k-th SYNC; after each tick a TICK_DONE report; every wait bounded by --lockstep-timeout.
+// --duration counts from the first entry into Run. Writes DIR/trace.csv (measured: what the
+// loop decoded from CAN) and DIR/summary.json (fj-sim's keys, path "hil-realtime" or
+// "hil-lockstep", plus "loop" statistics). SIGINT/SIGTERM: zero torque and Set_Axis_State idle
+// to every drive, files written, exit 0. Exit 1: the interface cannot be opened; 2: bad options
+// or scenario; 3 (lockstep): the plant stopped answering, or the lockstep protocol broke.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "fj/hal/socketcan/socket_can_bus.hpp"
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/protocol/odrive_cansimple.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/hil/controller_filters.hpp"
+#include "fj/sim/hil/lockstep.hpp"
 #include "fj/sim/hil/measured_trace.hpp"
 #include "fj/sim/hil/realtime_clock.hpp"
 #include "fj/sim/hil/sample_stats.hpp"
@@ -33,6 +39,7 @@
 namespace {
 
 using namespace fj::sim::hil;
+namespace hil = fj::sim::hil;
 
 struct ControllerCli {
   std::string iface = "vcan0";
@@ -45,6 +52,9 @@ struct ControllerCli {
   double auto_recover_s = 0;  // 0: never request recovery
   double boot_timeout_s = 5;
   int max_missed_ticks = -1;  // -1: LoopOptions' default
+  std::string mode = "realtime";
+  double lockstep_timeout_s = hil::kDefaultLockstepTimeout_ms / 1000.0;
+  double startup_timeout_s = 10;  // lockstep: READY repeated until the plant answers
 };
 
 class IfaceError : public std::runtime_error {
@@ -57,19 +67,27 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   constexpr std::size_t N = static_cast<std::size_t>(Controller::N);
   auto cfg = fj::sim::build_firmware_path_config<N>(sc);
   if (o.max_missed_ticks >= 0) cfg.loop.max_missed_ticks = static_cast<std::uint32_t>(o.max_missed_ticks);
+  const bool lockstep = o.mode == "lockstep";
+  if (lockstep)
+    if (const std::string why = check_lockstep_layout(cfg.loop.bus); !why.empty()) throw fj::sim::ScenarioError(why);
   const std::int64_t period_ns = static_cast<std::int64_t>(cfg.period_us) * 1000;
   const auto duration_ticks = static_cast<fj::Tick>(std::llround(sc.duration_s / sc.period_s));
   const auto boot_ticks = static_cast<fj::Tick>(std::llround(o.boot_timeout_s / sc.period_s));
   const auto recover_ticks = static_cast<fj::Tick>(std::llround(o.auto_recover_s / sc.period_s));
+  const int timeout_ms = static_cast<int>(std::llround(o.lockstep_timeout_s * 1000));
 
-  const auto filters = controller_filters<N>(cfg.loop.bus);
+  auto filters = controller_filters<N>(cfg.loop.bus);
+  std::vector<fj::hal::CanIdFilter> all_filters(filters.begin(), filters.end());
+  if (lockstep) all_filters.push_back(fj::hal::CanIdFilter{kSyncId, 0x7FF, false});
   const std::int64_t origin_ns = monotonic_ns() + 10 * period_ns;
   fj::hal::SocketCanOptions so;
-  so.filters = filters;
+  so.filters = all_filters;
   so.tick_period_ns = static_cast<std::uint32_t>(period_ns);
   so.tick_origin_ns = origin_ns;
-  fj::hal::SocketCanBus bus;
-  if (const auto st = bus.open(o.iface.c_str(), so); !st.ok()) throw IfaceError(st.what());
+  fj::hal::SocketCanBus socket;
+  if (const auto st = socket.open(o.iface.c_str(), so); !st.ok()) throw IfaceError(st.what());
+  LockstepCanBus stepped(socket);
+  fj::hal::CanBus& bus = lockstep ? static_cast<fj::hal::CanBus&>(stepped) : socket;
 
   fj::FirmwareLoop<Controller> loop(cfg.loop, ctrl, bus);
   if (!loop.config_status().ok())
@@ -100,22 +118,55 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   nlohmann::json fault_log = nlohmann::json::array();
   fj::Tick k = 0;
   bool interrupted = false;
-  for (;;) {
-    const std::int64_t deadline_ns = origin_ns + static_cast<std::int64_t>(k) * period_ns;
-    while (!sleep_until_ns(deadline_ns) && !stop_requested()) {
+  std::string lockstep_error;
+
+  // Lockstep start-up: READY every 100 ms until the plant's first frame (then SYNC(0)) arrives.
+  if (lockstep) {
+    WaitResult w = WaitResult::kTimeout;
+    const int tries = std::max(1, static_cast<int>(std::llround(o.startup_timeout_s * 10)));
+    for (int i = 0; i < tries && w == WaitResult::kTimeout; ++i) {
+      (void)stepped.send_report(fj::LoopState::kBoot, ReportKind::kReady);
+      w = stepped.wait_for_sync(100);
     }
-    if (stop_requested()) {
-      interrupted = true;
-      break;
+    if (w == WaitResult::kStopped) interrupted = true;
+    else if (w != WaitResult::kMarker)
+      lockstep_error = std::string("no SYNC(0) from fj-plant within --startup-timeout: ") + hil::describe(w);
+  }
+
+  while (!interrupted && lockstep_error.empty()) {
+    fj::Tick now = k;
+    if (lockstep) {
+      if (k > 0) {
+        const WaitResult w = stepped.wait_for_sync(timeout_ms);
+        if (w == WaitResult::kStopped) {
+          interrupted = true;
+          break;
+        }
+        if (w != WaitResult::kMarker) {
+          lockstep_error = "waiting for SYNC(" + std::to_string(k) + "): " + hil::describe(w) +
+                           (w == WaitResult::kTimeout ? " (fj-plant stopped answering)" : "");
+          break;
+        }
+      }
+      now = stepped.tick();
+    } else {
+      const std::int64_t deadline_ns = origin_ns + static_cast<std::int64_t>(k) * period_ns;
+      while (!sleep_until_ns(deadline_ns) && !stop_requested()) {
+      }
+      if (stop_requested()) {
+        interrupted = true;
+        break;
+      }
+      const std::int64_t wake_ns = monotonic_ns();
+      period_error.add(wake_ns - deadline_ns);
+      // The period the wake falls in; later than k after an overrun (whole periods skipped).
+      now = static_cast<fj::Tick>((wake_ns - origin_ns) / period_ns);
+      if (now > k) {
+        ++overrun_events;
+        skipped_periods += now - k;
+      }
     }
-    const std::int64_t wake_ns = monotonic_ns();
-    period_error.add(wake_ns - deadline_ns);
-    // The period the wake falls in; later than k after an overrun (whole periods skipped).
-    const auto now = static_cast<fj::Tick>((wake_ns - origin_ns) / period_ns);
-    if (now > k) {
-      ++overrun_events;
-      skipped_periods += now - k;
-    }
+    const std::int64_t tick_start_ns = monotonic_ns();
     const double k_before = static_cast<double>(ctrl.k_status().k);
     const auto run_ticks_before = loop.stats().run_ticks;
     const fj::Tick run_start_before = loop.run_start_tick();
@@ -126,7 +177,7 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
     if (awaiting_run && loop.run_start_tick() != run_start_before) {
       awaiting_run = false;
       if (fault_log.size() < 16)
-        fault_log.push_back({{"t_s", static_cast<double>(now - first_run) * sc.period_s}, {"state", "Run"}, {"fault", 0}});
+        fault_log.push_back({{"t_s", static_cast<double>(now - first_run) * sc.period_s}, {"tick", now}, {"state", "Run"}, {"fault", 0}});
     }
     if (loop.stats().run_ticks > run_ticks_before) {
       if (!have_run) {
@@ -149,6 +200,7 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
       ++faults_seen;
       if (fault_log.size() < 16)  // bounded; a rare event, not per tick
         fault_log.push_back({{"t_s", have_run ? static_cast<double>(now - first_run) * sc.period_s : 0.0},
+                             {"tick", now},
                              {"state", describe(state)},
                              {"fault", static_cast<int>(loop.latched_fault())}});
     }
@@ -160,38 +212,48 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
       ++recoveries_requested;
       fault_since = now;  // ask again after another interval if the first did not take
     }
-    exec_time.add(monotonic_ns() - wake_ns);
-    if (diverged || now + 1 >= end_tick) break;
+    exec_time.add(monotonic_ns() - tick_start_ns);
+    const bool last = diverged || now + 1 >= end_tick;
+    if (lockstep && !last) (void)stepped.send_report(state);
+    if (last) break;
     k = now + 1;
   }
-  if (!have_run && !interrupted) reason = "the loop did not reach Run within --boot-timeout";
+  if (!have_run && !interrupted && lockstep_error.empty()) reason = "the loop did not reach Run within --boot-timeout";
 
   // Leave the drives safe: zero torque, then idle (both twice: a lost frame is not fatal).
   for (int rep = 0; rep < 2; ++rep)
     for (std::size_t j = 0; j < N; ++j) {
       const std::uint8_t node = cfg.loop.bus.drive_node_ids[j];
-      if (const auto f = fj::protocol::odrive::encode_set_input_torque(node, 0.0f)) (void)bus.send(*f);
-      (void)bus.send(fj::protocol::odrive::encode_set_axis_state(node, fj::protocol::odrive::AxisState::kIdle));
+      if (const auto f = fj::protocol::odrive::encode_set_input_torque(node, 0.0f)) (void)socket.send(*f);
+      (void)socket.send(fj::protocol::odrive::encode_set_axis_state(node, fj::protocol::odrive::AxisState::kIdle));
     }
+  if (lockstep) (void)stepped.send_report(loop.state(), ReportKind::kBye);
 
   std::filesystem::create_directories(o.out_dir);
   fj::sim::write_trace_csv(trace.table(), o.out_dir + "/trace.csv");
-  nlohmann::json s = trace.summary(sc, ctrl, "hil", diverged, reason);
+  nlohmann::json s = trace.summary(sc, ctrl, lockstep ? "hil-lockstep" : "hil-realtime", diverged, reason);
   nlohmann::json lj = loop_counters_json(loop);
+  lj["mode"] = o.mode;
   lj["iface"] = o.iface;
   lj["rate_hz"] = 1.0 / sc.period_s;
   lj["sched_fifo"] = rt.fifo;
   lj["memory_locked"] = rt.locked;
-  lj["period_error"] = period_error.summary_us();
+  if (!lockstep) {
+    lj["period_error"] = period_error.summary_us();
+    lj["overruns"] = overrun_events;
+    lj["skipped_periods"] = skipped_periods;
+  } else {
+    lj["sync_counter_jumps"] = stepped.sync_counter_jumps();
+    lj["lockstep_ring_overruns"] = stepped.ring_overruns();
+    lj["lockstep_error"] = lockstep_error;
+  }
   lj["execution_time"] = exec_time.summary_us();
-  lj["overruns"] = overrun_events;
-  lj["skipped_periods"] = skipped_periods;
-  lj["frames_dropped"] = bus.rx_overrun_count();
-  lj["socket_frames_sent"] = bus.stats().frames_sent;
-  lj["socket_frames_received"] = bus.stats().frames_received;
-  lj["socket_send_busy"] = bus.stats().send_busy;
-  lj["socket_send_errors"] = bus.stats().send_errors;
-  lj["socket_receive_errors"] = bus.stats().receive_errors;
+  lj["frames_dropped"] = socket.rx_overrun_count();
+  lj["socket_frames_sent"] = socket.stats().frames_sent;
+  lj["socket_frames_received"] = socket.stats().frames_received;
+  lj["socket_send_busy"] = socket.stats().send_busy;
+  lj["socket_send_errors"] = socket.stats().send_errors;
+  lj["socket_receive_errors"] = socket.stats().receive_errors;
   lj["run_start_tick"] = have_run ? first_run : 0;
   lj["faults"] = fault_log;
   lj["faults_seen"] = faults_seen;
@@ -202,6 +264,10 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   std::ofstream js(o.out_dir + "/summary.json");
   js << s.dump(2) << '\n';
   if (!js) throw std::runtime_error(o.out_dir + "/summary.json: write failed");
+  if (!lockstep_error.empty()) {
+    std::fprintf(stderr, "fj-controller: lockstep: %s\n", lockstep_error.c_str());
+    return 3;
+  }
   return 0;
 }
 
@@ -226,6 +292,14 @@ int main(int argc, char** argv) {
                  "periods a single overrun may skip before SafeStop 201 (default 2; raise it only "
                  "where the scheduler cannot hold the period, e.g. in the UML guest)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--mode", o.mode, "realtime: paced by CLOCK_MONOTONIC; lockstep: one tick per SYNC from fj-plant")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
+  app.add_option("--lockstep-timeout", o.lockstep_timeout_s,
+                 "lockstep: longest wait for a SYNC before giving up [s] (wall time)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--startup-timeout", o.startup_timeout_s,
+                 "lockstep: how long to announce READY before the plant answers [s] (wall time)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--boot-timeout", o.boot_timeout_s, "give up if Run is not reached within [s]")
       ->check(CLI::PositiveNumber);
   try {
@@ -240,7 +314,7 @@ int main(int argc, char** argv) {
     fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(o.scenario));
     if (o.duration_s > 0) sc.duration_s = o.duration_s;
     if (o.rate_hz > 0) sc.period_s = 1.0 / o.rate_hz;
-    sc.path = "hil";
+    sc.path = "hil-" + o.mode;
     return with_scenario_controller(sc, [&](const auto&, auto& ctrl) { return run(o, sc, ctrl); });
   } catch (const IfaceError& e) {
     std::fprintf(stderr, "fj-controller: %s\n", e.what());

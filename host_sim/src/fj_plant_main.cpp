@@ -1,19 +1,28 @@
 // fj-plant: the HIL plant emulator. The HardwareRig of host_sim (plant, SimDrives,
 // SimLinkEncoders on a SimCanBus, laid out by build_firmware_path_config as fj-sim's firmware
-// path and fj-controller are) paced in real time and bridged to a SocketCAN interface:
-//   fj-plant --iface vcan0 --scenario NAME [--rate-hz HZ] [--duration S] [--out DIR] [--seed N]
-//            [--drop-rate P] [--latency-us N] [--silence-at S --silence-for S]
+// path and fj-controller are), bridged to a SocketCAN interface:
+//   fj-plant --iface vcan0 --scenario NAME [--mode realtime|lockstep] [--rate-hz HZ] [--duration S]
+//            [--out DIR] [--seed N] [--drop-rate P] [--latency-us N] [--silence-at S --silence-for S]
 //            [--reboot-drive J --reboot-at S] [--glitch-encoder J --glitch-at S [--glitch-frames N]]
-//            [--no-rt] [--priority P]
-// Each wake (clock_nanosleep at the control period): frames read from the socket are sent into
-// the SimCanBus through one "bridge" endpoint, the rig advances by the real time elapsed (one
-// period, also after an overrun: plant time then lags the wall clock), and every frame the simulated nodes sent goes out
-// on the socket. The plant sits on its brake (HardwareRig::set_brake) until the controller's
-// first nonzero torque command reaches an armed drive: that instant is the plant's t = 0 (the
-// controller's Run start, one bus hop later) and fault times (--*-at) count from it.
-// Loss and latency are the SimCanBus's seeded processes (both directions); silence is a
-// SimCanBus silence window. Exits at --duration (from start; 0: never) or on SIGINT/SIGTERM,
-// writing DIR/plant_trace.csv (truth) and DIR/plant_summary.json.
+//            [--malformed-at S] [--lockstep-timeout S] [--startup-timeout S] [--no-rt] [--priority P]
+// --mode realtime (default): each wake of clock_nanosleep at the control period, frames read
+// from the socket go into the SimCanBus through one "bridge" endpoint, the faults due are
+// applied, the rig advances one period (also after an overrun: plant time then lags the wall
+// clock, counted), and every frame the simulated nodes sent goes out on the socket. The plant
+// sits on its brake (HardwareRig::set_brake) until the controller's first nonzero torque command
+// reaches an armed drive: that period is run tick 0, and fault times count from it.
+// --mode lockstep (hil/lockstep.hpp): the plant is the clock master; it advances one period per
+// controller tick, releases the brake on the tick the controller reports Run (as fj-sim's
+// firmware path does), and a controller that does not answer within --lockstep-timeout ends the
+// run with exit 3. A command that never arrives is never waited for twice: the report of tick k
+// closes tick k, whatever commands came before it (none: the drives keep their last command
+// until their watchdog, as on a real bus).
+// Faults: the scenario's `faults` section (fault_schedule.hpp), each --*-at option replacing its
+// entry. Loss and latency are the SimCanBus's seeded processes (both directions). Exits at
+// --duration (realtime; 0: never), on the controller's BYE (lockstep) or on SIGINT/SIGTERM,
+// writing DIR/plant_trace.csv (truth: tick, t, state, applied torque, energy) and
+// DIR/plant_summary.json. Exit 1: the interface cannot be opened; 2: bad options or scenario;
+// 3: lockstep broke (the controller stopped answering, a report out of order).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -23,8 +32,10 @@
 
 #include "fj/hal/socketcan/socket_can_bus.hpp"
 #include "fj/sim/builders.hpp"
+#include "fj/sim/fault_schedule.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/hardware_rig.hpp"
+#include "fj/sim/hil/lockstep.hpp"
 #include "fj/sim/hil/realtime_clock.hpp"
 #include "fj/sim/hil/sample_stats.hpp"
 #include "fj/sim/hil/stop_signal.hpp"
@@ -34,6 +45,7 @@
 namespace {
 
 using namespace fj::sim::hil;
+namespace hil = fj::sim::hil;
 
 struct PlantCli {
   std::string iface = "vcan0";
@@ -50,8 +62,12 @@ struct PlantCli {
   int glitch_encoder = -1;
   double glitch_at_s = -1;
   int glitch_frames = 1;
+  double malformed_at_s = -1;
   bool no_rt = false;
   int priority = 80;
+  std::string mode = "realtime";
+  double lockstep_timeout_s = fj::sim::hil::kDefaultLockstepTimeout_ms / 1000.0;
+  double startup_timeout_s = 10;
 };
 
 class IfaceError : public std::runtime_error {
@@ -59,60 +75,113 @@ class IfaceError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The plant side of one HIL run: the rig on its simulated bus, bridged to the socket, the
+// faults of the scenario (overridden by the command line), the truth trace and the counters.
 template <class Model>
-int run(const PlantCli& o, const fj::sim::Scenario& sc) {
-  constexpr int kN = Model::kDof;
-  constexpr std::size_t N = static_cast<std::size_t>(kN);
-  auto cfg = fj::sim::build_firmware_path_config<N>(sc);
-  if (o.seed >= 0) cfg.bus.seed = static_cast<std::uint64_t>(o.seed);
-  if (o.drop_rate >= 0) cfg.bus.drop_probability = o.drop_rate;
-  if (o.latency_us >= 0) cfg.bus.latency_us = static_cast<std::uint32_t>(o.latency_us);
-  if (o.reboot_drive >= static_cast<int>(N) || o.glitch_encoder >= static_cast<int>(N))
-    throw fj::sim::ScenarioError("--reboot-drive / --glitch-encoder: no such joint (0.." + std::to_string(N - 1) + ")");
-  const std::uint64_t period_us = cfg.period_us;
-  const std::int64_t period_ns = static_cast<std::int64_t>(period_us) * 1000;
+struct PlantSide {
+  static constexpr int kN = Model::kDof;
+  static constexpr std::size_t N = static_cast<std::size_t>(kN);
 
-  fj::sim::SimCanBus sim(cfg.bus);
-  fj::sim::SimCanEndpoint& bridge = sim.attach("bridge");  // before the rig publishes
-  const Model truth = fj::sim::build_model<Model>(sc.model);
-  fj::sim::HardwareRig<Model> rig(sim, fj::sim::Plant<Model>(truth, fj::sim::build_plant_options<kN>(sc.plant)),
-                                  fj::sim::build_initial_state<kN>(sc.initial), cfg.rig);
-  if (const auto& st = rig.config_status(); !st.ok())
-    throw fj::sim::ScenarioError(sc.name + ": hardware: " + st.field + ": " + fj::describe(st.error));
-  rig.set_brake(true);
+  PlantSide(const fj::sim::Scenario& sc, const fj::sim::FirmwarePathConfig<N>& cfg, std::size_t max_rows)
+      : sim(cfg.bus),
+        bridge(sim.attach("bridge")),  // before the rig publishes; fj-sim's "firmware" endpoint
+        rig(sim, fj::sim::Plant<Model>(fj::sim::build_model<Model>(sc.model), fj::sim::build_plant_options<kN>(sc.plant)),
+            fj::sim::build_initial_state<kN>(sc.initial), cfg.rig),
+        injector(sim.attach("injector")),  // after the rig, as in fj-sim's firmware path
+        faults(sc.faults, sc.period_s) {
+    if (const auto& st = rig.config_status(); !st.ok())
+      throw fj::sim::ScenarioError(sc.name + ": hardware: " + st.field + ": " + fj::describe(st.error));
+    sim.set_receive_enabled(injector, false);
+    rig.set_brake(true);
+    tr.columns = {"tick", "t"};
+    for (const char* base : {"ql", "dql", "qm", "dqm", "tau"})
+      for (int i = 1; i <= kN; ++i) tr.columns.push_back(std::string(base) + "_" + std::to_string(i));
+    tr.columns.push_back("energy_J");
+    tr.data.reserve(max_rows * tr.columns.size());
+  }
 
-  fj::hal::SocketCanBus sock;
-  if (const auto st = sock.open(o.iface.c_str(), {}); !st.ok()) throw IfaceError(st.what());
+  // Socket -> simulated bus, at the rig's current time.
+  void into_sim(fj::hal::CanFrame f) {
+    ++from_can;
+    f.timestamp_ticks = 0;
+    if (bridge.send(f) != fj::hal::IoResult::kOk) ++into_sim_busy;
+  }
+  // Simulated nodes -> socket (every frame delivered to the bridge so far).
+  void to_socket(fj::hal::SocketCanBus& sock) {
+    fj::hal::CanFrame f;
+    while (bridge.receive(f) == fj::hal::IoResult::kOk) {
+      f.timestamp_ticks = 0;
+      switch (sock.send(f)) {
+        case fj::hal::IoResult::kOk: ++to_can; break;
+        case fj::hal::IoResult::kBusy: ++to_can_busy; break;
+        default: ++to_can_error; break;
+      }
+    }
+  }
+  // One row of truth: tick, time since release, the state and the drives' applied torque.
+  void record(std::int64_t tick, double t_s) {
+    if (tr.data.size() + tr.columns.size() > tr.data.capacity()) return;
+    const auto& x = rig.state();
+    const auto tau = rig.applied_torque_Nm();
+    tr.data.push_back(static_cast<double>(tick));
+    tr.data.push_back(t_s);
+    for (const auto* v : {&x.ql_rad, &x.dql_rad_s, &x.qm_rad, &x.dqm_rad_s, &tau})
+      for (int i = 0; i < kN; ++i) tr.data.push_back((*v)(i));
+    tr.data.push_back(rig.plant().energy_J(x));
+  }
+  void release() {
+    released = true;
+    rig.set_brake(false);
+  }
+  void apply_faults(std::int64_t run_tick, std::uint8_t malformed_node) {
+    faults.apply(run_tick, rig, sim, injector, malformed_node);
+  }
 
-  // Preallocated: truth trace and timing samples for the whole run (or 10 min without --duration).
-  const double horizon_s = o.duration_s > 0 ? o.duration_s : 600.0;
-  const auto max_ticks = static_cast<std::size_t>(horizon_s / sc.period_s) + 16;
+  fj::sim::SimCanBus sim;
+  fj::sim::SimCanEndpoint& bridge;
+  fj::sim::HardwareRig<Model> rig;
+  fj::sim::SimCanEndpoint& injector;
+  fj::sim::FaultSchedule faults;
   fj::sim::TraceTable tr;
-  tr.columns = {"t"};
-  for (const char* base : {"ql", "dql", "qm", "dqm", "tau"})
-    for (int i = 1; i <= kN; ++i) tr.columns.push_back(std::string(base) + "_" + std::to_string(i));
-  tr.data.reserve(max_ticks * tr.columns.size());
-  SampleStats period_error(max_ticks);
-
-  fj::sim::hil::RealtimeSetup rt;
-  if (!o.no_rt) rt = enter_realtime("fj-plant", o.priority);
-  if (!rt.notice.empty()) std::fprintf(stderr, "%s\n", rt.notice.c_str());
-  install_stop_handlers();
-
   std::uint64_t to_can = 0, to_can_busy = 0, to_can_error = 0, from_can = 0, into_sim_busy = 0;
-  std::uint64_t overruns = 0, skipped_periods = 0;
   bool released = false;
-  std::uint64_t release_us = 0;
-  bool silence_done = false, reboot_done = false, glitch_done = false;
-  nlohmann::json injected = nlohmann::json::array();
-  auto due = [&](double at_s, bool done) {
-    return !done && at_s >= 0 && released &&
-           rig.now_us() >= release_us + static_cast<std::uint64_t>(std::llround(at_s * 1e6));
-  };
-  auto since_release_s = [&] { return static_cast<double>(rig.now_us() - release_us) * 1e-6; };
+};
+
+// The scenario's faults with the command line's overrides.
+fj::sim::FaultSpec faults_from(const PlantCli& o, fj::sim::FaultSpec f) {
+  if (o.silence_at_s >= 0) {
+    f.silence_at_s = o.silence_at_s;
+    f.silence_for_s = o.silence_for_s;
+  }
+  if (o.reboot_drive >= 0) {
+    f.reboot_drive = o.reboot_drive;
+    f.reboot_at_s = o.reboot_at_s;
+  }
+  if (o.glitch_encoder >= 0) {
+    f.glitch_encoder = o.glitch_encoder;
+    f.glitch_at_s = o.glitch_at_s;
+    f.glitch_frames = o.glitch_frames;
+  }
+  if (o.malformed_at_s >= 0) f.malformed_at_s = o.malformed_at_s;
+  return f;
+}
+
+struct LoopResult {
+  std::uint64_t overruns = 0, skipped_periods = 0, ticks = 0, release_tick = 0;
+  std::string lockstep_error;
+  bool controller_said_bye = false;
+};
+
+// Real time: one period per wake of clock_nanosleep; frames bridged both ways each wake.
+template <class Model>
+LoopResult run_realtime(const PlantCli& o, const fj::sim::Scenario& sc, std::uint64_t period_us, std::uint8_t node0,
+                        PlantSide<Model>& p, fj::hal::SocketCanBus& sock, SampleStats& period_error) {
+  constexpr std::size_t N = PlantSide<Model>::N;
+  LoopResult r;
+  const std::int64_t period_ns = static_cast<std::int64_t>(period_us) * 1000;
   const std::int64_t origin_ns = monotonic_ns() + period_ns;
   const auto end_tick = static_cast<std::int64_t>(std::llround(o.duration_s / sc.period_s));
-  std::int64_t k = 0;
+  std::int64_t k = 0, run_tick = 0;
   fj::hal::CanFrame f;
   while (!stop_requested() && (o.duration_s <= 0 || k < end_tick)) {
     const std::int64_t deadline_ns = origin_ns + k * period_ns;
@@ -123,116 +192,198 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc) {
     period_error.add(wake_ns - deadline_ns);
     const std::int64_t now = (wake_ns - origin_ns) / period_ns;
     if (now > k) {
-      ++overruns;
-      skipped_periods += static_cast<std::uint64_t>(now - k);
+      ++r.overruns;
+      r.skipped_periods += static_cast<std::uint64_t>(now - k);
     }
     // CAN -> simulated bus (ready now, delivered during this advance).
-    while (sock.receive(f) == fj::hal::IoResult::kOk) {
-      ++from_can;
-      f.timestamp_ticks = 0;
-      if (bridge.send(f) != fj::hal::IoResult::kOk) ++into_sim_busy;
-    }
-    if (due(o.silence_at_s, silence_done)) {
-      silence_done = true;
-      const auto for_us = static_cast<std::uint64_t>(std::llround(o.silence_for_s * 1e6));
-      sim.silence(rig.now_us(), rig.now_us() + for_us);
-      injected.push_back({{"fault", "silence"}, {"at_s", since_release_s()}, {"for_s", o.silence_for_s}});
-    }
-    if (due(o.reboot_at_s, reboot_done)) {
-      reboot_done = true;
-      rig.drive(static_cast<std::size_t>(o.reboot_drive)).reboot();
-      injected.push_back({{"fault", "drive_reboot"}, {"joint", o.reboot_drive}, {"at_s", since_release_s()}});
-    }
-    if (due(o.glitch_at_s, glitch_done)) {
-      glitch_done = true;
-      rig.encoder(static_cast<std::size_t>(o.glitch_encoder)).glitch(static_cast<std::uint32_t>(o.glitch_frames));
-      injected.push_back({{"fault", "encoder_glitch"}, {"joint", o.glitch_encoder}, {"frames", o.glitch_frames},
-                          {"at_s", since_release_s()}});
-    }
+    while (sock.receive(f) == fj::hal::IoResult::kOk) p.into_sim(f);
+    if (p.released) p.apply_faults(run_tick++, node0);
     // One period per wake, also after an overrun: the plant's time then lags the wall clock
     // (counted in skipped_periods) instead of integrating a long step on a stale torque - the
     // physics stays consistent with what the controller commanded.
-    rig.advance(period_us);
-    // Simulated nodes -> CAN.
-    while (bridge.receive(f) == fj::hal::IoResult::kOk) {
-      f.timestamp_ticks = 0;
-      switch (sock.send(f)) {
-        case fj::hal::IoResult::kOk: ++to_can; break;
-        case fj::hal::IoResult::kBusy: ++to_can_busy; break;
-        default: ++to_can_error; break;
-      }
-    }
-    if (!released) {
+    p.rig.advance(period_us);
+    p.to_socket(sock);
+    if (!p.released) {
       bool armed = true, torque = false;
       for (std::size_t j = 0; j < N; ++j) {
-        armed = armed && rig.drive(j).armed();
-        torque = torque || rig.drive(j).applied_motor_torque_Nm() != 0.0;
+        armed = armed && p.rig.drive(j).armed();
+        torque = torque || p.rig.drive(j).applied_motor_torque_Nm() != 0.0;
       }
       if (armed && torque) {
-        released = true;
-        release_us = rig.now_us();
-        rig.set_brake(false);
+        p.release();
+        r.release_tick = static_cast<std::uint64_t>(now);
       }
     }
-    if (released && tr.data.size() + tr.columns.size() <= tr.data.capacity()) {
-      const auto& x = rig.state();
-      const auto tau = rig.applied_torque_Nm();
-      tr.data.push_back(since_release_s());
-      for (const auto* v : {&x.ql_rad, &x.dql_rad_s, &x.qm_rad, &x.dqm_rad_s, &tau})
-        for (int i = 0; i < kN; ++i) tr.data.push_back((*v)(i));
-    }
+    if (p.released) p.record(now, static_cast<double>(run_tick) * sc.period_s);
     k = now + 1;
+    ++r.ticks;
   }
+  return r;
+}
+
+// Lockstep (hil/lockstep.hpp): wait for READY, then per period: frames out, SYNC(k), read up to
+// the controller's report of tick k (its commands go onto the simulated bus), faults, advance.
+template <class Model>
+LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uint64_t period_us, std::uint8_t node0,
+                        PlantSide<Model>& p, fj::hal::SocketCanBus& sock, std::size_t max_ticks) {
+  LoopResult r;
+  const int timeout_ms = static_cast<int>(std::llround(o.lockstep_timeout_s * 1000));
+  const int startup_ms = static_cast<int>(std::llround(o.startup_timeout_s * 1000));
+  auto ignore = [](const fj::hal::CanFrame&) {};
+  fj::hal::CanFrame m;
+  for (;;) {  // READY: the controller is listening
+    const WaitResult w = read_until(sock, kReportId, startup_ms, m, ignore);
+    if (w == WaitResult::kStopped) return r;
+    if (w != WaitResult::kMarker) {
+      r.lockstep_error = std::string("no READY from fj-controller within --startup-timeout: ") + hil::describe(w);
+      return r;
+    }
+    const auto rep = decode_report(m);
+    if (rep && rep->kind == ReportKind::kReady) break;
+  }
+  auto into_sim = [&](const fj::hal::CanFrame& f) { p.into_sim(f); };
+  std::int64_t release_tick = 0;
+  for (std::uint64_t k = 0; k < max_ticks; ++k) {
+    p.to_socket(sock);
+    if (sock.send(encode_sync(k)) != fj::hal::IoResult::kOk) {
+      r.lockstep_error = "SYNC(" + std::to_string(k) + ") could not be sent";
+      return r;
+    }
+    std::optional<Report> rep;
+    for (;;) {
+      const WaitResult w = read_until(sock, kReportId, timeout_ms, m, into_sim);
+      if (w == WaitResult::kStopped) return r;
+      if (w != WaitResult::kMarker) {
+        r.lockstep_error = "waiting for the report of tick " + std::to_string(k) + ": " + hil::describe(w) +
+                           (w == WaitResult::kTimeout ? " (fj-controller stopped answering)" : "");
+        return r;
+      }
+      rep = decode_report(m);
+      if (!rep) {
+        r.lockstep_error = "tick " + std::to_string(k) + ": malformed report frame";
+        return r;
+      }
+      if (rep->kind != ReportKind::kReady) break;  // a READY still in flight: ignore
+    }
+    if (rep->tick != static_cast<std::uint32_t>(k)) {
+      r.lockstep_error = "report for tick " + std::to_string(rep->tick) + " while at tick " + std::to_string(k);
+      return r;
+    }
+    r.ticks = k + 1;
+    if (!p.released && rep->state == fj::LoopState::kRun) {
+      p.release();
+      release_tick = static_cast<std::int64_t>(k);
+      r.release_tick = k;
+    }
+    const std::int64_t run_tick = static_cast<std::int64_t>(k) - release_tick;
+    if (p.released) p.record(static_cast<std::int64_t>(k), static_cast<double>(run_tick) * sc.period_s);
+    if (p.released) p.apply_faults(run_tick, node0);
+    p.rig.advance(period_us);
+    if (rep->kind == ReportKind::kBye) {
+      // The drives act on the parting frames (zero torque, idle) within a few periods.
+      for (int i = 0; i < 20; ++i) p.rig.advance(period_us);
+      r.controller_said_bye = true;
+      return r;
+    }
+  }
+  r.lockstep_error = "no BYE from fj-controller within " + std::to_string(max_ticks) + " ticks";
+  return r;
+}
+
+template <class Model>
+int run(const PlantCli& o, const fj::sim::Scenario& sc_in) {
+  constexpr std::size_t N = PlantSide<Model>::N;
+  fj::sim::Scenario sc = sc_in;
+  sc.faults = faults_from(o, sc.faults);
+  auto cfg = fj::sim::build_firmware_path_config<N>(sc);
+  if (o.seed >= 0) cfg.bus.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.drop_rate >= 0) cfg.bus.drop_probability = o.drop_rate;
+  if (o.latency_us >= 0) cfg.bus.latency_us = static_cast<std::uint32_t>(o.latency_us);
+  if (sc.faults.reboot_drive >= static_cast<int>(N) || sc.faults.glitch_encoder >= static_cast<int>(N))
+    throw fj::sim::ScenarioError("--reboot-drive / --glitch-encoder: no such joint (0.." + std::to_string(N - 1) + ")");
+  const bool lockstep = o.mode == "lockstep";
+  if (lockstep)
+    if (const std::string why = check_lockstep_layout(cfg.rig.layout); !why.empty()) throw fj::sim::ScenarioError(why);
+
+  // Preallocated: truth trace and timing samples for the whole run (or 10 min without --duration).
+  const double horizon_s = o.duration_s > 0 ? o.duration_s : 600.0;
+  const auto max_ticks = static_cast<std::size_t>(horizon_s / sc.period_s) + 16;
+  PlantSide<Model> p(sc, cfg, max_ticks);
+  SampleStats period_error(max_ticks);
+
+  fj::hal::SocketCanBus sock;
+  if (const auto st = sock.open(o.iface.c_str(), {}); !st.ok()) throw IfaceError(st.what());
+
+  fj::sim::hil::RealtimeSetup rt;
+  if (!o.no_rt) rt = enter_realtime("fj-plant", o.priority);
+  if (!rt.notice.empty()) std::fprintf(stderr, "%s\n", rt.notice.c_str());
+  install_stop_handlers();
+
+  const std::uint8_t node0 = cfg.rig.layout.drive_node_ids[0];
+  const LoopResult r = lockstep ? run_lockstep(o, sc, cfg.period_us, node0, p, sock, max_ticks)
+                                : run_realtime(o, sc, cfg.period_us, node0, p, sock, period_error);
 
   std::filesystem::create_directories(o.out_dir);
-  fj::sim::write_trace_csv(tr, o.out_dir + "/plant_trace.csv");
+  fj::sim::write_trace_csv(p.tr, o.out_dir + "/plant_trace.csv");
   std::uint64_t link_dropped = 0, drive_dropped = 0, bridge_dropped = 0;
-  for (std::size_t i = 0; i < sim.endpoint_count(); ++i) {
-    const auto& e = sim.endpoint(i);
+  for (std::size_t i = 0; i < p.sim.endpoint_count(); ++i) {
+    const auto& e = p.sim.endpoint(i);
     const auto d = e.counters().frames_dropped;
     if (e.name().rfind("link", 0) == 0) link_dropped += d;
     else if (e.name().rfind("drive", 0) == 0) drive_dropped += d;
     else bridge_dropped += d;
   }
+  const double run_s = p.released ? static_cast<double>(r.ticks - r.release_tick) * sc.period_s : 0.0;
   nlohmann::json s = {
       {"scenario", sc.name},
+      {"mode", o.mode},
       {"iface", o.iface},
-      {"released", released},
-      {"released_at_s", released ? static_cast<double>(release_us) * 1e-6 : 0.0},
-      {"run_s", released ? since_release_s() : 0.0},
+      {"released", p.released},
+      {"release_tick", r.release_tick},
+      {"ticks", r.ticks},
+      {"run_s", run_s},
       {"seed", cfg.bus.seed},
       {"drop_rate", cfg.bus.drop_probability},
       {"latency_us", cfg.bus.latency_us},
-      {"frames_to_can", to_can},
-      {"frames_to_can_busy", to_can_busy},
-      {"frames_to_can_error", to_can_error},
-      {"frames_from_can", from_can},
-      {"frames_into_sim_busy", into_sim_busy},
-      {"frames_dropped", sim.totals().frames_dropped},
+      {"frames_to_can", p.to_can},
+      {"frames_to_can_busy", p.to_can_busy},
+      {"frames_to_can_error", p.to_can_error},
+      {"frames_from_can", p.from_can},
+      {"frames_into_sim_busy", p.into_sim_busy},
+      {"frames_dropped", p.sim.totals().frames_dropped},
       {"link_frames_dropped", link_dropped},
       {"drive_frames_dropped", drive_dropped},
       {"host_frames_dropped", bridge_dropped},
       {"socket_rx_overruns", sock.rx_overrun_count()},
-      {"faults_injected", injected},
-      {"overruns", overruns},
-      {"skipped_periods", skipped_periods},
-      {"period_error", period_error.summary_us()},
+      {"faults_injected", p.faults.injected()},
       {"sched_fifo", rt.fifo},
       {"memory_locked", rt.locked},
   };
+  if (lockstep) {
+    s["lockstep_error"] = r.lockstep_error;
+    s["controller_said_bye"] = r.controller_said_bye;
+  } else {
+    s["overruns"] = r.overruns;
+    s["skipped_periods"] = r.skipped_periods;
+    s["period_error"] = period_error.summary_us();
+  }
   nlohmann::json drives = nlohmann::json::array();
   for (std::size_t j = 0; j < N; ++j) {
-    const auto& c = rig.drive(j).counters();
+    const auto& c = p.rig.drive(j).counters();
     drives.push_back({{"watchdog_expiries", c.watchdog_expiries},
                       {"torque_commands_applied", c.torque_commands_applied},
                       {"frames_discarded_booting", c.frames_discarded_booting},
-                      {"axis_state", static_cast<int>(rig.drive(j).axis_state())},
-                      {"axis_error", rig.drive(j).axis_error()}});
+                      {"axis_state", static_cast<int>(p.rig.drive(j).axis_state())},
+                      {"axis_error", p.rig.drive(j).axis_error()}});
   }
   s["drives"] = drives;
   std::ofstream js(o.out_dir + "/plant_summary.json");
   js << s.dump(2) << '\n';
   if (!js) throw std::runtime_error(o.out_dir + "/plant_summary.json: write failed");
+  if (!r.lockstep_error.empty()) {
+    std::fprintf(stderr, "fj-plant: lockstep: %s\n", r.lockstep_error.c_str());
+    return 3;
+  }
   return 0;
 }
 
@@ -261,6 +412,15 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--glitch-at", o.glitch_at_s, "glitch time [s after release]")->check(CLI::NonNegativeNumber);
   app.add_option("--glitch-frames", o.glitch_frames, "frames of the glitch")->check(CLI::PositiveNumber);
+  app.add_option("--malformed-at", o.malformed_at_s, "send one malformed frame [s after release]")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--mode", o.mode, "realtime: paced by CLOCK_MONOTONIC; lockstep: clock master, one period per controller tick")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
+  app.add_option("--lockstep-timeout", o.lockstep_timeout_s,
+                 "lockstep: longest wait for the controller's report of a tick [s] (wall time)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--startup-timeout", o.startup_timeout_s, "lockstep: longest wait for the controller's READY [s]")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--no-rt", o.no_rt, "do not ask for SCHED_FIFO and mlockall");
   app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
   try {

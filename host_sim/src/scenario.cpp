@@ -325,7 +325,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
 
   r.check_keys(root, "",
                {"name", "description", "duration_s", "control", "model", "plant", "trajectory",
-                "controller", "initial_state", "divergence_threshold_rad", "path", "hardware"});
+                "controller", "initial_state", "divergence_threshold_rad", "path", "hardware", "faults"});
   Scenario s;
   s.name = r.text(root, "", "name");
   s.description = r.text(root, "", "description", std::string{});
@@ -471,6 +471,40 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     for (double v : h.gear_ratio)
       if (v == 0) r.fail("hardware.gear_ratio", "must be nonzero");
   }
+  if (const YAML::Node fl = root["faults"]) {
+    const std::string fp = "faults";
+    r.check_keys(fl, fp,
+                 {"silence_at_s", "silence_for_s", "reboot_drive", "reboot_at_s", "glitch_encoder",
+                  "glitch_at_s", "glitch_frames", "malformed_at_s"});
+    auto& f = s.faults;
+    auto joint = [&](const char* key) {
+      const double v = r.number(fl, fp, key, -1.0);
+      if (v != -1.0 && (v < 0 || v >= dof || std::floor(v) != v))
+        r.fail(fp + "." + key, "must be a joint index in 0.." + std::to_string(dof - 1));
+      return static_cast<int>(v);
+    };
+    auto at = [&](const char* key) {
+      const double v = r.number(fl, fp, key, -1.0);
+      if (v < 0 && v != -1.0) r.fail(fp + "." + key, "must be >= 0 (omit the key: not injected)");
+      return v;
+    };
+    f.silence_at_s = at("silence_at_s");
+    f.silence_for_s = r.number(fl, fp, "silence_for_s", 0.0);
+    f.reboot_drive = joint("reboot_drive");
+    f.reboot_at_s = at("reboot_at_s");
+    f.glitch_encoder = joint("glitch_encoder");
+    f.glitch_at_s = at("glitch_at_s");
+    const double gf = r.number(fl, fp, "glitch_frames", 1.0);
+    if (gf < 1 || gf > 1000 || std::floor(gf) != gf) r.fail(fp + ".glitch_frames", "must be an integer in 1..1000");
+    f.glitch_frames = static_cast<int>(gf);
+    f.malformed_at_s = at("malformed_at_s");
+    if ((f.silence_at_s >= 0) != (f.silence_for_s > 0))
+      r.fail(fp + ".silence_for_s", "silence_at_s and silence_for_s (> 0) go together");
+    if ((f.reboot_drive >= 0) != (f.reboot_at_s >= 0))
+      r.fail(fp + ".reboot_at_s", "reboot_drive and reboot_at_s go together");
+    if ((f.glitch_encoder >= 0) != (f.glitch_at_s >= 0))
+      r.fail(fp + ".glitch_at_s", "glitch_encoder and glitch_at_s go together");
+  }
   return s;
 }
 
@@ -535,7 +569,14 @@ nlohmann::json to_json(const Scenario& s) {
   if (!h.link_encoder_noise_counts.empty()) hw["link_encoder_noise_counts"] = h.link_encoder_noise_counts;
   if (!h.loop_torque_limit_Nm.empty()) hw["loop_torque_limit_Nm"] = h.loop_torque_limit_Nm;
   if (!h.max_deflection_rad.empty()) hw["max_deflection_rad"] = h.max_deflection_rad;
-  return json{
+  const auto& f = s.faults;
+  json faults = json::object();
+  if (f.silence_at_s >= 0) faults.update({{"silence_at_s", f.silence_at_s}, {"silence_for_s", f.silence_for_s}});
+  if (f.reboot_at_s >= 0) faults.update({{"reboot_drive", f.reboot_drive}, {"reboot_at_s", f.reboot_at_s}});
+  if (f.glitch_at_s >= 0)
+    faults.update({{"glitch_encoder", f.glitch_encoder}, {"glitch_at_s", f.glitch_at_s}, {"glitch_frames", f.glitch_frames}});
+  if (f.malformed_at_s >= 0) faults["malformed_at_s"] = f.malformed_at_s;
+  json out{
       {"path", s.path},
       {"hardware", hw},
       {"name", s.name},
@@ -557,6 +598,8 @@ nlohmann::json to_json(const Scenario& s) {
         {"dql_rad_s", s.initial.dql_rad_s},
         {"qm_rad", s.initial.qm_rad},
         {"dqm_rad_s", s.initial.dqm_rad_s}}}};
+  if (!faults.empty()) out["faults"] = faults;
+  return out;
 }
 
 }  // namespace fj::sim

@@ -3,7 +3,8 @@
 #    option checks, the no-CAN-kernel message); runs directly on any host.
 #  - fj_socketcan_test: the backend on a live vcan0, plus cansend -> FrameDecoder interop.
 #    Registered as one ctest test run through toolchain/with-vcan: directly where the host has
-#    vcan0, else inside a User-Mode Linux guest (one boot, ~4 s, for the whole binary).
+#    vcan0, else inside a QEMU guest with Debian's kernel (toolchain/vm-run; one boot, ~10 s,
+#    for the whole binary).
 #  - socketcan_vcan_host_branch: boots a guest (a machine with vcan0 up) and runs the same
 #    with-vcan command there, asserting the direct branch was taken and the binary passed: the
 #    path a host with vcan0 takes, which these machines' kernels cannot offer.
@@ -21,20 +22,15 @@ add_executable(fj_socketcan_test
 target_link_libraries(fj_socketcan_test PRIVATE
   fj_socketcan fj_core fj_test_support GTest::gtest fj_warnings)
 
-# AddressSanitizer reserves shadow memory far above the ~512 GiB address space of a process in
-# the UML guest and aborts there; a sanitizer build runs this test only on a host with vcan0.
-set(fj_vcan_guest_option)
-if(FJ_SANITIZE)
-  set(fj_vcan_guest_option --no-guest
-      "AddressSanitizer cannot map its shadow memory inside User-Mode Linux")
-endif()
+# The QEMU guest runs a real x86-64 kernel, so sanitizer builds run there too (User-Mode Linux,
+# toolchain/uml-run, cannot map ASan's shadow memory).
 add_test(NAME socketcan_vcan
-  COMMAND ${FJ_WITH_VCAN} ${fj_vcan_guest_option} $<TARGET_FILE:fj_socketcan_test>)
+  COMMAND ${FJ_WITH_VCAN} $<TARGET_FILE:fj_socketcan_test>)
 set_tests_properties(socketcan_vcan PROPERTIES LABELS socketcan TIMEOUT 120 SKIP_RETURN_CODE 77)
 
 if(NOT FJ_SANITIZE)
   add_test(NAME socketcan_vcan_host_branch
-    COMMAND ${PROJECT_SOURCE_DIR}/toolchain/uml-run --vcan vcan0 --
+    COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vm-run --vcan vcan0 --
             ${CMAKE_CURRENT_SOURCE_DIR}/host_branch_test.sh ${FJ_WITH_VCAN}
             $<TARGET_FILE:fj_socketcan_test> --gtest_brief=1)
   set_tests_properties(socketcan_vcan_host_branch PROPERTIES LABELS socketcan TIMEOUT 180)

@@ -7,8 +7,10 @@
 // Boot: the loop runs Boot -> WaitForDrives -> Enable -> Run against the rig with the plant
 // braked (held at the initial state, as a real arm sits on its brakes until the drives are in
 // closed loop), so the run starts from the same state as the direct path. The tick that enters
-// Run is the run's tick 0 (controller time 0). Thereafter: tick k, then the rig advances one
-// period with the torques the drives received.
+// Run is the run's tick 0 (controller time 0). Thereafter: tick k, then the scenario's faults
+// due on that run tick (fault_schedule.hpp), then the rig advances one period with the torques
+// the drives received. fj-plant's lockstep mode keeps exactly this order, endpoint for endpoint
+// ("firmware" there is its "bridge"), so a lockstep HIL run reproduces this path tick for tick.
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -18,6 +20,7 @@
 
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/builders.hpp"
+#include "fj/sim/fault_schedule.hpp"
 #include "fj/sim/firmware_path_config.hpp"
 #include "fj/sim/hardware_rig.hpp"
 #include "fj/sim/scenario.hpp"
@@ -79,9 +82,11 @@ class FirmwarePath {
       : cfg_(build_firmware_path_config<N>(sc)), bus_(cfg_.bus), endpoint_(bus_.attach("firmware")),
         rig_(bus_, Plant<Model>(truth, build_plant_options<kN>(sc.plant)),
              build_initial_state<kN>(sc.initial), cfg_.rig),
+        injector_(bus_.attach("injector")), faults_(sc.faults, sc.period_s),
         loop_(cfg_.loop, ctrl, endpoint_) {
     if (const ConfigStatus& st = rig_.config_status(); !st.ok())
       throw ScenarioError(sc.name + ": hardware: " + st.field + ": " + describe(st.error));
+    bus_.set_receive_enabled(injector_, false);
     rig_.set_brake(true);
     for (; k_ < kMaxBootTicks; ++k_) {
       loop_.tick(k_);
@@ -117,7 +122,11 @@ class FirmwarePath {
   }
 
   void advance(const Vec<double, kN>&) { advance(); }
-  void advance() { rig_.advance(cfg_.period_us); }
+  void advance() {
+    faults_.apply(static_cast<std::int64_t>(k_ - 1 - boot_ticks_), rig_, bus_, injector_,
+                  cfg_.loop.bus.drive_node_ids[0]);
+    rig_.advance(cfg_.period_us);
+  }
   Tick next_tick() const { return k_; }
   std::uint64_t period_us() const { return cfg_.period_us; }
 
@@ -142,6 +151,7 @@ class FirmwarePath {
         {"bus_frames_dropped", bus.frames_dropped},
         {"bus_rx_overruns", bus.rx_overruns},
     };
+    if (faults_.any()) s["faults_injected"] = faults_.injected();
   }
 
   FirmwareLoop<Controller>& loop() { return loop_; }
@@ -153,6 +163,8 @@ class FirmwarePath {
   SimCanBus bus_;
   SimCanEndpoint& endpoint_;
   HardwareRig<Model> rig_;
+  SimCanEndpoint& injector_;
+  FaultSchedule faults_;
   FirmwareLoop<Controller> loop_;
   Tick k_ = 0;
   Tick boot_ticks_ = 0;

@@ -109,6 +109,22 @@ struct HardwareSpec {
   std::vector<double> max_deflection_rad;          // |q_m - q_l| plausibility; empty: off
 };
 
+// Faults injected into the simulated hardware (firmware path and fj-plant; ignored by the direct
+// path), each at a time counted from the run's start (the tick that entered Run is 0 s) and
+// applied on the control period that contains it (tick = round(at_s / period_s)), after that
+// tick's commands and before the rig advances. A negative time: not injected.
+struct FaultSpec {
+  double silence_at_s = -1;   // bus silence: every frame whose transmission starts in the window is lost
+  double silence_for_s = 0;
+  int reboot_drive = -1;      // joint whose drive reboots (SimDrive::reboot)
+  double reboot_at_s = -1;
+  int glitch_encoder = -1;    // joint whose link encoder sends wrong positions (SimLinkEncoder::glitch)
+  double glitch_at_s = -1;
+  int glitch_frames = 1;
+  double malformed_at_s = -1; // one Get_Encoder_Estimates of drive 0 with DLC 4 (must be 8)
+  bool any() const { return silence_at_s >= 0 || reboot_at_s >= 0 || glitch_at_s >= 0 || malformed_at_s >= 0; }
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -123,6 +139,7 @@ struct Scenario {
   InitialStateSpec initial;
   std::string path = "direct";  // "direct" | "firmware" (fj-sim --path overrides)
   HardwareSpec hardware;
+  FaultSpec faults;
 };
 
 // Resolves NAME to host_sim/scenarios/NAME.yaml (directory from $FJ_SCENARIO_DIR, else the

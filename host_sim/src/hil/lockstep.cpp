@@ -1,0 +1,103 @@
+#include "fj/sim/hil/lockstep.hpp"
+
+#include <poll.h>
+
+#include <cerrno>
+
+#include "fj/protocol/byte_order.hpp"
+#include "fj/sim/hil/realtime_clock.hpp"
+#include "fj/sim/hil/stop_signal.hpp"
+
+namespace fj::sim::hil {
+
+hal::CanFrame encode_sync(std::uint64_t tick) {
+  hal::CanFrame f;
+  f.id = kSyncId;
+  f.dlc = 1;
+  f.data[0] = sync_counter(tick);
+  return f;
+}
+
+std::optional<std::uint8_t> decode_sync(const hal::CanFrame& f) {
+  if (f.id != kSyncId || f.flags != 0 || f.dlc != 1) return std::nullopt;
+  if (f.data[0] < 1 || f.data[0] > kSyncCounterModulo) return std::nullopt;
+  return f.data[0];
+}
+
+hal::CanFrame encode_report(const Report& d) {
+  hal::CanFrame f;
+  f.id = kReportId;
+  f.dlc = 6;
+  protocol::put_u32_le<0>(f.data, d.tick);
+  f.data[4] = static_cast<std::uint8_t>(d.state);
+  f.data[5] = static_cast<std::uint8_t>(d.kind);
+  return f;
+}
+
+std::optional<Report> decode_report(const hal::CanFrame& f) {
+  if (f.id != kReportId || f.flags != 0 || f.dlc != 6) return std::nullopt;
+  if (f.data[4] > static_cast<std::uint8_t>(LoopState::kFault)) return std::nullopt;
+  if (f.data[5] > static_cast<std::uint8_t>(ReportKind::kBye)) return std::nullopt;
+  return Report{protocol::get_u32_le<0>(f.data), static_cast<LoopState>(f.data[4]),
+                static_cast<ReportKind>(f.data[5])};
+}
+
+const char* describe(WaitResult r) {
+  switch (r) {
+    case WaitResult::kMarker: return "ok";
+    case WaitResult::kTimeout: return "timed out";
+    case WaitResult::kSocketError: return "socket error";
+    case WaitResult::kStopped: return "stopped by a signal";
+    case WaitResult::kBadMarker: return "malformed lockstep frame";
+  }
+  return "?";
+}
+
+PollResult poll_readable(int fd, std::int64_t deadline_ns) {
+  const std::int64_t left_ns = deadline_ns - monotonic_ns();
+  if (left_ns <= 0) return PollResult::kDeadline;
+  pollfd p{fd, POLLIN, 0};
+  const int ms = static_cast<int>((left_ns + 999'999) / 1'000'000);
+  const int n = ::poll(&p, 1, ms);
+  if (n > 0) return (p.revents & (POLLERR | POLLNVAL)) != 0 && (p.revents & POLLIN) == 0 ? PollResult::kError
+                                                                                          : PollResult::kReadable;
+  if (n == 0) return monotonic_ns() >= deadline_ns ? PollResult::kDeadline : PollResult::kInterrupted;
+  return errno == EINTR ? PollResult::kInterrupted : PollResult::kError;
+}
+
+bool stop_flag_raised() { return stop_requested(); }
+std::int64_t lockstep_now_ns() { return monotonic_ns(); }
+
+WaitResult LockstepCanBus::wait_for_sync(int timeout_ms) {
+  hal::CanFrame sync;
+  const WaitResult r = read_until(socket_, kSyncId, timeout_ms, sync, [this](const hal::CanFrame& f) {
+    if (count_ == kCapacity) {
+      ++overruns_;
+      return;
+    }
+    ring_[(head_ + count_) % kCapacity] = f;
+    ++count_;
+  });
+  if (r != WaitResult::kMarker) return r;
+  const auto counter = decode_sync(sync);
+  if (!counter) return WaitResult::kBadMarker;
+  if (synced_) ++tick_;
+  if (*counter != sync_counter(tick_)) ++counter_jumps_;
+  synced_ = true;
+  return r;
+}
+
+hal::IoResult LockstepCanBus::send_report(LoopState state, ReportKind kind) {
+  return socket_.send(encode_report({static_cast<std::uint32_t>(tick_), state, kind}));
+}
+
+hal::IoResult LockstepCanBus::receive(hal::CanFrame& frame) {
+  if (count_ == 0) return hal::IoResult::kBusy;
+  frame = ring_[head_];
+  frame.timestamp_ticks = tick_;
+  head_ = (head_ + 1) % kCapacity;
+  --count_;
+  return hal::IoResult::kOk;
+}
+
+}  // namespace fj::sim::hil

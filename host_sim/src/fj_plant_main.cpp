@@ -170,6 +170,7 @@ struct LoopResult {
   std::uint64_t overruns = 0, skipped_periods = 0, ticks = 0, release_tick = 0;
   std::string lockstep_error;
   bool controller_said_bye = false;
+  std::uint64_t frames_dropped_in_run = 0;  // lockstep: up to the advance after the last tick
 };
 
 // Real time: one period per wake of clock_nanosleep; frames bridged both ways each wake.
@@ -265,7 +266,8 @@ LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
       }
       if (rep->kind != ReportKind::kReady) break;  // a READY still in flight: ignore
     }
-    if (rep->tick != static_cast<std::uint32_t>(k)) {
+    // A BYE may name the tick before k: the controller was stopped while waiting for SYNC(k).
+    if (rep->kind != ReportKind::kBye && rep->tick != static_cast<std::uint32_t>(k)) {
       r.lockstep_error = "report for tick " + std::to_string(rep->tick) + " while at tick " + std::to_string(k);
       return r;
     }
@@ -280,7 +282,9 @@ LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
     if (p.released) p.apply_faults(run_tick, node0);
     p.rig.advance(period_us);
     if (rep->kind == ReportKind::kBye) {
-      // The drives act on the parting frames (zero torque, idle) within a few periods.
+      // Counted as fj-sim counts its run; then the drives act on the parting frames (zero
+      // torque, idle) within a few periods.
+      r.frames_dropped_in_run = p.sim.totals().frames_dropped;
       for (int i = 0; i < 20; ++i) p.rig.advance(period_us);
       r.controller_said_bye = true;
       return r;
@@ -362,6 +366,7 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in) {
   if (lockstep) {
     s["lockstep_error"] = r.lockstep_error;
     s["controller_said_bye"] = r.controller_said_bye;
+    s["frames_dropped_in_run"] = r.frames_dropped_in_run;
   } else {
     s["overruns"] = r.overruns;
     s["skipped_periods"] = r.skipped_periods;

@@ -1,6 +1,8 @@
 #include "fj/sim/runner.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -367,6 +369,38 @@ void write_trace_csv(const TraceTable& t, const std::string& path) {
     std::fputc('\n', f);
   }
   if (std::fclose(f) != 0) throw std::runtime_error(path + ": write failed");
+}
+
+TraceTable read_trace_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  TraceTable t;
+  std::string line;
+  if (!std::getline(in, line) || line.empty()) throw std::runtime_error(path + ": no header line");
+  for (std::size_t a = 0;;) {
+    const std::size_t b = line.find(',', a);
+    t.columns.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
+    if (t.columns.back().empty()) throw std::runtime_error(path + ": empty column name in the header");
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  std::size_t lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const char* p = line.c_str();
+    for (std::size_t c = 0; c < t.columns.size(); ++c) {
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(p, &end);
+      const char want = c + 1 < t.columns.size() ? ',' : '\0';
+      if (end == p || *end != want || errno == ERANGE)
+        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": expected " +
+                                 std::to_string(t.columns.size()) + " numbers");
+      t.data.push_back(v);
+      p = end + (want ? 1 : 0);
+    }
+  }
+  return t;
 }
 
 }  // namespace fj::sim

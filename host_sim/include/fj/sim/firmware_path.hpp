@@ -151,7 +151,7 @@ class FirmwarePath {
         {"bus_frames_dropped", bus.frames_dropped},
         {"bus_rx_overruns", bus.rx_overruns},
     };
-    if (faults_.any()) s["faults_injected"] = faults_.injected();
+    if (faults_.any()) s["firmware"]["faults_injected"] = faults_.injected();
   }
 
   FirmwareLoop<Controller>& loop() { return loop_; }

@@ -43,5 +43,8 @@ TrackingMetrics tracking_metrics(const TraceTable& t, int joints, double period_
                                  double window_s = kTrackingWindow_s);
 
 void write_trace_csv(const TraceTable& t, const std::string& path);
+// Reads a file write_trace_csv wrote (a header of column names, then rows of numbers, every
+// row as wide as the header). Throws std::runtime_error naming the file and line otherwise.
+TraceTable read_trace_csv(const std::string& path);
 
 }  // namespace fj::sim

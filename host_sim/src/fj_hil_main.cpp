@@ -1,0 +1,302 @@
+// fj-hil: one HIL scenario end to end. Starts fj-plant and fj-controller (from fj-hil's own
+// directory) on a CAN interface, waits for both with bounded waits, and writes DIR/trace.csv and
+// DIR/summary.json in fj-sim's formats:
+//   fj-hil --scenario NAME|FILE [--duration S] --out DIR [--mode lockstep|realtime]
+//          [--interface IF] [--interrupt-after S] [--lockstep-timeout S] [--no-rt]
+//          [--controller-option ARG]... [--plant-option ARG]...
+// lockstep (default): the trace is fj-sim's, tick for tick: the plant's truth (ql, dql, qm, dqm,
+//   energy_J) joined by tick number with the controller's own values (qld, qmd, tau, sl, sm, k);
+//   el = ql - qld as fj-sim computes it. summary.json: "path": "hil-lockstep", fj-sim's metrics
+//   over that trace, a "firmware" object with fj-sim's firmware-path keys, the controller's
+//   "loop" and the "plant" summary.
+// realtime: the trace is what the controller measured (its own trace.csv); "path": "hil-realtime".
+// The tools' own files stay in DIR/controller/ and DIR/plant/, their stderr in DIR/*.log.
+// --interrupt-after S: SIGINT to fj-controller S seconds (wall) after it started.
+// Exit 0 when both tools exited 0 and the files were written; 1 otherwise (the reason on stderr
+// and in summary.json's "hil_error"); 2 for bad options.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "fj/sim/hil/lockstep.hpp"
+#include "fj/sim/hil/realtime_clock.hpp"
+#include "fj/sim/hil/stop_signal.hpp"
+#include "fj/sim/runner.hpp"
+#include "fj/sim/scenario.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using fj::sim::hil::monotonic_ns;
+
+struct HilCli {
+  std::string scenario;
+  double duration_s = 0;
+  std::string out_dir;
+  std::string mode = "lockstep";
+  std::string iface = "vcan0";
+  double interrupt_after_s = 0;
+  double lockstep_timeout_s = fj::sim::hil::kDefaultLockstepTimeout_ms / 1000.0;
+  bool no_rt = false;
+  std::vector<std::string> controller_options, plant_options;
+};
+
+struct Child {
+  pid_t pid = -1;
+  int status = 0;
+  bool done = false;
+  int exit_code() const { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+};
+
+Child spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(exe.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  Child c;
+  const int rc = posix_spawn(&c.pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw std::runtime_error("cannot start " + exe + ": " + std::strerror(rc));
+  return c;
+}
+
+bool reap(Child& c) {
+  if (c.done) return true;
+  if (::waitpid(c.pid, &c.status, WNOHANG) == c.pid) c.done = true;
+  return c.done;
+}
+
+// Waits until `c` exits or `deadline_ns` passes; then SIGTERM, and SIGKILL after 2 s more.
+void wait_or_stop(Child& c, std::int64_t deadline_ns) {
+  while (!reap(c) && monotonic_ns() < deadline_ns) ::usleep(10'000);
+  if (reap(c)) return;
+  ::kill(c.pid, SIGTERM);
+  const std::int64_t kill_at = monotonic_ns() + 2'000'000'000;
+  while (!reap(c) && monotonic_ns() < kill_at) ::usleep(10'000);
+  if (!reap(c)) {
+    ::kill(c.pid, SIGKILL);
+    ::waitpid(c.pid, &c.status, 0);
+    c.done = true;
+  }
+}
+
+nlohmann::json load_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": missing");
+  return nlohmann::json::parse(in);
+}
+
+// fj-sim's trace from the plant's truth and the controller's values, joined by tick.
+fj::sim::TraceTable merge_lockstep(const fj::sim::TraceTable& ctl, const fj::sim::TraceTable& plant, int n,
+                                   double period_s, std::uint64_t run_start_tick) {
+  fj::sim::TraceTable out;
+  auto names = [&](const char* base) {
+    std::vector<std::string> v;
+    for (int i = 1; i <= n; ++i) v.push_back(std::string(base) + "_" + std::to_string(i));
+    return v;
+  };
+  out.columns = {"t"};
+  for (const char* base : {"qld", "ql", "dql", "qm", "dqm", "qmd", "tau", "sl", "sm"})
+    for (auto& c : names(base)) out.columns.push_back(c);
+  out.columns.push_back("k");
+  for (auto& c : names("el")) out.columns.push_back(c);
+  out.columns.push_back("energy_J");
+  if (plant.rows() == 0) return out;
+  const auto first_plant_tick = static_cast<std::int64_t>(plant.at(0, plant.column("tick")));
+  const std::size_t c_t = ctl.column("t");
+  for (std::size_t r = 0; r < ctl.rows(); ++r) {
+    const double t = ctl.at(r, c_t);
+    const std::int64_t tick = static_cast<std::int64_t>(run_start_tick) + std::llround(t / period_s);
+    const std::int64_t pr = tick - first_plant_tick;
+    if (pr < 0 || static_cast<std::size_t>(pr) >= plant.rows()) break;  // the plant stopped first
+    const auto prow = static_cast<std::size_t>(pr);
+    if (static_cast<std::int64_t>(plant.at(prow, plant.column("tick"))) != tick)
+      throw std::runtime_error("plant trace: ticks are not consecutive");
+    for (const auto& col : out.columns) {
+      double v = 0;
+      if (col.rfind("ql_", 0) == 0 || col.rfind("dql_", 0) == 0 || col.rfind("qm_", 0) == 0 ||
+          col.rfind("dqm_", 0) == 0 || col == "energy_J") {
+        v = plant.at(prow, plant.column(col));
+      } else if (col.rfind("el_", 0) == 0) {
+        const std::string j = col.substr(3);
+        v = plant.at(prow, plant.column("ql_" + j)) - ctl.at(r, ctl.column("qld_" + j));
+      } else {
+        v = ctl.at(r, ctl.column(col));
+      }
+      out.data.push_back(v);
+    }
+  }
+  return out;
+}
+
+int run(const HilCli& o) {
+  fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(o.scenario));
+  const std::string scenario_path = fs::absolute(fj::sim::resolve_scenario_path(o.scenario)).string();
+  if (o.duration_s > 0) sc.duration_s = o.duration_s;
+  const fs::path bin = fs::read_symlink("/proc/self/exe").parent_path();
+  const std::string out = fs::absolute(o.out_dir).string();
+  fs::create_directories(out);
+  const bool lockstep = o.mode == "lockstep";
+
+  std::vector<std::string> common = {"--iface", o.iface, "--scenario", scenario_path, "--mode", o.mode};
+  if (o.no_rt) common.push_back("--no-rt");
+  auto with = [&](std::vector<std::string> v, std::initializer_list<std::string> more) {
+    v.insert(v.end(), more);
+    return v;
+  };
+  const std::string timeout = std::to_string(o.lockstep_timeout_s);
+  std::vector<std::string> ctl_args = with(common, {"--out", out + "/controller", "--duration", std::to_string(sc.duration_s)});
+  std::vector<std::string> plant_args = with(common, {"--out", out + "/plant"});
+  ctl_args.insert(ctl_args.end(), o.controller_options.begin(), o.controller_options.end());
+  plant_args.insert(plant_args.end(), o.plant_options.begin(), o.plant_options.end());
+  if (lockstep) {
+    ctl_args = with(ctl_args, {"--lockstep-timeout", timeout});
+    plant_args = with(plant_args, {"--lockstep-timeout", timeout});
+  }
+  fj::sim::hil::install_stop_handlers();
+
+  std::string error;
+  Child plant, ctl;
+  const std::int64_t t0 = monotonic_ns();
+  if (lockstep) {
+    ctl = spawn((bin / "fj-controller").string(), ctl_args, out + "/controller.log");
+    plant = spawn((bin / "fj-plant").string(), plant_args, out + "/plant.log");
+  } else {
+    // Real time: the plant must be publishing before the controller boots against it.
+    plant = spawn((bin / "fj-plant").string(), plant_args, out + "/plant.log");
+    ::usleep(200'000);
+    ctl = spawn((bin / "fj-controller").string(), ctl_args, out + "/controller.log");
+  }
+  bool interrupted = false;
+  const std::int64_t interrupt_at = t0 + static_cast<std::int64_t>(o.interrupt_after_s * 1e9);
+  // Both tools bound their own waits (lockstep: --lockstep-timeout); fj-hil waits for the
+  // controller, forwarding SIGINT/SIGTERM and --interrupt-after.
+  while (!reap(ctl)) {
+    if (!interrupted && ((o.interrupt_after_s > 0 && monotonic_ns() >= interrupt_at) ||
+                         fj::sim::hil::stop_requested())) {
+      ::kill(ctl.pid, SIGINT);
+      interrupted = true;
+    }
+    if (lockstep && reap(plant) && plant.exit_code() != 0) {
+      // The plant failed: the controller times out by itself within --lockstep-timeout.
+      wait_or_stop(ctl, monotonic_ns() + static_cast<std::int64_t>((o.lockstep_timeout_s + 3) * 1e9));
+      break;
+    }
+    ::usleep(10'000);
+  }
+  if (lockstep) {
+    wait_or_stop(plant, monotonic_ns() + static_cast<std::int64_t>((o.lockstep_timeout_s + 3) * 1e9));
+  } else {
+    ::usleep(500'000);  // the plant receives the parting frames before it is stopped
+    ::kill(plant.pid, SIGTERM);
+    wait_or_stop(plant, monotonic_ns() + 5'000'000'000);
+  }
+  const double wall_s = static_cast<double>(monotonic_ns() - t0) * 1e-9;
+  if (ctl.exit_code() != 0) error = "fj-controller exited " + std::to_string(ctl.exit_code()) + " (" + out + "/controller.log)";
+  if (plant.exit_code() != 0 && error.empty())
+    error = "fj-plant exited " + std::to_string(plant.exit_code()) + " (" + out + "/plant.log)";
+
+  nlohmann::json s;
+  try {
+    const nlohmann::json cs = load_json(out + "/controller/summary.json");
+    const nlohmann::json ps = load_json(out + "/plant/plant_summary.json");
+    const fj::sim::TraceTable ct = fj::sim::read_trace_csv(out + "/controller/trace.csv");
+    const int n = sc.model.dof();
+    fj::sim::TraceTable tr = ct;
+    s = cs;
+    if (lockstep) {
+      const fj::sim::TraceTable pt = fj::sim::read_trace_csv(out + "/plant/plant_trace.csv");
+      tr = merge_lockstep(ct, pt, n, sc.period_s, cs["loop"]["run_start_tick"].get<std::uint64_t>());
+      const fj::sim::TrackingMetrics m = fj::sim::tracking_metrics(tr, n, sc.period_s);
+      s["rms_error_rad"] = m.rms_error_rad;
+      s["max_abs_error_rad"] = m.max_abs_error_rad;
+      s["max_abs_torque_Nm"] = m.max_abs_torque_Nm;
+      s["ticks"] = tr.rows();
+      s["simulated_s"] = static_cast<double>(tr.rows()) * sc.period_s;
+      s["trace"] = "plant truth joined by tick with the controller's values";
+    } else {
+      s["trace"] = "measured by the controller";
+    }
+    const auto& l = cs["loop"];
+    s["firmware"] = {{"boot_ticks", l["run_start_tick"]}, {"final_state", l["final_state"]},
+                     {"latched_fault", l["latched_fault"]}, {"frames_received", l["frames_received"]},
+                     {"frames_accepted", l["frames_accepted"]}, {"frames_rejected", l["frames_rejected"]},
+                     {"frames_sent", l["frames_sent"]}, {"send_busy", l["send_busy"]},
+                     {"send_error", l["send_error"]}, {"link_frames_lost", l["link_frames_lost"]},
+                     {"missed_ticks", l["missed_ticks"]},
+                     {"torque_saturated_ticks", l["torque_saturated_ticks"]},
+                     {"torque_slew_limited_ticks", l["torque_slew_limited_ticks"]},
+                     {"bus_frames_dropped", lockstep ? ps["frames_dropped_in_run"] : ps["frames_dropped"]}};
+    s["plant"] = ps;
+    fj::sim::write_trace_csv(tr, out + "/trace.csv");
+  } catch (const std::exception& e) {
+    if (error.empty()) error = e.what();
+  }
+  s["path"] = lockstep ? "hil-lockstep" : "hil-realtime";
+  s["hil"] = {{"mode", o.mode}, {"iface", o.iface}, {"controller_exit", ctl.exit_code()},
+              {"plant_exit", plant.exit_code()}, {"interrupt_sent", interrupted}};
+  s["hil_error"] = error;
+  s["wall_time_s"] = wall_s;
+  std::ofstream js(out + "/summary.json");
+  js << s.dump(2) << '\n';
+  if (!js) error = out + "/summary.json: write failed";
+  if (!error.empty()) {
+    std::fprintf(stderr, "fj-hil: %s\n", error.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fj-hil: fj-plant and fj-controller on a CAN interface, one scenario end to end"};
+  HilCli o;
+  app.add_option("--scenario", o.scenario, "scenario name or file")->required();
+  app.add_option("--duration", o.duration_s, "seconds of Run (default: the scenario's)")->check(CLI::PositiveNumber);
+  app.add_option("--out", o.out_dir, "output directory (created)")->required();
+  app.add_option("--mode", o.mode, "lockstep: the plant clocks the controller, deterministic; realtime: both paced by the wall clock")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--interface,--iface", o.iface, "CAN interface (vcan0, can0)");
+  app.add_option("--interrupt-after", o.interrupt_after_s, "SIGINT to fj-controller after this many seconds (wall)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--lockstep-timeout", o.lockstep_timeout_s, "lockstep: each side's longest wait for the other [s]")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--no-rt", o.no_rt, "do not ask for SCHED_FIFO and mlockall");
+  app.add_option("--controller-option", o.controller_options, "pass this argument on to fj-controller (repeatable)")
+      ->allow_extra_args(false);
+  app.add_option("--plant-option", o.plant_options, "pass this argument on to fj-plant (repeatable)")
+      ->allow_extra_args(false);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "fj-hil: %s\n", e.what());
+    return 2;
+  }
+  try {
+    return run(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fj-hil: %s\n", e.what());
+    return 2;
+  }
+}

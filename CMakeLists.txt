@@ -14,9 +14,22 @@ add_library(fj_warnings INTERFACE)
 target_compile_options(fj_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror)
 
+# Sanitizers: ASan and UBSan, minus UBSan's null and alignment checks. Those two guard every
+# Eigen element access and nearly double the compile time of the Eigen-heavy translation units
+# (model_properties_test.cpp at -O1: 28.4 s with them, 18.5 s without, measured 2026-12-15);
+# a null dereference still stops the test as ASan's SEGV report, and fixed-size Eigen objects'
+# alignment is Eigen's own assertion, on in this build (no NDEBUG).
 if(FJ_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ccache when present: repeated builds of the same preset on one machine (a fresh clone on a
+# new machine gains nothing).
+find_program(FJ_CCACHE ccache)
+if(FJ_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${FJ_CCACHE})
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

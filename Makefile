@@ -1,5 +1,6 @@
 # Thin wrapper: the README's two commands. Every target first installs what is missing.
-PRESETS ?= host-release host-debug host-asan
+# host-debug stays a preset for developers; make test runs its assertions in host-asan (-O1, no NDEBUG).
+PRESETS ?= host-release host-asan
 # Cross builds for the emulated MCUs; their pil tests compare against host-release's fj-sim,
 # so they run after the host presets.
 TARGET_PRESETS ?= cortex-m4f cortex-m7
@@ -24,13 +25,7 @@ demo: build
 	@echo "demo: figures in $(DEMO_DIR)/"
 
 test: setup
-	@set -e; mkdir -p build; : > build/test-times.txt; for p in $(PRESETS) $(TARGET_PRESETS); do \
-	  echo "== preset $$p"; t0=$$(date +%s); \
-	  cmake --preset $$p; \
-	  cmake --build --preset $$p -j $(JOBS); t1=$$(date +%s); \
-	  ctest --preset $$p -j $(JOBS) --output-on-failure; t2=$$(date +%s); \
-	  echo "preset $$p: configure+build $$((t1 - t0)) s, ctest $$((t2 - t1)) s" | tee -a build/test-times.txt; \
-	done; echo "== times"; cat build/test-times.txt
+	@bash tools/run_tests.sh "$(PRESETS)" "$(TARGET_PRESETS)" $(JOBS)
 
 # Benchmarks (issue 6; docs/benchmarks.md): host micro-benchmarks, loop jitter beside
 # cyclictest, fj-sim speed, and the cortex presets' instructions-per-tick tests; writes

@@ -7,12 +7,21 @@ target_include_directories(fj_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/su
 target_link_libraries(fj_test_support PUBLIC GTest::gtest Eigen3::Eigen PRIVATE fj_warnings)
 target_compile_definitions(fj_test_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 
+# Per tier, the targets its tests run: target fj_tier_<label> builds exactly those, so a preset
+# that runs some tiers builds only what they need (host-asan: fj_tier_unit, fj_tier_socketcan).
+# fj_tier_needs(LABEL TARGET...): a test of LABEL runs TARGET (a tool, a helper binary).
+function(fj_tier_needs label)
+  set_property(GLOBAL APPEND PROPERTY FJ_TIER_TARGETS_${label} ${ARGN})
+  set_property(GLOBAL APPEND PROPERTY FJ_TIER_LABELS ${label})
+endfunction()
+
 # fj_add_test(NAME LABEL SOURCES... [LIBS ...])
 function(fj_add_test name label)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE fj_core fj_test_support GTest::gtest_main fj_warnings ${ARG_LIBS})
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  fj_tier_needs(${label} ${name})
 endfunction()
 
 add_subdirectory(unit)
@@ -21,4 +30,12 @@ foreach(dir protocol sim_hw loop baselines socketcan bench hil comparison)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
+endforeach()
+
+get_property(fj_tier_labels GLOBAL PROPERTY FJ_TIER_LABELS)
+list(REMOVE_DUPLICATES fj_tier_labels)
+foreach(label ${fj_tier_labels})
+  get_property(targets GLOBAL PROPERTY FJ_TIER_TARGETS_${label})
+  list(REMOVE_DUPLICATES targets)
+  add_custom_target(fj_tier_${label} DEPENDS ${targets})
 endforeach()

@@ -7,8 +7,11 @@ set -euo pipefail
 core_pkgs=(cmake make g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
            libbenchmark-dev rt-tests
            libgtest-dev libgmock-dev python3 python3-matplotlib python3-numpy)
+# SocketCAN where the host kernel has no CAN: a QEMU guest running Debian's own kernel
+# (toolchain/vm-run; the kernel is unpacked below, not installed), or User-Mode Linux
+# (toolchain/uml-run, on request).
 can_pkgs=(clang libclang-rt-14-dev python3-can python3-canmatrix
-          user-mode-linux kmod iproute2 can-utils)
+          user-mode-linux kmod iproute2 can-utils qemu-system-x86 busybox-static bc)
 # Cortex-M cross build and processor-in-the-loop under QEMU (issue 5); python3-yaml reads the
 # scenario YAML when the PIL config header is generated.
 mcu_pkgs=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
@@ -23,14 +26,33 @@ for p in "${want[@]}"; do
   fi
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup: all ${#want[@]} packages present"
-  exit 0
-fi
-
-echo "setup: installing ${missing[*]}"
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+updated=0
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#want[@]} packages present"
+else
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  updated=1
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The guest kernel for toolchain/vm-run: Debian's current amd64 kernel package (the one
+# linux-image-amd64 depends on), unpacked with dpkg -x into a cache directory: nothing on the
+# host's /boot or /lib/modules changes and no install script runs.
+kdir=${FJ_GUEST_KERNEL_DIR:-/var/cache/flexjoint/guest-kernel}
+if ! ls "$kdir"/boot/vmlinuz-* >/dev/null 2>&1; then
+  [ $updated = 1 ] || $SUDO apt-get update -qq
+  kpkg=$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/ {print $2; exit}')
+  [ -n "$kpkg" ] || { echo "setup: cannot resolve linux-image-amd64 to a kernel package" >&2; exit 1; }
+  echo "setup: unpacking $kpkg into $kdir (the QEMU guest's kernel)"
+  tmp=$(mktemp -d)
+  (cd "$tmp" && chmod 777 . && apt-get download -qq "$kpkg")
+  $SUDO mkdir -p "$kdir.new"
+  $SUDO dpkg -x "$tmp"/"$kpkg"_*.deb "$kdir.new"
+  rm -rf "$tmp"
+  $SUDO rm -rf "$kdir"
+  $SUDO mv "$kdir.new" "$kdir"
+fi

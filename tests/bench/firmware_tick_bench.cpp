@@ -30,7 +30,7 @@ namespace {
 using Arm = TwoLinkPlanarArm<double>;
 
 sim::Scenario scenario(const char* name) {
-  sim::Scenario s = sim::load_scenario(std::string(FJ_SCENARIO_DIR) + "/" + name + ".yaml");
+  sim::Scenario s = sim::load_scenario(sim::resolve_scenario_path(name));
   s.path = "firmware";
   return s;
 }

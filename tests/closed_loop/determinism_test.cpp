@@ -12,7 +12,7 @@ namespace fj::sim {
 namespace {
 
 Scenario short_case(const char* name, double duration_s) {
-  Scenario s = load_scenario(std::string(FJ_SCENARIO_DIR) + "/" + name + ".yaml");
+  Scenario s = load_scenario(resolve_scenario_path(name));
   s.duration_s = duration_s;
   return s;
 }

@@ -20,7 +20,7 @@ namespace {
 
 // The theorems are about the continuous plant and the law: the direct path (exact measurements).
 Scenario scenario(const char* name) {
-  Scenario s = load_scenario(std::string(FJ_SCENARIO_DIR) + "/" + name + ".yaml");
+  Scenario s = load_scenario(resolve_scenario_path(name));
   s.path = "direct";
   return s;
 }

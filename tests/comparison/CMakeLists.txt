@@ -18,6 +18,7 @@ endforeach()
 add_test(NAME fj_sweep_sharding
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_sharding_test.sh $<TARGET_FILE:fj-sweep>)
 set_tests_properties(fj_sweep_sharding PROPERTIES LABELS unit)
+fj_tier_needs(unit fj-sim fj-sweep)
 
 add_test(NAME fj_sim_controller_option
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_sim_controller_test.sh $<TARGET_FILE:fj-sim>)

@@ -16,7 +16,7 @@
 namespace fj::sim {
 namespace {
 
-std::string file(const std::string& name) { return std::string(FJ_SCENARIO_DIR) + "/" + name + ".yaml"; }
+std::string file(const std::string& name) { return resolve_scenario_path(name); }
 
 std::string text_of(const std::string& name) {
   std::ifstream in(file(name));

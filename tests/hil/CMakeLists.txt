@@ -20,6 +20,7 @@ add_test(NAME hil_runs
   COMMAND ${FJ_WITH_VCAN} --
           ${CMAKE_CURRENT_SOURCE_DIR}/hil_runs.sh $<TARGET_FILE_DIR:fj-hil>
           ${PROJECT_SOURCE_DIR}/host_sim/scenarios ${fj_hil_runs})
+fj_tier_needs(hil fj-hil fj-plant fj-controller fj-sim)
 set_tests_properties(hil_runs PROPERTIES LABELS hil TIMEOUT 900 SKIP_RETURN_CODE 77
                      FIXTURES_SETUP fj_hil_runs)
 

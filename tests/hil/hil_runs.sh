@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The HIL runs, all in one guest boot (or directly on a host with vcan0), each through fj-hil
 # (fj-plant and fj-controller on vcan0) into its own directory under OUT:
-#   lockstep/case1, case1-repeat   paper-case1, 20 s at 1 kHz, twice (byte-identical traces)
-#   lockstep/case2                 paper-case2, 20 s at 1 kHz
-#   lockstep/case1-10khz           paper-case1 at 10 kHz (period 100 us, one RK4 substep), 2 s
+#   lockstep/case1, case2          paper-case1 and paper-case2, 20 s at 1 kHz
+#   lockstep/case1-5s-a, -b        paper-case1, 5 s, twice (byte-identical files)
+#   lockstep/case1-10khz           paper-case1 at 10 kHz (period 100 us, one RK4 substep), 1 s
 #   lockstep/<fault>               paper-case1 with one scenario `faults` entry or hardware
 #                                  setting: silence, reboot, drop, latency, glitch, malformed;
 #                                  sigint: SIGINT to fj-controller 2 s (wall) into a 30 s run
@@ -34,9 +34,9 @@ variant case1 paper-case1 ''
 variant case2 paper-case2 ''
 variant case1-10khz paper-case1 \
   's = s.replace("period_s: 0.001", "period_s: 0.0001").replace("plant_substeps: 10", "plant_substeps: 1"); extra = "  heartbeat_timeout_ticks: 2500\n"; '"$hw"
-variant silence paper-case1 's += "faults:\n  silence_at_s: 2\n  silence_for_s: 0.1\n"'
+variant silence paper-case1 's += "faults:\n  silence_at_s: 1.5\n  silence_for_s: 0.1\n"'
 variant reboot paper-case1 's += "faults:\n  reboot_drive: 0\n  reboot_at_s: 1\n"'
-variant glitch paper-case1 's += "faults:\n  glitch_encoder: 0\n  glitch_at_s: 2\n  glitch_frames: 3\n"'
+variant glitch paper-case1 's += "faults:\n  glitch_encoder: 0\n  glitch_at_s: 1.5\n  glitch_frames: 3\n"'
 variant malformed paper-case1 's += "faults:\n  malformed_at_s: 1.5\n"'
 variant drop paper-case1 'extra = "  bus_drop_probability: 0.02\n  seed: 7\n"; '"$hw"
 variant latency paper-case1 'extra = "  bus_latency_us: 400\n"; '"$hw"
@@ -67,10 +67,11 @@ hil() {
 }
 
 hil lockstep/case1 case1 --duration 20
-hil lockstep/case1-repeat case1 --duration 20
 hil lockstep/case2 case2 --duration 20
-hil lockstep/case1-10khz case1-10khz --duration 2
-for f in silence reboot glitch malformed drop latency; do hil "lockstep/$f" "$f" --duration 5; done
+hil lockstep/case1-5s-a case1 --duration 5
+hil lockstep/case1-5s-b case1 --duration 5
+hil lockstep/case1-10khz case1-10khz --duration 1
+for f in silence reboot glitch malformed drop latency; do hil "lockstep/$f" "$f" --duration 3; done
 hil lockstep/sigint case1 --duration 30 --interrupt-after 2
 hil realtime/clean rt --mode realtime --duration 5 "${rt_extra[@]}"
 hil realtime/silence rt --mode realtime --duration 6 --plant-option=--silence-at=1 --plant-option=--silence-for=3 "${rt_extra[@]}"

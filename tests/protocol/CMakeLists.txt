@@ -19,6 +19,7 @@ target_compile_options(fj_protocol_firmware_flags PRIVATE -fno-exceptions -fno-r
 # Writes frames made by the C++ encoders as a candump log plus the values they carry.
 add_executable(fj_protocol_dbc_dump dbc_frame_dump.cpp)
 target_link_libraries(fj_protocol_dbc_dump PRIVATE fj_core fj_warnings)
+fj_tier_needs(unit fj_protocol_dbc_dump fj_protocol_firmware_flags)
 
 add_test(NAME protocol_dbc_crosscheck
   COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_crosscheck.py
@@ -33,8 +34,11 @@ add_test(NAME protocol_bus_load
           --max-load-percent 80)
 set_tests_properties(protocol_bus_load PROPERTIES LABELS unit TIMEOUT 60)
 
+# The fuzzer builds its own clang libFuzzer + ASan + UBSan binary: run once, in the sanitizer preset.
+if(FJ_SANITIZE)
 add_test(NAME protocol_fuzz_frame_decoder
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
 set_tests_properties(protocol_fuzz_frame_decoder PROPERTIES
   LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

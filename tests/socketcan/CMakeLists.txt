@@ -26,6 +26,7 @@ target_link_libraries(fj_socketcan_test PRIVATE
 # toolchain/uml-run, cannot map ASan's shadow memory).
 add_test(NAME socketcan_vcan
   COMMAND ${FJ_WITH_VCAN} $<TARGET_FILE:fj_socketcan_test>)
+fj_tier_needs(socketcan fj_socketcan_test)
 set_tests_properties(socketcan_vcan PROPERTIES LABELS socketcan TIMEOUT 120 SKIP_RETURN_CODE 77)
 
 if(NOT FJ_SANITIZE)

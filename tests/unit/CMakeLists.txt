@@ -8,3 +8,4 @@ target_compile_definitions(fj_unit_scenario PRIVATE
 
 add_test(NAME fj_sim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_sim_cli_test.sh $<TARGET_FILE:fj-sim>)
 set_tests_properties(fj_sim_cli PROPERTIES LABELS unit)
+fj_tier_needs(unit fj-sim)

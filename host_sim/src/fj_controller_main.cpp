@@ -16,6 +16,7 @@
 // or scenario; 3 (lockstep): the plant stopped answering, or the lockstep protocol broke.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -55,6 +56,7 @@ struct ControllerCli {
   std::string mode = "realtime";
   double lockstep_timeout_s = hil::kDefaultLockstepTimeout_ms / 1000.0;
   double startup_timeout_s = 10;  // lockstep: READY repeated until the plant answers
+  long crash_after_ticks = -1;    // test hook: _exit(9) after this tick, before its report
 };
 
 class IfaceError : public std::runtime_error {
@@ -213,6 +215,8 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
       fault_since = now;  // ask again after another interval if the first did not take
     }
     exec_time.add(monotonic_ns() - tick_start_ns);
+    // A crash as the plant sees it: no report, no parting frames, no files (hil_dead_controller).
+    if (o.crash_after_ticks >= 0 && now >= static_cast<fj::Tick>(o.crash_after_ticks)) std::_Exit(9);
     const bool last = diverged || now + 1 >= end_tick;
     if (lockstep && !last) (void)stepped.send_report(state);
     if (last) break;
@@ -300,6 +304,9 @@ int main(int argc, char** argv) {
   app.add_option("--startup-timeout", o.startup_timeout_s,
                  "lockstep: how long to announce READY before the plant answers [s] (wall time)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--crash-after-ticks", o.crash_after_ticks,
+                 "test hook: exit 9 at once after this tick (no report, no parting frames)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--boot-timeout", o.boot_timeout_s, "give up if Run is not reached within [s]")
       ->check(CLI::PositiveNumber);
   try {

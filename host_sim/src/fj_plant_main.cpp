@@ -25,6 +25,7 @@
 // 3: lockstep broke (the controller stopped answering, a report out of order).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -68,6 +69,7 @@ struct PlantCli {
   std::string mode = "realtime";
   double lockstep_timeout_s = fj::sim::hil::kDefaultLockstepTimeout_ms / 1000.0;
   double startup_timeout_s = 10;
+  long crash_after_ticks = -1;  // test hook (lockstep): _exit(9) after this tick's report
 };
 
 class IfaceError : public std::runtime_error {
@@ -272,6 +274,8 @@ LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
       return r;
     }
     r.ticks = k + 1;
+    // A crash as the controller sees it: no further SYNC (hil_dead_plant).
+    if (o.crash_after_ticks >= 0 && k >= static_cast<std::uint64_t>(o.crash_after_ticks)) std::_Exit(9);
     if (!p.released && rep->state == fj::LoopState::kRun) {
       p.release();
       release_tick = static_cast<std::int64_t>(k);
@@ -426,6 +430,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--startup-timeout", o.startup_timeout_s, "lockstep: longest wait for the controller's READY [s]")
       ->check(CLI::PositiveNumber);
+  app.add_option("--crash-after-ticks", o.crash_after_ticks,
+                 "test hook (lockstep): exit 9 at once after this tick's report (no further SYNC)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--no-rt", o.no_rt, "do not ask for SCHED_FIFO and mlockall");
   app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
   try {

@@ -25,7 +25,7 @@ set_tests_properties(hil_runs PROPERTIES LABELS hil TIMEOUT 900 SKIP_RETURN_CODE
                      FIXTURES_SETUP fj_hil_runs)
 
 foreach(check case1 repeat case2 10khz silence reboot glitch malformed drop latency sigint
-              realtime_clean realtime_silence)
+              dead_plant dead_controller realtime_clean realtime_silence)
   add_test(NAME hil_${check}
     COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hil.py --runs ${fj_hil_runs}
             --check ${check} --fj-sim $<TARGET_FILE:fj-sim>)

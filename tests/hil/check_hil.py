@@ -166,6 +166,26 @@ def check_sigint(a):
     print("SIGINT after %d ticks of Run: exit 0, drives idle, the trace so far equals fj-sim's" % s["ticks"])
 
 
+def check_dead_peer(a, who):
+    """The survivor of a peer that died gives up with exit 3, saying the peer stopped answering."""
+    d = os.path.join(a.runs, "lockstep", "dead-" + who)
+    if not os.path.exists(os.path.join(d, "summary.json")):
+        skip("no run %s (the hil_runs test did not run or could not start the guest)" % d)
+    s = load(os.path.join(d, "summary.json"))
+    rc = int(open(d + ".rc").read().strip())
+    survivor = "controller" if who == "plant" else "plant"
+    h = s["hil"]
+    log = open(os.path.join(d, survivor + ".log")).read()
+    print("fj-hil exit %d; fj-%s exit %d, fj-%s exit %d; %s said: %s; %.1f s wall" % (
+        rc, who, h[who + "_exit"], survivor, h[survivor + "_exit"], survivor, log.strip(), s["wall_time_s"]))
+    if rc != 1 or not s["hil_error"]:
+        fail("fj-hil should fail and say why (exit %d, hil_error %r)" % (rc, s["hil_error"]))
+    if h[who + "_exit"] != 9:
+        fail("the crash hook did not fire (fj-%s exit %d)" % (who, h[who + "_exit"]))
+    if h[survivor + "_exit"] != 3 or "stopped answering" not in log:
+        fail("fj-%s should exit 3 saying fj-%s stopped answering" % (survivor, who))
+
+
 def check_realtime(a, name):
     d, s, rc = run_dir(a.runs, name)
     l, p = s["loop"], s["plant"]
@@ -237,6 +257,8 @@ def main():
         print("the malformed frame was rejected (wrong DLC), and nothing else")
     elif c == "sigint":
         check_sigint(a)
+    elif c in ("dead_plant", "dead_controller"):
+        check_dead_peer(a, c.split("_")[1])
     elif c in ("realtime_clean", "realtime_silence"):
         check_realtime(a, c.replace("_", "/"))
     else:

@@ -7,6 +7,7 @@
 #   lockstep/<fault>               paper-case1 with one scenario `faults` entry or hardware
 #                                  setting: silence, reboot, drop, latency, glitch, malformed;
 #                                  sigint: SIGINT to fj-controller 2 s (wall) into a 30 s run
+#   lockstep/dead-plant, dead-controller   one side exits after tick 600 without a word
 #   realtime/clean, realtime/silence   the wall-clock mode (100 Hz in a guest, 1 kHz on a host)
 # Every scenario file used is written to OUT/scenarios/ so the checks (check_hil.py, on the
 # host afterwards) run fj-sim's firmware path on exactly the same file. This script fails only
@@ -73,6 +74,10 @@ hil lockstep/case1-5s-b case1 --duration 5
 hil lockstep/case1-10khz case1-10khz --duration 1
 for f in silence reboot glitch malformed drop latency; do hil "lockstep/$f" "$f" --duration 3; done
 hil lockstep/sigint case1 --duration 30 --interrupt-after 2
+# A peer that dies mid-run (exit 9 after tick 600, no parting word): the survivor must give up
+# within --lockstep-timeout with exit 3 and say why; fj-hil exits 1.
+hil lockstep/dead-plant case1 --duration 5 --plant-option=--crash-after-ticks=600
+hil lockstep/dead-controller case1 --duration 5 --controller-option=--crash-after-ticks=600
 hil realtime/clean rt --mode realtime --duration 5 "${rt_extra[@]}"
 hil realtime/silence rt --mode realtime --duration 6 --plant-option=--silence-at=1 --plant-option=--silence-for=3 "${rt_extra[@]}"
 exit $status

@@ -55,7 +55,8 @@ struct ControllerCli {
   int max_missed_ticks = -1;  // -1: LoopOptions' default
   std::string mode = "realtime";
   double lockstep_timeout_s = hil::kDefaultLockstepTimeout_ms / 1000.0;
-  double startup_timeout_s = 10;  // lockstep: READY repeated until the plant answers
+  double startup_timeout_s = 60;  // lockstep: READY repeated until the plant answers
+  bool exit_on_stop = false;      // end the run at the first SafeStop or Fault
   long crash_after_ticks = -1;    // test hook: _exit(9) after this tick, before its report
 };
 
@@ -217,7 +218,7 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
     exec_time.add(monotonic_ns() - tick_start_ns);
     // A crash as the plant sees it: no report, no parting frames, no files (hil_dead_controller).
     if (o.crash_after_ticks >= 0 && now >= static_cast<fj::Tick>(o.crash_after_ticks)) std::_Exit(9);
-    const bool last = diverged || now + 1 >= end_tick;
+    const bool last = diverged || now + 1 >= end_tick || (o.exit_on_stop && stopped);
     if (lockstep && !last) (void)stepped.send_report(state);
     if (last) break;
     k = now + 1;
@@ -302,8 +303,9 @@ int main(int argc, char** argv) {
                  "lockstep: longest wait for a SYNC before giving up [s] (wall time)")
       ->check(CLI::PositiveNumber);
   app.add_option("--startup-timeout", o.startup_timeout_s,
-                 "lockstep: how long to announce READY before the plant answers [s] (wall time)")
+                 "lockstep: how long to announce READY before the plant answers [s] (wall time, default 60)")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--exit-on-stop", o.exit_on_stop, "end the run when the loop enters SafeStop or Fault");
   app.add_option("--crash-after-ticks", o.crash_after_ticks,
                  "test hook: exit 9 at once after this tick (no report, no parting frames)")
       ->check(CLI::NonNegativeNumber);

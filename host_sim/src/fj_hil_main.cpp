@@ -2,7 +2,8 @@
 // directory) on a CAN interface, waits for both with bounded waits, and writes DIR/trace.csv and
 // DIR/summary.json in fj-sim's formats:
 //   fj-hil --scenario NAME|FILE [--duration S] --out DIR [--mode lockstep|realtime]
-//          [--interface IF] [--interrupt-after S] [--lockstep-timeout S] [--no-rt]
+//          [--interface IF] [--interrupt-after S | --interrupt-after-ticks N] [--lockstep-timeout S]
+//          [--startup-timeout S] [--no-rt]
 //          [--controller-option ARG]... [--plant-option ARG]...
 // lockstep (default): the trace is fj-sim's, tick for tick: the plant's truth (ql, dql, qm, dqm,
 //   energy_J) joined by tick number with the controller's own values (qld, qmd, tau, sl, sm, k);
@@ -11,7 +12,10 @@
 //   "loop" and the "plant" summary.
 // realtime: the trace is what the controller measured (its own trace.csv); "path": "hil-realtime".
 // The tools' own files stay in DIR/controller/ and DIR/plant/, their stderr in DIR/*.log.
-// --interrupt-after S: SIGINT to fj-controller S seconds (wall) after it started.
+// --interrupt-after S: SIGINT to fj-controller S seconds (wall) after it started;
+// --interrupt-after-ticks N (lockstep): once its REPORTs on the bus show N ticks of Run. The
+// tools start with SIGINT/SIGTERM blocked until their handlers are in place. In real time the
+// controller starts once fj-hil has seen the plant's first frame on the bus.
 // Exit 0 when both tools exited 0 and the files were written; 1 otherwise (the reason on stderr
 // and in summary.json's "hil_error"); 2 for bad options.
 #include <fcntl.h>
@@ -30,6 +34,8 @@
 #include <string>
 #include <vector>
 
+#include "fj/hal/socketcan/socket_can_bus.hpp"
+#include "fj/loop/supervisor.hpp"
 #include "fj/sim/hil/lockstep.hpp"
 #include "fj/sim/hil/realtime_clock.hpp"
 #include "fj/sim/hil/stop_signal.hpp"
@@ -50,6 +56,8 @@ struct HilCli {
   std::string mode = "lockstep";
   std::string iface = "vcan0";
   double interrupt_after_s = 0;
+  long interrupt_after_ticks = 0;
+  double startup_timeout_s = 60;
   double lockstep_timeout_s = fj::sim::hil::kDefaultLockstepTimeout_ms / 1000.0;
   bool no_rt = false;
   std::vector<std::string> controller_options, plant_options;
@@ -71,8 +79,19 @@ Child spawn(const std::string& exe, const std::vector<std::string>& args, const 
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  // The child starts with SIGINT and SIGTERM blocked; its install_stop_handlers() unblocks them,
+  // so a signal sent before it is ready is handled, not fatal.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t both;
+  sigemptyset(&both);
+  sigaddset(&both, SIGINT);
+  sigaddset(&both, SIGTERM);
+  posix_spawnattr_setsigmask(&attr, &both);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
   Child c;
-  const int rc = posix_spawn(&c.pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&c.pid, exe.c_str(), &fa, &attr, argv.data(), environ);
+  posix_spawnattr_destroy(&attr);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error("cannot start " + exe + ": " + std::strerror(rc));
   return c;
@@ -176,21 +195,44 @@ int run(const HilCli& o) {
   std::string error;
   Child plant, ctl;
   const std::int64_t t0 = monotonic_ns();
+  // fj-hil watches the bus itself (a third socket; receivers change nothing for the senders):
+  // for the plant's first frame (real time) and the controller's REPORTs (--interrupt-after-ticks).
+  fj::hal::SocketCanBus watch;
+  if (const auto st = watch.open(o.iface.c_str(), {}); !st.ok()) throw std::runtime_error(st.what());
+  fj::hal::CanFrame f;
   if (lockstep) {
     ctl = spawn((bin / "fj-controller").string(), ctl_args, out + "/controller.log");
     plant = spawn((bin / "fj-plant").string(), plant_args, out + "/plant.log");
   } else {
     // Real time: the plant must be publishing before the controller boots against it.
     plant = spawn((bin / "fj-plant").string(), plant_args, out + "/plant.log");
-    ::usleep(200'000);
+    const std::int64_t give_up = monotonic_ns() + static_cast<std::int64_t>(o.startup_timeout_s * 1e9);
+    bool seen = false;
+    while (!seen && !reap(plant) && monotonic_ns() < give_up && !fj::sim::hil::stop_requested()) {
+      seen = watch.receive(f) == fj::hal::IoResult::kOk;
+      if (!seen) ::usleep(10'000);
+    }
+    if (!seen) {
+      wait_or_stop(plant, monotonic_ns());
+      throw std::runtime_error("fj-plant sent nothing within --startup-timeout (" + out + "/plant.log)");
+    }
     ctl = spawn((bin / "fj-controller").string(), ctl_args, out + "/controller.log");
   }
   bool interrupted = false;
   const std::int64_t interrupt_at = t0 + static_cast<std::int64_t>(o.interrupt_after_s * 1e9);
+  std::int64_t first_run_tick = -1;  // from the controller's REPORTs on the bus
   // Both tools bound their own waits (lockstep: --lockstep-timeout); fj-hil waits for the
   // controller, forwarding SIGINT/SIGTERM and --interrupt-after.
   while (!reap(ctl)) {
-    if (!interrupted && ((o.interrupt_after_s > 0 && monotonic_ns() >= interrupt_at) ||
+    bool ticks_reached = false;
+    while (watch.receive(f) == fj::hal::IoResult::kOk) {
+      const auto rep = fj::sim::hil::decode_report(f);
+      if (!rep || rep->kind != fj::sim::hil::ReportKind::kTickDone || rep->state != fj::LoopState::kRun) continue;
+      if (first_run_tick < 0) first_run_tick = rep->tick;
+      ticks_reached = ticks_reached ||
+                      (o.interrupt_after_ticks > 0 && rep->tick - first_run_tick >= o.interrupt_after_ticks);
+    }
+    if (!interrupted && ((o.interrupt_after_s > 0 && monotonic_ns() >= interrupt_at) || ticks_reached ||
                          fj::sim::hil::stop_requested())) {
       ::kill(ctl.pid, SIGINT);
       interrupted = true;
@@ -205,7 +247,7 @@ int run(const HilCli& o) {
   if (lockstep) {
     wait_or_stop(plant, monotonic_ns() + static_cast<std::int64_t>((o.lockstep_timeout_s + 3) * 1e9));
   } else {
-    ::usleep(500'000);  // the plant receives the parting frames before it is stopped
+    // fj-plant drains its socket and lets its drives act on the parting frames when stopped.
     ::kill(plant.pid, SIGTERM);
     wait_or_stop(plant, monotonic_ns() + 5'000'000'000);
   }
@@ -277,6 +319,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--interface,--iface", o.iface, "CAN interface (vcan0, can0)");
   app.add_option("--interrupt-after", o.interrupt_after_s, "SIGINT to fj-controller after this many seconds (wall)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--interrupt-after-ticks", o.interrupt_after_ticks,
+                 "lockstep: SIGINT to fj-controller once it reports this many ticks of Run (read off the bus)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--startup-timeout", o.startup_timeout_s,
+                 "real time: longest wait for fj-plant's first frame before starting fj-controller [s]")
       ->check(CLI::PositiveNumber);
   app.add_option("--lockstep-timeout", o.lockstep_timeout_s, "lockstep: each side's longest wait for the other [s]")
       ->check(CLI::PositiveNumber);

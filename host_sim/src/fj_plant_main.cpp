@@ -68,7 +68,7 @@ struct PlantCli {
   int priority = 80;
   std::string mode = "realtime";
   double lockstep_timeout_s = fj::sim::hil::kDefaultLockstepTimeout_ms / 1000.0;
-  double startup_timeout_s = 10;
+  double startup_timeout_s = 60;
   long crash_after_ticks = -1;  // test hook (lockstep): _exit(9) after this tick's report
 };
 
@@ -221,6 +221,10 @@ LoopResult run_realtime(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
     k = now + 1;
     ++r.ticks;
   }
+  // Stopped: the frames still queued (the controller's parting zero torque and idle) go in, and
+  // the drives act on them, so the summary counts every frame and shows the state they were left in.
+  while (sock.receive(f) == fj::hal::IoResult::kOk) p.into_sim(f);
+  for (int i = 0; i < 20; ++i) p.rig.advance(period_us);
   return r;
 }
 
@@ -243,6 +247,10 @@ LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
     }
     const auto rep = decode_report(m);
     if (rep && rep->kind == ReportKind::kReady) break;
+    if (rep && rep->kind == ReportKind::kBye) {  // stopped (SIGINT) before it was ready
+      r.controller_said_bye = true;
+      return r;
+    }
   }
   auto into_sim = [&](const fj::hal::CanFrame& f) { p.into_sim(f); };
   std::int64_t release_tick = 0;
@@ -428,7 +436,7 @@ int main(int argc, char** argv) {
   app.add_option("--lockstep-timeout", o.lockstep_timeout_s,
                  "lockstep: longest wait for the controller's report of a tick [s] (wall time)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--startup-timeout", o.startup_timeout_s, "lockstep: longest wait for the controller's READY [s]")
+  app.add_option("--startup-timeout", o.startup_timeout_s, "lockstep: longest wait for the controller's READY [s] (default 60)")
       ->check(CLI::PositiveNumber);
   app.add_option("--crash-after-ticks", o.crash_after_ticks,
                  "test hook (lockstep): exit 9 at once after this tick's report (no further SYNC)")

@@ -160,9 +160,10 @@ def check_sigint(a):
         fail("drives not left idle without error: %s" % drives)
     if not s["plant"].get("controller_said_bye"):
         fail("the plant did not receive the controller's BYE")
-    if s["ticks"] > 0:
-        sim_dir, _ = fj_sim(a.fj_sim, a.runs, "case1", s["ticks"] * 0.001, "sigint")
-        compare_traces(d, sim_dir, rows=s["ticks"])
+    if s["ticks"] < 1500:
+        fail("interrupted after %d ticks of Run; fj-hil was to wait for 1500" % s["ticks"])
+    sim_dir, _ = fj_sim(a.fj_sim, a.runs, "case1", s["ticks"] * 0.001, "sigint")
+    compare_traces(d, sim_dir, rows=s["ticks"])
     print("SIGINT after %d ticks of Run: exit 0, drives idle, the trace so far equals fj-sim's" % s["ticks"])
 
 

@@ -6,7 +6,8 @@
 #   lockstep/case1-10khz           paper-case1 at 10 kHz (period 100 us, one RK4 substep), 1 s
 #   lockstep/<fault>               paper-case1 with one scenario `faults` entry or hardware
 #                                  setting: silence, reboot, drop, latency, glitch, malformed;
-#                                  sigint: SIGINT to fj-controller 2 s (wall) into a 30 s run
+#                                  sigint: SIGINT to fj-controller once it reports 1500
+#                                  ticks of Run (fj-hil reads the REPORTs off the bus), 30 s run
 #   lockstep/dead-plant, dead-controller   one side exits after tick 600 without a word
 #   realtime/clean, realtime/silence   the wall-clock mode (100 Hz in a guest, 1 kHz on a host)
 # Every scenario file used is written to OUT/scenarios/ so the checks (check_hil.py, on the
@@ -42,10 +43,11 @@ variant malformed paper-case1 's += "faults:\n  malformed_at_s: 1.5\n"'
 variant drop paper-case1 'extra = "  bus_drop_probability: 0.02\n  seed: 7\n"; '"$hw"
 variant latency paper-case1 'extra = "  bus_latency_us: 400\n"; '"$hw"
 # Real time in a guest: 100 Hz (a guest's scheduling cannot hold 1 kHz), plant substeps scaled
-# to keep the 0.1 ms RK4 step, feedback stale after 0.2 s and heartbeats lost after 0.5 s.
+# to keep the 0.1 ms RK4 step, feedback stale after 0.2 s and heartbeats lost after 0.5 s; an
+# overrun never stops the loop and boot may take up to 60 s (a busy emulated machine).
 if [ "${FJ_IN_UML:-0}" = 1 ]; then
   variant rt paper-case1 's = s.replace("period_s: 0.001", "period_s: 0.01").replace("plant_substeps: 10", "plant_substeps: 100"); extra = "  estimator_bandwidth_rad_s: 50\n  stale_after_ticks: 20\n  heartbeat_timeout_ticks: 50\n"; '"$hw"
-  rt_extra=(--controller-option=--max-missed-ticks=100000)
+  rt_extra=(--controller-option=--max-missed-ticks=100000 --controller-option=--boot-timeout=60)
 else
   variant rt paper-case1 ''
   rt_extra=()
@@ -73,11 +75,13 @@ hil lockstep/case1-5s-a case1 --duration 5
 hil lockstep/case1-5s-b case1 --duration 5
 hil lockstep/case1-10khz case1-10khz --duration 1
 for f in silence reboot glitch malformed drop latency; do hil "lockstep/$f" "$f" --duration 3; done
-hil lockstep/sigint case1 --duration 30 --interrupt-after 2
+hil lockstep/sigint case1 --duration 30 --interrupt-after-ticks 1500
 # A peer that dies mid-run (exit 9 after tick 600, no parting word): the survivor must give up
 # within --lockstep-timeout with exit 3 and say why; fj-hil exits 1.
 hil lockstep/dead-plant case1 --duration 5 --plant-option=--crash-after-ticks=600
 hil lockstep/dead-controller case1 --duration 5 --controller-option=--crash-after-ticks=600
 hil realtime/clean rt --mode realtime --duration 5 "${rt_extra[@]}"
-hil realtime/silence rt --mode realtime --duration 6 --plant-option=--silence-at=1 --plant-option=--silence-for=3 "${rt_extra[@]}"
+# The silence ends the run (--exit-on-stop), however far the plant's time lags the wall clock.
+hil realtime/silence rt --mode realtime --duration 60 --controller-option=--exit-on-stop \
+    --plant-option=--silence-at=1 --plant-option=--silence-for=3 "${rt_extra[@]}"
 exit $status

@@ -5,7 +5,8 @@
 
 namespace fj::sim::hil {
 
-/// Installs the handlers. Call once before the loop.
+/// Installs the handlers, then unblocks SIGINT and SIGTERM (a signal pending since start-up is
+/// delivered then). Call once before the loop.
 void install_stop_handlers();
 /// True once SIGINT or SIGTERM arrived.
 bool stop_requested();

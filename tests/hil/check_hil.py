@@ -203,9 +203,13 @@ def check_realtime(a, name):
     if p["frames_from_can"] + p["socket_rx_overruns"] != l["socket_frames_sent"]:
         fail("the plant read %d frames (+%d lost in its socket), the controller sent %d" % (
             p["frames_from_can"], p["socket_rx_overruns"], l["socket_frames_sent"]))
-    if any(dr["axis_state"] != AXIS_IDLE for dr in p["drives"]):
+    if name == "realtime/clean" and any(dr["axis_state"] != AXIS_IDLE for dr in p["drives"]):
         fail("drives not left idle: %s" % p["drives"])
     if name == "realtime/silence":
+        # The parting idle frames were sent into the silence: each drive must have stopped by
+        # itself (its command watchdog expired), or got the idle command after the silence.
+        if any(dr["axis_state"] != AXIS_IDLE and dr["watchdog_expiries"] == 0 for dr in p["drives"]):
+            fail("a drive neither went idle nor stopped on its watchdog: %s" % p["drives"])
         # A 3 s silence is longer than every staleness and heartbeat limit, however the machine
         # schedules: the loop must have stopped (feedback stale 200, or a heartbeat lost 3xx).
         code = l["latched_fault"]

@@ -45,11 +45,17 @@ variant latency paper-case1 'extra = "  bus_latency_us: 400\n"; '"$hw"
 # Real time in a guest: 100 Hz (a guest's scheduling cannot hold 1 kHz), plant substeps scaled
 # to keep the 0.1 ms RK4 step, feedback stale after 0.2 s and heartbeats lost after 0.5 s; an
 # overrun never stops the loop and boot may take up to 60 s (a busy emulated machine).
+# The silence run also arms the drives' 0.1 s command watchdog: the controller's parting idle
+# frames fall into the silence, and the drives must stop by themselves.
+rt_wd='extra = "  watchdog_timeout_us: 100000\n"; '"$hw"
 if [ "${FJ_IN_UML:-0}" = 1 ]; then
-  variant rt paper-case1 's = s.replace("period_s: 0.001", "period_s: 0.01").replace("plant_substeps: 10", "plant_substeps: 100"); extra = "  estimator_bandwidth_rad_s: 50\n  stale_after_ticks: 20\n  heartbeat_timeout_ticks: 50\n"; '"$hw"
+  rt100='s = s.replace("period_s: 0.001", "period_s: 0.01").replace("plant_substeps: 10", "plant_substeps: 100"); extra = "  estimator_bandwidth_rad_s: 50\n  stale_after_ticks: 20\n  heartbeat_timeout_ticks: 50\n"; '"$hw"
+  variant rt paper-case1 "$rt100"
+  variant rt-silence paper-case1 "$rt100; $rt_wd"
   rt_extra=(--controller-option=--max-missed-ticks=100000 --controller-option=--boot-timeout=60)
 else
   variant rt paper-case1 ''
+  variant rt-silence paper-case1 "$rt_wd"
   rt_extra=()
 fi
 
@@ -82,6 +88,6 @@ hil lockstep/dead-plant case1 --duration 5 --plant-option=--crash-after-ticks=60
 hil lockstep/dead-controller case1 --duration 5 --controller-option=--crash-after-ticks=600
 hil realtime/clean rt --mode realtime --duration 5 "${rt_extra[@]}"
 # The silence ends the run (--exit-on-stop), however far the plant's time lags the wall clock.
-hil realtime/silence rt --mode realtime --duration 60 --controller-option=--exit-on-stop \
+hil realtime/silence rt-silence --mode realtime --duration 60 --controller-option=--exit-on-stop \
     --plant-option=--silence-at=1 --plant-option=--silence-for=3 "${rt_extra[@]}"
 exit $status

@@ -12,6 +12,8 @@
 if(NOT TARGET fj-hil)
   return()
 endif()
+# The lockstep frames' codecs and layout check (label unit: no bus needed).
+fj_add_test(fj_hil_lockstep unit SOURCES lockstep_codec_test.cpp LIBS fj_hil)
 set(FJ_WITH_VCAN ${PROJECT_SOURCE_DIR}/toolchain/with-vcan)
 set(FJ_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with python3-can and python3-canmatrix")
 set(fj_hil_runs ${CMAKE_CURRENT_BINARY_DIR}/runs)

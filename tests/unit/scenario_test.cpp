@@ -88,8 +88,34 @@ INSTANTIATE_TEST_SUITE_P(
         Broken{"ZeroEpsilon", "epsilon: 0.5", "epsilon: 0", "gains.epsilon: must be > 0"},
         Broken{"ZeroPeriod", "period_s: 0.001", "period_s: 0", "control.period_s: must be > 0"},
         Broken{"BadMatrixShape", "Lambda_l: [2, 2]", "Lambda_l: [[2, 0]]", "controller.Lambda_l"},
-        Broken{"BadKIntegration", "k_integration: energy", "k_integration: rk4", "k_integration"}),
+        Broken{"BadKIntegration", "k_integration: energy", "k_integration: rk4", "k_integration"},
+        Broken{"FaultNoSuchJoint", "duration_s: 20", "duration_s: 20\nfaults:\n  reboot_drive: 2\n  reboot_at_s: 1",
+               "faults.reboot_drive: must be a joint index in 0..1"},
+        Broken{"FaultUnknownKey", "duration_s: 20", "duration_s: 20\nfaults:\n  silence_s: 1", "faults.silence_s: unknown key"},
+        Broken{"FaultHalfPair", "duration_s: 20", "duration_s: 20\nfaults:\n  silence_at_s: 1",
+               "silence_at_s and silence_for_s (> 0) go together"},
+        Broken{"FaultNegativeTime", "duration_s: 20", "duration_s: 20\nfaults:\n  malformed_at_s: -2",
+               "faults.malformed_at_s: must be >= 0"}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
+
+TEST(Scenario, FaultsParseAndRoundTripThroughTheResolvedJson) {
+  const Scenario a = parse_scenario(
+      good_text() + "\nfaults:\n  glitch_encoder: 1\n  glitch_at_s: 1.5\n  glitch_frames: 3\n  malformed_at_s: 2\n",
+      "faults.yaml");
+  EXPECT_TRUE(a.faults.any());
+  EXPECT_EQ(a.faults.glitch_encoder, 1);
+  EXPECT_EQ(a.faults.glitch_frames, 3);
+  EXPECT_DOUBLE_EQ(a.faults.glitch_at_s, 1.5);
+  EXPECT_DOUBLE_EQ(a.faults.malformed_at_s, 2.0);
+  EXPECT_LT(a.faults.silence_at_s, 0);
+  EXPECT_LT(a.faults.reboot_at_s, 0);
+  nlohmann::json summary = {{"params", to_json(a)}, {"summary_version", 1}};
+  const Scenario b = parse_scenario(summary.dump(), "summary.json");
+  EXPECT_EQ(b.faults.glitch_encoder, 1);
+  EXPECT_DOUBLE_EQ(b.faults.glitch_at_s, 1.5);
+  EXPECT_DOUBLE_EQ(b.faults.malformed_at_s, 2.0);
+  EXPECT_FALSE(parse_scenario(good_text(), "plain.yaml").faults.any());
+}
 
 TEST(Scenario, EmptyAndMissingFilesAreErrors) {
   EXPECT_NE(error_of("").find("empty file"), std::string::npos);

@@ -5,8 +5,6 @@
 #include <cerrno>
 
 #include "fj/protocol/byte_order.hpp"
-#include "fj/sim/hil/realtime_clock.hpp"
-#include "fj/sim/hil/stop_signal.hpp"
 
 namespace fj::sim::hil {
 
@@ -65,8 +63,6 @@ PollResult poll_readable(int fd, std::int64_t deadline_ns) {
   return errno == EINTR ? PollResult::kInterrupted : PollResult::kError;
 }
 
-bool stop_flag_raised() { return stop_requested(); }
-std::int64_t lockstep_now_ns() { return monotonic_ns(); }
 
 WaitResult LockstepCanBus::wait_for_sync(int timeout_ms) {
   hal::CanFrame sync;

@@ -37,6 +37,8 @@
 #include "fj/loop/supervisor.hpp"
 #include "fj/protocol/bus_layout.hpp"
 #include "fj/protocol/odrive_cansimple.hpp"
+#include "fj/sim/hil/realtime_clock.hpp"
+#include "fj/sim/hil/stop_signal.hpp"
 
 namespace fj::sim::hil {
 
@@ -82,24 +84,18 @@ enum class WaitResult : std::uint8_t {
 };
 const char* describe(WaitResult r);
 
+// poll() on `fd` until readable or `deadline_ns` (CLOCK_MONOTONIC); kInterrupted: a signal
+// (EINTR) or an early wake; kError: the poll failed otherwise.
+enum class PollResult : std::uint8_t { kReadable, kDeadline, kInterrupted, kError };
+PollResult poll_readable(int fd, std::int64_t deadline_ns);
+
 // Reads `bus` until a frame with id `marker_id` arrives, handing every other frame to `sink`
 // (in arrival order). Waits in poll() on the socket, at most `timeout_ms` from the call (EINTR:
 // checks the stop flag of stop_signal.hpp and waits on). `marker` receives the awaited frame.
 template <class Sink>
 WaitResult read_until(hal::SocketCanBus& bus, std::uint32_t marker_id, int timeout_ms, hal::CanFrame& marker,
-                      Sink&& sink);
-
-// poll() on the bus's descriptor until readable or `deadline_ns` (CLOCK_MONOTONIC). false: the
-// deadline passed; error: the poll failed for another reason than EINTR. Out-of-line helper.
-enum class PollResult : std::uint8_t { kReadable, kDeadline, kInterrupted, kError };
-PollResult poll_readable(int fd, std::int64_t deadline_ns);
-bool stop_flag_raised();
-std::int64_t lockstep_now_ns();
-
-template <class Sink>
-WaitResult read_until(hal::SocketCanBus& bus, std::uint32_t marker_id, int timeout_ms, hal::CanFrame& marker,
                       Sink&& sink) {
-  const std::int64_t deadline_ns = lockstep_now_ns() + std::int64_t{timeout_ms} * 1'000'000;
+  const std::int64_t deadline_ns = monotonic_ns() + std::int64_t{timeout_ms} * 1'000'000;
   hal::CanFrame f;
   for (;;) {
     for (;;) {
@@ -112,7 +108,7 @@ WaitResult read_until(hal::SocketCanBus& bus, std::uint32_t marker_id, int timeo
       }
       sink(f);
     }
-    if (stop_flag_raised()) return WaitResult::kStopped;
+    if (stop_requested()) return WaitResult::kStopped;
     switch (poll_readable(bus.native_handle(), deadline_ns)) {
       case PollResult::kReadable: break;
       case PollResult::kInterrupted: break;  // the loop head checks the stop flag

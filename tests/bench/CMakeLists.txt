@@ -8,11 +8,14 @@ if(NOT benchmark_FOUND)
   return()
 endif()
 
-add_executable(fj_bench
+# EXCLUDE_FROM_ALL: `make bench` builds it by name; the presets' builds for `make test` skip its
+# ~2 min of compile, as no test runs it.
+add_executable(fj_bench EXCLUDE_FROM_ALL
   bench_main.cpp
   controller_bench.cpp
   plant_bench.cpp
-  firmware_tick_bench.cpp)
+  firmware_tick_bench.cpp
+  chain_bench.cpp)
 target_link_libraries(fj_bench PRIVATE fj_core fj_sim fj_test_support benchmark::benchmark fj_warnings)
 target_compile_definitions(fj_bench PRIVATE FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
 

@@ -52,7 +52,7 @@ function(fj_add_target_image name)
   set_target_properties(${name} PROPERTIES SUFFIX .elf)
   target_link_libraries(${name} PRIVATE fj_board_qemu_mps2 fj_core fj_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${gen_dir}
-                             ${PROJECT_SOURCE_DIR}/host_sim/include)
+                             ${PROJECT_SOURCE_DIR}/host_sim/include ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE ${A_DEFINES})
   # -fno-jump-tables: a switch becomes compare-and-branch, not `ldr pc, [table]`, so the tick's
   # call tree has no indirect branch and check_stack/check_soft_double can follow all of it.
@@ -156,7 +156,7 @@ foreach(spec ${chain_images})
   endif()
   set(img fj-chain-${robot}-${law_name})
   fj_add_target_image(${img} SOURCES src/chain_tick_main.cpp MAIN_STACK_BYTES 262144 STACK_WARN_BYTES 262144
-    DEFINES FJ_PIL_SCALAR=${FJ_PIL_SCALAR} FJ_CHAIN_ROBOT=${robot} FJ_CHAIN_DOF=${dof} FJ_CHAIN_LAW=${law}
+    DEFINES FJ_PIL_SCALAR=${FJ_PIL_SCALAR} FJ_CHAIN_DOF=${dof} FJ_CHAIN_LAW=${law}
             FJ_CTRL_TICKS=200)
   fj_add_image_test(bench.${core}.${img}.instructions_per_tick "pil;bench" ${tools}/run_bench.py
     ${qemu_args} --image $<TARGET_FILE:${img}> --scenario ${img} --core ${core}

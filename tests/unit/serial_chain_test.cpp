@@ -16,6 +16,7 @@
 #include "fj/math/jet.hpp"
 #include "fj/model/serial_chain.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
+#include "chain_cases.hpp"
 #include "random_chain.hpp"
 
 namespace fj {
@@ -105,28 +106,9 @@ TEST(SerialChain, SevenJointChainsSatisfyTheModelProperties) {
   for (std::uint64_t s = 0; s < 3; ++s) check_chain(test::random_chain<7>(300 + s, true), s, 20);
 }
 
-// The paper's arm as a chain: joints about z, link i along its x axis, gravity along -y; the
-// two-link model's q1 is measured from the x axis, as here.
-SerialChain<double, 2> paper_arm_as_chain(const TwoLinkPhysicalParams<double>& p) {
-  SerialChain<double, 2> c;
-  c.gravity_m_s2 = Eigen::Vector3d(0, -p.gravity_m_s2, 0);
-  c.joints[1].origin_p_m = Eigen::Vector3d(p.link1_length_m, 0, 0);
-  const auto beam = [](double m, double l) {
-    // A uniform thin beam along x: inertia m l^2 / 12 about y and z through its centre.
-    return Eigen::Vector3d(0.0, m * l * l / 12, m * l * l / 12).asDiagonal().toDenseMatrix();
-  };
-  c.set_link_inertial(0, p.link1_mass_kg, Eigen::Vector3d(p.link1_length_m / 2, 0, 0),
-                      beam(p.link1_mass_kg, p.link1_length_m));
-  c.set_link_inertial(1, p.link2_mass_kg, Eigen::Vector3d(p.link2_length_m / 2, 0, 0),
-                      beam(p.link2_mass_kg, p.link2_length_m));
-  c.motor_inertia_kgm2 = p.motor_inertia_kgm2;
-  c.stiffness_Nm_per_rad = p.stiffness_Nm_per_rad;
-  return c;
-}
-
 TEST(SerialChain, PaperArmAsAChainEqualsTheHandWrittenTwoLinkModel) {
   const TwoLinkPhysicalParams<double> p{};
-  const SerialChain<double, 2> c = paper_arm_as_chain(p);
+  const SerialChain<double, 2> c = test::paper_arm_as_chain<double>(p);
   const TwoLinkPlanarArm<double> arm = TwoLinkPlanarArm<double>::from_physical(p);
   std::mt19937_64 rng(7);
   double worst = 0;

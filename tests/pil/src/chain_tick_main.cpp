@@ -1,7 +1,8 @@
 // Tick cost of a core law on a serial arm from a URDF, on the target. The arm is the generated
 // header of constants (firmware/include/fj/robots/, written by fj-chain-header): the image
 // parses nothing. Selected at build time:
-//   FJ_CHAIN_ROBOT  three_joint_arm (3 joints) | lbr_iiwa14 (7 joints), FJ_CHAIN_DOF its joints
+//   FJ_CHAIN_DOF    3 (three_joint_arm) | 7 (lbr_iiwa14); the arms, their elastic part and their
+//                   move are tests/support/chain_cases.hpp's
 //   FJ_CHAIN_LAW    0 adaptive (the paper's, 10 N parameters adapted) | 1 passivity_based
 //   FJ_PIL_SCALAR   float (M4F) | double (M7)
 // The law steps in the SysTick interrupt (at 50 Hz, see kCountsPerPeriod) on a measurement
@@ -15,10 +16,7 @@
 
 #include "fj/board/console.hpp"
 #include "fj/board/systick.hpp"
-#include "fj/control/adaptive_controller.hpp"
-#include "fj/control/passivity_based_controller.hpp"
-#include "fj/robots/lbr_iiwa14.hpp"
-#include "fj/robots/three_joint_arm.hpp"
+#include "chain_cases.hpp"
 #include "tick_cost.hpp"
 
 namespace {
@@ -33,62 +31,18 @@ constexpr std::uint32_t kTicks = FJ_CTRL_TICKS;
 // emulated 1-instruction-per-ns clock. The law still integrates with its 1 ms period.
 constexpr std::uint32_t kCountsPerPeriod = fj::board::systick_counts_per_period(50);
 
-// The elastic part and the move of the host scenarios iiwa14-move / three_joint-move.
-Arm arm() {
-  Arm a = fj::robots::FJ_CHAIN_ROBOT<T>();
-  if constexpr (N == 7) {
-    a.motor_inertia_kgm2 << T(0.6), T(0.6), T(0.3), T(0.3), T(0.1), T(0.05), T(0.05);
-    a.stiffness_Nm_per_rad << T(5000), T(5000), T(3000), T(3000), T(1500), T(1000), T(1000);
-  } else {
-    a.motor_inertia_kgm2 << T(1.14), T(4.75), T(0.862);
-    a.stiffness_Nm_per_rad << T(3000), T(5000), T(2000);
-  }
-  return a;
-}
-
-fj::DesiredTrajectory<T, N> move() {
-  fj::DesiredTrajectory<T, N> d;
-  d.kind = fj::TrajectoryKind::kRestToRest;
-  if constexpr (N == 7) {
-    d.rest_to_rest.start_rad << T(0), T(0.3), T(0), T(-1.2), T(0), T(0.6), T(0);
-    d.rest_to_rest.goal_rad << T(0.8), T(-0.2), T(0.5), T(-0.6), T(0.7), T(-0.3), T(0.9);
-  } else {
-    d.rest_to_rest.start_rad << T(0), T(-0.5), T(1.0);
-    d.rest_to_rest.goal_rad << T(1.0), T(-1.2), T(1.8);
-  }
-  d.rest_to_rest.start_s = T(0);
-  d.rest_to_rest.duration_s = T(3);
-  return d;
-}
-
 #if FJ_CHAIN_LAW == 0
 using Law = fj::AdaptiveController<Arm>;
-Law make_law() {
-  const Arm a = arm();
-  fj::InitialEstimates<T, N, Arm::kParams> est;
-  est.theta_hat = a.theta;
-  est.J_hat = a.motor_inertia_kgm2;
-  est.K_hat = a.stiffness_Nm_per_rad;
-  fj::AdaptationGains<T, N, Arm::kParams> g;
-  g.r = T(3000);
-  return Law(a, move(), {}, g, est, T(kPeriod_s));
-}
+Law make_law() { return fj::test::make_chain_adaptive<T, N>(T(kPeriod_s)); }
 constexpr const char* kLawName = "adaptive";
 #else
 using Law = fj::PassivityBasedController<Arm>;
-Law make_law() {
-  const Arm a = arm();
-  fj::PassivityBasedGains<T, N> g;  // the rule of docs/robots.md: all three rates 20 rad/s
-  const fj::Vec<T, N> q0 = move().sample(T(0)).q_rad;
-  g.Kv_link_Nms_per_rad = T(20) * a.inertia(q0).diagonal();
-  g.Kv_motor_Nms_per_rad = T(20) * a.motor_inertia_kgm2;
-  return Law(a, move(), g, T(kPeriod_s));
-}
+Law make_law() { return fj::test::make_chain_passivity<T, N>(T(kPeriod_s)); }
 constexpr const char* kLawName = "passivity_based";
 #endif
 
 Law g_law = make_law();
-const Arm g_arm = arm();
+const Arm g_arm = fj::test::elastic_arm<T, N>();
 fj::JointMeasurement<T, N> g_sensor{};
 fj::Vec<T, N> g_command_Nm = fj::Vec<T, N>::Zero();
 std::uint32_t g_ticks = 0;
@@ -113,7 +67,7 @@ extern "C" void SysTick_Handler() {
 int main() {
   if (!g_law.config_status().ok()) return 1;
   // The measurement: on the reference at 1.5 s (mid-move, moving), springs holding gravity.
-  const fj::TrajectorySample<T, N> d = move().sample(T(1.5));
+  const fj::TrajectorySample<T, N> d = fj::test::arm_move<T, N>().sample(T(1.5));
   g_sensor.ql_rad = d.q_rad + fj::Vec<T, N>::Constant(T(1e-3));
   g_sensor.dql_rad_s = d.dq_rad_s;
   g_sensor.qm_rad = g_sensor.ql_rad + g_arm.gravity(g_sensor.ql_rad).cwiseQuotient(g_arm.stiffness_Nm_per_rad);

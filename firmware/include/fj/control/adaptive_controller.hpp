@@ -16,9 +16,9 @@
 // Discrete time: the estimates advance by explicit Euler over one period with the rates of the
 // tick's evaluation (the same theta^' that entered h_m), and k as in KState.
 #include "fj/config_status.hpp"
-#include "fj/control/desired_regressor.hpp"
 #include "fj/control/k_state.hpp"
 #include "fj/control/measurement.hpp"
+#include "fj/control/regressor_products.hpp"
 #include "fj/control/tracking_gains.hpp"
 #include "fj/math/checks.hpp"
 #include "fj/model/flexible_joint_model.hpp"
@@ -88,13 +88,15 @@ class AdaptiveController {
     Evaluation e;
     e.desired = trajectory_.sample(t_s);
     const auto& d = e.desired;
-    const DesiredRegressor<T, N, P> w = desired_regressor(structure_, d);
+    // Products with W_d and W_l only (fj/control/regressor_products.hpp): O(N) on a serial chain.
+    const DesiredRegressorAt<Model> w(structure_, d);
+    const DesiredProducts<T, N> w_theta = w.times(est_.theta_hat);  // W_d theta^, W_d' theta^, W_d'' theta^
     const T inv_r = T(1) / adaptation_.r;
     const auto& L_l = gains_.Lambda_l;
     const auto& L_m = gains_.Lambda_m;
 
-    e.q_md_hat = inv_r * (w.W_d * est_.theta_hat) + d.q_rad;
-    const Vec<T, N> dq_md_hat = inv_r * (w.dW_d * est_.theta_hat) + d.dq_rad_s;
+    e.q_md_hat = inv_r * w_theta.W_d_p + d.q_rad;
+    const Vec<T, N> dq_md_hat = inv_r * w_theta.dW_d_p + d.dq_rad_s;
     const Vec<T, N> e_l = y.ql_rad - d.q_rad;
     const Vec<T, N> de_l = y.dql_rad_s - d.dq_rad_s;
     e.s_l = de_l + L_l * e_l;
@@ -102,18 +104,18 @@ class AdaptiveController {
 
     const Vec<T, N> dq_rl = -d.dq_rad_s + L_l * e_l;
     const Vec<T, N> ddq_rl = -d.ddq_rad_s2 + L_l * de_l;
-    const Mat<T, N, P> W_l =
-        link_regressor_minus_gravity(structure_, y.ql_rad, y.dql_rad_s, dq_rl, ddq_rl);
-    e.dtheta_hat = adaptation_.Gamma_theta * (W_l.transpose() * e.s_l);
+    const LinkRegressorAt<Model> W_l(structure_, y.ql_rad, y.dql_rad_s, dq_rl, ddq_rl, T(-1));
+    e.dtheta_hat = adaptation_.Gamma_theta * W_l.transpose_times(e.s_l);
+    const DesiredProducts<T, N> w_dtheta = w.times_first_order(e.dtheta_hat);
 
     e.h_m = L_m * y.dqm_rad_s - (d.ddq_rad_s2 + L_m * d.dq_rad_s) -
-            inv_r * ((w.ddW_d + L_m * w.dW_d) * est_.theta_hat) -
-            inv_r * ((w.dW_d + L_m * w.W_d) * e.dtheta_hat);
+            inv_r * (w_theta.ddW_d_p + L_m * w_theta.dW_d_p) -
+            inv_r * (w_dtheta.dW_d_p + L_m * w_dtheta.W_d_p);
     const Vec<T, N> deflection_rad = y.qm_rad - y.ql_rad;  // diagonal of Q_ml
 
     e.tau_m = -deflection_rad.cwiseProduct(est_.K_hat) + e.h_m.cwiseProduct(est_.J_hat) +
               gains_.K_m * e.s_m_hat;
-    e.tau_l = e.s_l.dot(W_l * est_.theta_hat) +
+    e.tau_l = e.s_l.dot(W_l.times(est_.theta_hat)) +
               e.s_l.dot(deflection_rad.cwiseProduct(est_.K_hat)) +
               e.s_l.dot(gains_.K_l * e.s_l);
     const T ns = e.s_m_hat.squaredNorm();

@@ -71,7 +71,7 @@ LinkMotion<typename Model::Scalar, Model::kDof> link_acceleration_and_jerk(
   const Vec<T, N>& K = model.stiffness_Nm_per_rad;
   out.inertia = model.inertia(y.ql_rad);
   const Eigen::LLT<SquareMat<T, N>> llt(out.inertia);
-  const Vec<T, N> n = model.coriolis(y.ql_rad, y.dql_rad_s) * y.dql_rad_s + model.gravity(y.ql_rad);
+  const Vec<T, N> n = bias_force(model, y.ql_rad, y.dql_rad_s);
   out.ddq_rad_s2 = llt.solve(K.cwiseProduct(y.qm_rad - y.ql_rad) - n);
 
   using J1 = Jet<T, 1>;

@@ -15,7 +15,7 @@
 // k over one period (KState, energy form). Allocation-free; no exceptions; bounded time.
 #include "fj/config_status.hpp"
 #include "fj/control/checked_step.hpp"
-#include "fj/control/desired_regressor.hpp"
+#include "fj/control/regressor_products.hpp"
 #include "fj/control/k_state.hpp"
 #include "fj/control/measurement.hpp"
 #include "fj/control/tracking_gains.hpp"
@@ -69,12 +69,12 @@ class NonadaptiveController {
     Evaluation e;
     e.desired = trajectory_.sample(t_s);
     const auto& d = e.desired;
-    const DesiredRegressor<T, N, Model::kParams> w = desired_regressor(model_, d);
+    const DesiredProducts<T, N> w = DesiredRegressorAt<Model>(model_, d).times(model_.theta);
     const Vec<T, N> k_inv = model_.stiffness_Nm_per_rad.cwiseInverse();
     const Vec<T, N>& J = model_.motor_inertia_kgm2;
-    e.q_md = k_inv.cwiseProduct(w.W_d * model_.theta) + d.q_rad;
-    e.dq_md = k_inv.cwiseProduct(w.dW_d * model_.theta) + d.dq_rad_s;
-    e.ddq_md = k_inv.cwiseProduct(w.ddW_d * model_.theta) + d.ddq_rad_s2;
+    e.q_md = k_inv.cwiseProduct(w.W_d_p) + d.q_rad;
+    e.dq_md = k_inv.cwiseProduct(w.dW_d_p) + d.dq_rad_s;
+    e.ddq_md = k_inv.cwiseProduct(w.ddW_d_p) + d.ddq_rad_s2;
 
     const Vec<T, N> e_l = y.ql_rad - d.q_rad;
     const Vec<T, N> de_l = y.dql_rad_s - d.dq_rad_s;
@@ -85,12 +85,12 @@ class NonadaptiveController {
 
     const Vec<T, N> dq_rl = -d.dq_rad_s + gains_.Lambda_l * e_l;
     const Vec<T, N> ddq_rl = -d.ddq_rad_s2 + gains_.Lambda_l * de_l;
-    const Mat<T, N, Model::kParams> W_l =
-        link_regressor_minus_gravity(model_, y.ql_rad, y.dql_rad_s, dq_rl, ddq_rl);
+    const Vec<T, N> W_l_theta =
+        LinkRegressorAt<Model>(model_, y.ql_rad, y.dql_rad_s, dq_rl, ddq_rl, T(-1)).times(model_.theta);
     const Vec<T, N> spring_Nm = model_.stiffness_Nm_per_rad.cwiseProduct(y.qm_rad - y.ql_rad);
 
     e.tau_m = J.cwiseProduct(-e.ddq_md + gains_.Lambda_m * de_m) - spring_Nm + gains_.K_m * e.s_m;
-    e.tau_l = e.s_l.dot(W_l * model_.theta) + e.s_l.dot(gains_.K_l * e.s_l) + e.s_l.dot(spring_Nm);
+    e.tau_l = e.s_l.dot(W_l_theta) + e.s_l.dot(gains_.K_l * e.s_l) + e.s_l.dot(spring_Nm);
     const T ns = e.s_m.squaredNorm();
     const T k = k_.k();
     e.tau_Nm = -e.tau_m - ((T(1) + k) * e.tau_l / (ns + gains_.epsilon)) * e.s_m;

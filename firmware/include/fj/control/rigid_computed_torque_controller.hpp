@@ -52,8 +52,7 @@ class RigidComputedTorqueController {
     e.e_l = y.ql_rad - e.desired.q_rad;
     e.de_l = y.dql_rad_s - e.desired.dq_rad_s;
     e.v = e.desired.ddq_rad_s2 - gains_.Kd * e.de_l - gains_.Kp * e.e_l;
-    e.tau_Nm = model_.inertia(y.ql_rad) * e.v +
-               model_.coriolis(y.ql_rad, y.dql_rad_s) * y.dql_rad_s + model_.gravity(y.ql_rad);
+    e.tau_Nm = model_.inertia(y.ql_rad) * e.v + bias_force(model_, y.ql_rad, y.dql_rad_s);
     return e;
   }
 

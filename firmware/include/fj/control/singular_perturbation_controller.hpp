@@ -73,8 +73,7 @@ class SingularPerturbationController {
     const Vec<T, N> v = e.desired.ddq_rad_s2 - gains_.Kd * e.de_l - gains_.Kp * e.e_l;
     SquareMat<T, N> total_inertia = model_.inertia(y.ql_rad);
     total_inertia.diagonal() += model_.motor_inertia_kgm2;
-    e.tau_slow_Nm = total_inertia * v + model_.coriolis(y.ql_rad, y.dql_rad_s) * y.dql_rad_s +
-                    model_.gravity(y.ql_rad);
+    e.tau_slow_Nm = total_inertia * v + bias_force(model_, y.ql_rad, y.dql_rad_s);
     e.tau_fast_Nm = -gains_.K_f_Nms_per_rad.cwiseProduct(y.dqm_rad_s - y.dql_rad_s);
     e.tau_Nm = e.tau_slow_Nm + e.tau_fast_Nm;
     return e;

@@ -19,7 +19,7 @@
 // Stateless.
 #include "fj/config_status.hpp"
 #include "fj/control/checked_step.hpp"
-#include "fj/control/desired_regressor.hpp"
+#include "fj/control/regressor_products.hpp"
 #include "fj/control/k_state.hpp"
 #include "fj/control/measurement.hpp"
 #include "fj/math/checks.hpp"
@@ -82,14 +82,14 @@ class TorqueFeedbackController {
     Evaluation e;
     e.desired = trajectory_.sample(t_s);
     const auto& d = e.desired;
-    const DesiredRegressor<T, N, Model::kParams> w_d = desired_regressor(model_, d);
+    const DesiredProducts<T, N> w_d = DesiredRegressorAt<Model>(model_, d).times(model_.theta);
     const Vec<T, N>& K = model_.stiffness_Nm_per_rad;
     const Vec<T, N>& J = model_.motor_inertia_kgm2;
     const Vec<T, N> k_inv = K.cwiseInverse();
-    e.tau_joint_d_Nm = w_d.W_d * model_.theta;
+    e.tau_joint_d_Nm = w_d.W_d_p;
     e.q_md = d.q_rad + k_inv.cwiseProduct(e.tau_joint_d_Nm);
-    e.dq_md = d.dq_rad_s + k_inv.cwiseProduct(w_d.dW_d * model_.theta);
-    const Vec<T, N> ddq_md = d.ddq_rad_s2 + k_inv.cwiseProduct(w_d.ddW_d * model_.theta);
+    e.dq_md = d.dq_rad_s + k_inv.cwiseProduct(w_d.dW_d_p);
+    const Vec<T, N> ddq_md = d.ddq_rad_s2 + k_inv.cwiseProduct(w_d.ddW_d_p);
     e.tau_joint_Nm = K.cwiseProduct(y.qm_rad - y.ql_rad);
 
     const Vec<T, N> J_theta = gains_.inertia_ratio.cwiseProduct(J);

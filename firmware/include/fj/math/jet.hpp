@@ -39,25 +39,25 @@ struct Jet {
     return f * c[static_cast<std::size_t>(k)];
   }
 
-  constexpr Jet& operator+=(const Jet& o) {
+  [[gnu::always_inline]] constexpr Jet& operator+=(const Jet& o) {
     for (std::size_t i = 0; i <= N; ++i) c[i] += o.c[i];
     return *this;
   }
-  constexpr Jet& operator-=(const Jet& o) {
+  [[gnu::always_inline]] constexpr Jet& operator-=(const Jet& o) {
     for (std::size_t i = 0; i <= N; ++i) c[i] -= o.c[i];
     return *this;
   }
-  constexpr Jet& operator*=(const Jet& o) { return *this = *this * o; }
-  constexpr Jet& operator/=(const Jet& o) { return *this = *this / o; }
+  [[gnu::always_inline]] constexpr Jet& operator*=(const Jet& o) { return *this = *this * o; }
+  [[gnu::always_inline]] constexpr Jet& operator/=(const Jet& o) { return *this = *this / o; }
 
-  friend constexpr Jet operator+(Jet a, const Jet& b) { return a += b; }
-  friend constexpr Jet operator-(Jet a, const Jet& b) { return a -= b; }
-  friend constexpr Jet operator-(Jet a) {
+  [[gnu::always_inline]] friend constexpr Jet operator+(Jet a, const Jet& b) { return a += b; }
+  [[gnu::always_inline]] friend constexpr Jet operator-(Jet a, const Jet& b) { return a -= b; }
+  [[gnu::always_inline]] friend constexpr Jet operator-(Jet a) {
     for (auto& x : a.c) x = -x;
     return a;
   }
-  friend constexpr Jet operator+(const Jet& a) { return a; }
-  friend constexpr Jet operator*(const Jet& a, const Jet& b) {
+  [[gnu::always_inline]] friend constexpr Jet operator+(const Jet& a) { return a; }
+  [[gnu::always_inline]] friend constexpr Jet operator*(const Jet& a, const Jet& b) {
     Jet r;
     for (std::size_t k = 0; k <= N; ++k) {
       T s = T(0);
@@ -67,7 +67,7 @@ struct Jet {
     return r;
   }
   // Division: r = a / b  <=>  r b = a, solved order by order. b.c[0] must be nonzero.
-  friend constexpr Jet operator/(const Jet& a, const Jet& b) {
+  [[gnu::always_inline]] friend constexpr Jet operator/(const Jet& a, const Jet& b) {
     Jet r;
     for (std::size_t k = 0; k <= N; ++k) {
       T s = a.c[k];
@@ -76,10 +76,27 @@ struct Jet {
     }
     return r;
   }
-  friend constexpr bool operator==(const Jet& a, const Jet& b) { return a.c == b.c; }
+  // With a constant: no promotion to a jet (a second-order jet product is 6 multiplications,
+  // a constant times a jet 3). Exact matches, so they win over the implicit conversion.
+  [[gnu::always_inline]] friend constexpr Jet operator*(Jet a, T b) {
+    for (auto& x : a.c) x *= b;
+    return a;
+  }
+  [[gnu::always_inline]] friend constexpr Jet operator*(T b, Jet a) { return a * b; }
+  [[gnu::always_inline]] friend constexpr Jet operator+(Jet a, T b) {
+    a.c[0] += b;
+    return a;
+  }
+  [[gnu::always_inline]] friend constexpr Jet operator+(T b, Jet a) { return a + b; }
+  [[gnu::always_inline]] friend constexpr Jet operator-(Jet a, T b) {
+    a.c[0] -= b;
+    return a;
+  }
+  [[gnu::always_inline]] friend constexpr Jet operator-(T b, const Jet& a) { return -a + b; }
+  [[gnu::always_inline]] friend constexpr bool operator==(const Jet& a, const Jet& b) { return a.c == b.c; }
   // Ordering compares values only (Eigen needs it for a few reductions).
-  friend constexpr bool operator<(const Jet& a, const Jet& b) { return a.c[0] < b.c[0]; }
-  friend constexpr bool operator>(const Jet& a, const Jet& b) { return a.c[0] > b.c[0]; }
+  [[gnu::always_inline]] friend constexpr bool operator<(const Jet& a, const Jet& b) { return a.c[0] < b.c[0]; }
+  [[gnu::always_inline]] friend constexpr bool operator>(const Jet& a, const Jet& b) { return a.c[0] > b.c[0]; }
 };
 
 // sin and cos together: with u(t) the argument, s' = cos(u) u' and c' = -sin(u) u', which in

@@ -3,6 +3,13 @@
 // every type is an Eigen fixed-size object whose storage is inline.
 #include <Eigen/Core>
 
+// For the few small functions on the hot path that GCC will not inline on jets by itself.
+#if defined(__GNUC__)
+#define FJ_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define FJ_ALWAYS_INLINE inline
+#endif
+
 namespace fj {
 
 template <class T, int N>

@@ -28,6 +28,18 @@ concept FlexibleJointModel = requires(const M m, const Vec<typename M::Scalar, M
   { m.regressor(q, q, q, q) } -> std::convertible_to<Mat<typename M::Scalar, M::kDof, M::kParams>>;
 };
 
+// C(q, dq) dq + G(q): the model's own `bias` when it has one (a serial chain: one Newton-Euler
+// pass instead of forming C column by column), else by C and G.
+template <FlexibleJointModel M>
+Vec<typename M::Scalar, M::kDof> bias_force(const M& model, const Vec<typename M::Scalar, M::kDof>& q,
+                                           const Vec<typename M::Scalar, M::kDof>& dq) {
+  if constexpr (requires { model.bias(q, dq); }) {
+    return model.bias(q, dq);
+  } else {
+    return model.coriolis(q, dq) * dq + model.gravity(q);
+  }
+}
+
 // W_l of the paper's (6): M(q) a + C(q, dq) v - G(q) = W_l theta. Since C(q, dq) 0 = 0 and
 // M(q) 0 = 0, Y(q, dq, 0, 0) theta = G(q), hence W_l = Y(q, dq, v, a) - 2 Y(q, dq, 0, 0).
 template <FlexibleJointModel M>

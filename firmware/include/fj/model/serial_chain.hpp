@@ -102,29 +102,32 @@ struct SerialChain {
 
   // ---- kinematics on any scalar ----
 
-  // The transform from link i-1 to link i at joint position qi.
+  // The transform from link i-1 to link i at joint position qi. The joint's constants stay in T
+  // (a constant times a jet is half a jet product).
   template <class S>
   spatial::Transform<S> joint_transform(int i, const S& qi) const {
     using std::cos;
     using std::sin;
     const ChainJoint<T>& j = joints[static_cast<std::size_t>(i)];
-    const spatial::Mat3<S> R0 = j.origin_R.template cast<S>();
-    const spatial::Vec3<S> u = j.axis.template cast<S>();
+    const spatial::Vec3<T>& u = j.axis;
     spatial::Transform<S> x;
-    x.p = j.origin_p_m.template cast<S>();
+    for (int r = 0; r < 3; ++r) x.p(r) = S(j.origin_p_m(r));
     if (j.kind == JointKind::kRevolute) {
       const S c = cos(qi);
       const S s = sin(qi);
-      const S one_c = S(T(1)) - c;
+      const S one_c = T(1) - c;
       spatial::Mat3<S> rot;
       // Rodrigues: c 1 + s u~ + (1 - c) u u^T.
-      rot << c + one_c * u(0) * u(0), one_c * u(0) * u(1) - s * u(2), one_c * u(0) * u(2) + s * u(1),  //
-          one_c * u(1) * u(0) + s * u(2), c + one_c * u(1) * u(1), one_c * u(1) * u(2) - s * u(0),       //
-          one_c * u(2) * u(0) - s * u(1), one_c * u(2) * u(1) + s * u(0), c + one_c * u(2) * u(2);
-      x.R = R0 * rot;
+      rot << c + one_c * (u(0) * u(0)), one_c * (u(0) * u(1)) - s * u(2), one_c * (u(0) * u(2)) + s * u(1),  //
+          one_c * (u(1) * u(0)) + s * u(2), c + one_c * (u(1) * u(1)), one_c * (u(1) * u(2)) - s * u(0),       //
+          one_c * (u(2) * u(0)) - s * u(1), one_c * (u(2) * u(1)) + s * u(0), c + one_c * (u(2) * u(2));
+      x.R = spatial::times(j.origin_R, rot);
     } else {
-      x.R = R0;
-      x.p += R0 * (u * qi);
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) x.R(r, c) = S(j.origin_R(r, c));
+      }
+      const spatial::Vec3<T> axis_in_parent = spatial::times(j.origin_R, u);
+      for (int r = 0; r < 3; ++r) x.p(r) += axis_in_parent(r) * qi;
     }
     return x;
   }
@@ -141,24 +144,25 @@ struct SerialChain {
   // ---- the model concept ----
 
   Matrix inertia(const Vector& q) const {
-    // Composite-rigid-body algorithm (Featherstone 2008, table 6.2) for a chain.
-    std::array<SquareMat<T, 6>, N> Ic;
+    // Composite-rigid-body algorithm (Featherstone 2008, table 6.2) for a chain, with the
+    // composite inertias carried as ten parameters (spatial::inertia_to_parent), not 6x6.
+    std::array<Vec<T, spatial::kBodyParams>, N> Ic;
     std::array<spatial::Transform<T>, N> X;
     for (int i = 0; i < N; ++i) {
       X[static_cast<std::size_t>(i)] = joint_transform<T>(i, q(i));
-      Ic[static_cast<std::size_t>(i)] = spatial_inertia(i);
+      Ic[static_cast<std::size_t>(i)] = link_params(i);
     }
     for (int i = N - 1; i > 0; --i) {
-      const SquareMat<T, 6> Xm = X[static_cast<std::size_t>(i)].motion_matrix();
-      Ic[static_cast<std::size_t>(i - 1)] += Xm.transpose() * Ic[static_cast<std::size_t>(i)] * Xm;
+      Ic[static_cast<std::size_t>(i - 1)] +=
+          spatial::inertia_to_parent(Ic[static_cast<std::size_t>(i)], X[static_cast<std::size_t>(i)]);
     }
     Matrix m;
     for (int i = 0; i < N; ++i) {
-      spatial::Vec6<T> F = Ic[static_cast<std::size_t>(i)] * motion_subspace<T>(i);
-      m(i, i) = motion_subspace<T>(i).dot(F);
+      spatial::Vec6<T> F = spatial::inertia_times<T>(Ic[static_cast<std::size_t>(i)], motion_subspace<T>(i));
+      m(i, i) = spatial::dot(motion_subspace<T>(i), F);
       for (int j = i; j > 0; --j) {
         F = X[static_cast<std::size_t>(j)].force_to_parent(F);
-        m(j - 1, i) = motion_subspace<T>(j - 1).dot(F);
+        m(j - 1, i) = spatial::dot(motion_subspace<T>(j - 1), F);
         m(i, j - 1) = m(j - 1, i);
       }
     }
@@ -198,29 +202,65 @@ struct SerialChain {
   template <class S>
   Vec<S, N> dynamics(const Vec<S, N>& q, const Vec<S, N>& dq, const Vec<S, N>& v, const Vec<S, N>& a,
                      bool with_gravity) const {
-    Motion<S> m = forward<S>(q, dq, v, a, with_gravity);
+    return regressor_times<S>(theta, q, dq, v, a, with_gravity ? T(1) : T(0));
+  }
+
+  // Y(q, dq, v, a) p with Y's gravity part scaled by gravity_scale, for any parameter vector p
+  // (the dynamics are linear in the inertial parameters): one Newton-Euler pass with p in place
+  // of theta, O(N), without forming the N x 10N regressor. gravity_scale is 1 for Y, 0 for
+  // M a + C v, -1 for the paper's W_l (M a + C v - g).
+  template <class S>
+  Vec<S, N> regressor_times(const Vec<T, kParams>& p, const Vec<S, N>& q, const Vec<S, N>& dq,
+                            const Vec<S, N>& v, const Vec<S, N>& a, T gravity_scale) const {
+    const Motion<S> m = forward<S>(q, dq, v, a, gravity_scale);
     Vec<S, N> tau;
     spatial::Vec6<S> f = spatial::Vec6<S>::Zero();
     for (int i = N - 1; i >= 0; --i) {
       const std::size_t k = static_cast<std::size_t>(i);
-      const auto pi = link_params(i);
+      const auto pi = p.template segment<spatial::kBodyParams>(spatial::kBodyParams * i);
       const spatial::Vec6<S> Iw = spatial::inertia_times<S>(pi, m.w[k]);
       const spatial::Vec6<S> Iv = spatial::inertia_times<S>(pi, m.v[k]);
-      const spatial::Vec6<S> sym = spatial::cross_force<S>(m.v[k], Iw) +
-                                   spatial::inertia_times<S>(pi, spatial::cross_motion<S>(m.v[k], m.w[k])) +
-                                   spatial::cross_force<S>(m.w[k], Iv);
-      f += spatial::inertia_times<S>(pi, m.alpha[k]) + S(T(0.5)) * sym;
-      tau(i) = motion_subspace<S>(i).dot(f);
+      const spatial::Vec6<S> Ivxw = spatial::inertia_times<S>(pi, spatial::cross_motion<S>(m.v[k], m.w[k]));
+      const spatial::Vec6<S> vxIw = spatial::cross_force<S>(m.v[k], Iw);
+      const spatial::Vec6<S> wxIv = spatial::cross_force<S>(m.w[k], Iv);
+      const spatial::Vec6<S> Ia = spatial::inertia_times<S>(pi, m.alpha[k]);
+      for (int r = 0; r < 6; ++r) f(r) += Ia(r) + T(0.5) * (vxIw(r) + Ivxw(r) + wxIv(r));
+      tau(i) = spatial::dot(motion_subspace<T>(i), f);
       f = m.X[k].force_to_parent(f);
     }
     return tau;
+  }
+
+  // Y(q, dq, v, a)^T s, gravity scaled as in regressor_times: O(N), the adjoint of that pass.
+  // Y's column for parameter c of link i is S_j^T X_{j<-i}^* (f_i's c-th column) for j <= i, so
+  // (Y^T s) of link i is d(u_i . f_i)/d pi_i with u_i = sum_{j<=i} X_{i<-j} S_j s_j, propagated
+  // outwards as u_i = X_i u_{i-1} + S_i s_i; and u . (v x* f) = -(v x u) . f turns the force
+  // cross products of f_i into motion cross products of u_i.
+  Vec<T, kParams> regressor_transpose_times(const Vector& q, const Vector& dq, const Vector& v,
+                                            const Vector& a, const Vector& s, T gravity_scale) const {
+    const Motion<T> m = forward<T>(q, dq, v, a, gravity_scale);
+    Vec<T, kParams> out;
+    spatial::Vec6<T> u = spatial::Vec6<T>::Zero();
+    for (int i = 0; i < N; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i);
+      u = m.X[k].motion_to_child(u) + motion_subspace<T>(i) * s(i);
+      const spatial::Vec6<T> vxw = spatial::cross_motion<T>(m.v[k], m.w[k]);
+      const spatial::Vec6<T> minus_vxu = -spatial::cross_motion<T>(m.v[k], u);
+      const spatial::Vec6<T> minus_wxu = -spatial::cross_motion<T>(m.w[k], u);
+      const Vec<T, spatial::kBodyParams> sym = spatial::inertia_gradient<T>(m.w[k], minus_vxu) +
+                                               spatial::inertia_gradient<T>(vxw, u) +
+                                               spatial::inertia_gradient<T>(m.v[k], minus_wxu);
+      out.template segment<spatial::kBodyParams>(spatial::kBodyParams * i) =
+          spatial::inertia_gradient<T>(m.alpha[k], u) + T(0.5) * sym;
+    }
+    return out;
   }
 
   // Y(q, dq, v, a) with M a + C(q, dq) v + g = Y theta (N x 10N, block-upper-triangular).
   template <class S>
   Mat<S, N, kParams> regressor(const Vec<S, N>& q, const Vec<S, N>& dq, const Vec<S, N>& v,
                                const Vec<S, N>& a) const {
-    Motion<S> m = forward<S>(q, dq, v, a, true);
+    Motion<S> m = forward<S>(q, dq, v, a, T(1));
     Mat<S, N, kParams> y = Mat<S, N, kParams>::Zero();
     for (int i = 0; i < N; ++i) {
       const std::size_t k = static_cast<std::size_t>(i);
@@ -255,39 +295,28 @@ struct SerialChain {
 
   template <class S>
   Motion<S> forward(const Vec<S, N>& q, const Vec<S, N>& dq, const Vec<S, N>& v, const Vec<S, N>& a,
-                    bool with_gravity) const {
+                    T gravity_scale) const {
     Motion<S> m;
     spatial::Vec6<S> v_prev = spatial::Vec6<S>::Zero();
     spatial::Vec6<S> w_prev = spatial::Vec6<S>::Zero();
     spatial::Vec6<S> alpha_prev = spatial::Vec6<S>::Zero();
-    if (with_gravity) {
-      for (int r = 0; r < 3; ++r) alpha_prev(3 + r) = S(-gravity_m_s2(r));
+    if (gravity_scale != T(0)) {
+      for (int r = 0; r < 3; ++r) alpha_prev(3 + r) = S(-gravity_scale * gravity_m_s2(r));
     }
     for (int i = 0; i < N; ++i) {
       const std::size_t k = static_cast<std::size_t>(i);
       m.X[k] = joint_transform<S>(i, q(i));
-      const spatial::Vec6<S> s = motion_subspace<S>(i);
-      const spatial::Vec6<S> s_dq = s * dq(i);
-      m.v[k] = m.X[k].motion_to_child(v_prev) + s_dq;
-      m.w[k] = m.X[k].motion_to_child(w_prev) + s * v(i);
-      m.alpha[k] = m.X[k].motion_to_child(alpha_prev) + s * a(i) + spatial::cross_motion<S>(m.w[k], s_dq);
+      const spatial::Vec6<T> s = motion_subspace<T>(i);
+      const spatial::Vec6<S> s_dq = spatial::scaled(s, dq(i));
+      m.v[k] = spatial::plus(m.X[k].motion_to_child(v_prev), s_dq);
+      m.w[k] = spatial::plus(m.X[k].motion_to_child(w_prev), spatial::scaled(s, v(i)));
+      m.alpha[k] = spatial::plus(spatial::plus(m.X[k].motion_to_child(alpha_prev), spatial::scaled(s, a(i))),
+                                 spatial::cross_motion<S>(m.w[k], s_dq));
       v_prev = m.v[k];
       w_prev = m.w[k];
       alpha_prev = m.alpha[k];
     }
     return m;
-  }
-
-  SquareMat<T, 6> spatial_inertia(int i) const {
-    const auto pi = link_params(i);
-    SquareMat<T, 6> I = SquareMat<T, 6>::Zero();
-    I.template topLeftCorner<3, 3>() << pi(4), pi(5), pi(6), pi(5), pi(7), pi(8), pi(6), pi(8), pi(9);
-    spatial::Mat3<T> h;
-    h << T(0), -pi(3), pi(2), pi(3), T(0), -pi(1), -pi(2), pi(1), T(0);
-    I.template topRightCorner<3, 3>() = h;
-    I.template bottomLeftCorner<3, 3>() = h.transpose();
-    I.template bottomRightCorner<3, 3>() = pi(0) * spatial::Mat3<T>::Identity();
-    return I;
   }
 };
 

@@ -15,12 +15,24 @@ add_executable(fj-chain-header src/fj_chain_header_main.cpp)
 target_link_libraries(fj-chain-header PRIVATE fj_robots CLI11::CLI11 fj_warnings)
 
 # The runner on serial chains: one translation unit per joint count, so they build in parallel.
+# FJ_SERIAL_CHAIN_DOFS picks the counts: all of 1..7 by default; host-asan, whose tests run only
+# the shipped 3- and 7-joint arms, builds those two (each count costs about 45 s of compile).
+set(FJ_SERIAL_CHAIN_DOFS "1;2;3;4;5;6;7" CACHE STRING "Joint counts (1 to 7) that fj-sim runs serial chains for")
 set(fj_chain_runners "")
-foreach(n RANGE 1 7)
+set(FJ_CHAIN_DECLS "")
+set(FJ_CHAIN_CASES "")
+foreach(n ${FJ_SERIAL_CHAIN_DOFS})
+  if(NOT n MATCHES "^[1-7]$")
+    message(FATAL_ERROR "FJ_SERIAL_CHAIN_DOFS: '${n}' is not a joint count of 1 to 7")
+  endif()
   set(FJ_CHAIN_DOF ${n})
   configure_file(src/runner_chain.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/runner_chain_${n}.cpp @ONLY)
   list(APPEND fj_chain_runners ${CMAKE_CURRENT_BINARY_DIR}/runner_chain_${n}.cpp)
+  string(APPEND FJ_CHAIN_DECLS "RunResult simulate_chain_${n}(const Scenario& sc, const ProgressFn& progress);\n")
+  string(APPEND FJ_CHAIN_CASES "    case ${n}:\n      return simulate_chain_${n}(sc, progress);\n")
 endforeach()
+string(REPLACE ";" ", " FJ_SERIAL_CHAIN_DOFS_TEXT "${FJ_SERIAL_CHAIN_DOFS}")
+configure_file(src/runner_chain_dispatch.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/runner_chain_dispatch.cpp @ONLY)
 add_library(fj_sim STATIC src/scenario.cpp src/scenario_model.cpp src/runner.cpp)
 target_include_directories(fj_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -28,7 +40,7 @@ target_link_libraries(fj_sim PUBLIC fj_core fj_robots yaml-cpp nlohmann_json::nl
 target_compile_definitions(fj_sim PRIVATE FJ_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
                                           FJ_ROBOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
 # Only the tools that run serial chains link these (fj/sim/serial_chains.hpp).
-add_library(fj_sim_chains STATIC src/runner_chain.cpp ${fj_chain_runners})
+add_library(fj_sim_chains STATIC ${CMAKE_CURRENT_BINARY_DIR}/runner_chain_dispatch.cpp ${fj_chain_runners})
 target_include_directories(fj_sim_chains PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fj_sim_chains PUBLIC fj_sim PRIVATE fj_warnings)
 

@@ -19,6 +19,11 @@ endfunction()
 function(fj_add_test name label)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  # One translation unit per test binary: its sources share GoogleTest's, Eigen's and the laws'
+  # instantiations, which then compile once (tests/baselines: 137 s of compile as eight units,
+  # 73 s as one, measured 2026-12-15). Helpers in the sources' anonymous namespaces must
+  # therefore have distinct names within a binary.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   target_link_libraries(${name} PRIVATE fj_core fj_test_support GTest::gtest_main fj_warnings ${ARG_LIBS})
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   fj_tier_needs(${label} ${name})

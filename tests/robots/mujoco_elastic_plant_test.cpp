@@ -21,7 +21,7 @@
 namespace fj::sim {
 namespace {
 
-const std::string kRobots = FJ_ROBOT_DIR;
+const std::string kElasticRobotDir = FJ_ROBOT_DIR;
 
 template <int N>
 std::string elastic_mjcf(const SerialChain<double, N>& c, double timestep_s) {
@@ -63,7 +63,7 @@ std::string elastic_mjcf(const SerialChain<double, N>& c, double timestep_s) {
 
 template <int N>
 void run_open_loop(const std::string& file) {
-  SerialChain<double, N> chain = make_chain<N>(load_urdf_chain(kRobots + "/" + file));
+  SerialChain<double, N> chain = make_chain<N>(load_urdf_chain(kElasticRobotDir + "/" + file));
   for (int i = 0; i < N; ++i) {
     chain.motor_inertia_kgm2(i) = 0.2 + 0.05 * i;  // reflected rotor inertia [kg m^2]
     chain.stiffness_Nm_per_rad(i) = 2000.0 - 150.0 * i;

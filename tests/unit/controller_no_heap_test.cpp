@@ -33,10 +33,10 @@ std::size_t allocations_in_steps(Controller& c, int steps) {
 
 template <class T>
 void check_two_link() {
-  using Arm = TwoLinkPlanarArm<T>;
-  const Arm arm = Arm::from_physical({});
-  NonadaptiveController<Arm> n(arm, paper_trajectory<T>(), {}, T(1e-3));
-  AdaptiveController<Arm> a(paper_trajectory<T>(), {}, {}, {}, T(1e-3));
+  using TwoLink = TwoLinkPlanarArm<T>;
+  const TwoLink arm = TwoLink::from_physical({});
+  NonadaptiveController<TwoLink> n(arm, paper_trajectory<T>(), {}, T(1e-3));
+  AdaptiveController<TwoLink> a(paper_trajectory<T>(), {}, {}, {}, T(1e-3));
   EXPECT_EQ((allocations_in_steps<decltype(n), 2>(n, 500)), 0u);
   EXPECT_EQ((allocations_in_steps<decltype(a), 2>(a, 500)), 0u);
 }
@@ -47,11 +47,11 @@ TEST(NoHeap, TwoLinkStepsInDoubleAndFloat) {
 }
 
 TEST(NoHeap, OneLinkStepsInDoubleAndFloat) {
-  using Arm = OneLinkArm<float>;
+  using OneLink = OneLinkArm<float>;
   DesiredTrajectory<float, 1> d;
   d.sinusoid.amplitude_rad << 0.5f;
-  NonadaptiveController<Arm> n(Arm::from_physical({}), d, {}, 1e-3f);
-  AdaptiveController<Arm> a(d, {}, {}, {}, 1e-3f);
+  NonadaptiveController<OneLink> n(OneLink::from_physical({}), d, {}, 1e-3f);
+  AdaptiveController<OneLink> a(d, {}, {}, {}, 1e-3f);
   EXPECT_EQ((allocations_in_steps<decltype(n), 1>(n, 200)), 0u);
   EXPECT_EQ((allocations_in_steps<decltype(a), 1>(a, 200)), 0u);
 }

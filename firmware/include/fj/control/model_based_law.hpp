@@ -1,0 +1,63 @@
+#pragma once
+// What the model-based laws with no state of their own share (rigid computed torque, motor PD
+// with gravity compensation, singular perturbation, feedback linearisation, passivity-based,
+// torque feedback): the model, reference, gains and period they are built from, the
+// configuration check they make once, the step contract of checked_step, and the accessors the
+// firmware loop and the runner read. A law derives from
+//   ModelBasedLaw<Law, Model, Gains, Evaluation>
+// and supplies `Evaluation evaluate(const Measurement&, T t_s) const`; step() calls it.
+// The paper's laws keep classes of their own: their k (and the adaptive law's estimates) make
+// step() and restart() different.
+#include "fj/config_status.hpp"
+#include "fj/control/checked_step.hpp"
+#include "fj/control/k_state.hpp"
+#include "fj/control/measurement.hpp"
+#include "fj/math/checks.hpp"
+#include "fj/model/flexible_joint_model.hpp"
+#include "fj/trajectory/desired_trajectory.hpp"
+
+namespace fj {
+
+template <class Law, FlexibleJointModel Model, class GainsT, class EvaluationT>
+class ModelBasedLaw {
+ public:
+  using T = typename Model::Scalar;
+  static constexpr int N = Model::kDof;
+  using Measurement = JointMeasurement<T, N>;
+  using Evaluation = EvaluationT;
+  using Gains = GainsT;
+
+  ConfigStatus config_status() const { return config_; }
+  // No state but the last evaluation, which restart forgets.
+  void restart() { last_ = {}; }
+
+  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
+    const Law& law = static_cast<const Law&>(*this);
+    return checked_step(
+        config_, y, t_s, [&law](const Measurement& m, T t) { return law.evaluate(m, t); }, last_);
+  }
+
+  const Evaluation& last() const { return last_; }
+  // No k state: the default status, for the firmware loop's telemetry.
+  const KStatus<T>& k_status() const { return k_status_; }
+  const Model& model() const { return model_; }
+  const Gains& gains() const { return gains_; }
+  T period_s() const { return period_s_; }
+
+ protected:
+  ModelBasedLaw(const Model& model, const DesiredTrajectory<T, N>& trajectory, const Gains& gains,
+                T period_s)
+      : model_(model), trajectory_(trajectory), gains_(gains), period_s_(period_s),
+        config_(first_error({check_finite_positive(period_s, "control.period_s"), check_model(model),
+                             trajectory.validate(), gains.validate()})) {}
+
+  Model model_;
+  DesiredTrajectory<T, N> trajectory_;
+  Gains gains_;
+  T period_s_;
+  ConfigStatus config_;
+  KStatus<T> k_status_{};
+  Evaluation last_{};
+};
+
+}  // namespace fj

@@ -15,7 +15,7 @@
 #include <algorithm>
 
 #include "fj/config_status.hpp"
-#include "fj/control/checked_step.hpp"
+#include "fj/control/model_based_law.hpp"
 #include "fj/control/gravity_gradient_bound.hpp"
 #include "fj/control/k_state.hpp"
 #include "fj/control/measurement.hpp"
@@ -65,19 +65,24 @@ struct MotorPdEvaluation {
 };
 
 template <FlexibleJointModel Model>
-class MotorPdGravityController {
+class MotorPdGravityController
+    : public ModelBasedLaw<MotorPdGravityController<Model>, Model,
+                           MotorPdGains<typename Model::Scalar, Model::kDof>,
+                           MotorPdEvaluation<typename Model::Scalar, Model::kDof>> {
+  using Base = ModelBasedLaw<MotorPdGravityController<Model>, Model,
+                             MotorPdGains<typename Model::Scalar, Model::kDof>,
+                             MotorPdEvaluation<typename Model::Scalar, Model::kDof>>;
+
  public:
-  using T = typename Model::Scalar;
-  static constexpr int N = Model::kDof;
-  using Measurement = JointMeasurement<T, N>;
-  using Evaluation = MotorPdEvaluation<T, N>;
-  using Gains = MotorPdGains<T, N>;
+  using typename Base::Evaluation;
+  using typename Base::Gains;
+  using typename Base::Measurement;
+  using typename Base::T;
+  using Base::N;
 
   MotorPdGravityController(const Model& model, const DesiredTrajectory<T, N>& trajectory,
                            const Gains& gains, T period_s)
-      : model_(model), trajectory_(trajectory), gains_(gains), period_s_(period_s) {
-    config_ = first_error({check_finite_positive(period_s, "control.period_s"), check_model(model),
-                           trajectory.validate(), gains.validate()});
+      : Base(model, trajectory, gains, period_s) {
     if (config_.ok()) {
       alpha_ = gains.gravity_gradient_bound_Nm_per_rad;
       if constexpr (requires { gravity_gradient_bound(model); })
@@ -86,9 +91,6 @@ class MotorPdGravityController {
         config_ = {ConfigError::kOutOfRange, "gains.Kp"};
     }
   }
-
-  ConfigStatus config_status() const { return config_; }
-  void restart() { last_ = {}; }
 
   Evaluation evaluate(const Measurement& y, T t_s) const {
     Evaluation e;
@@ -99,28 +101,15 @@ class MotorPdGravityController {
     return e;
   }
 
-  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
-    return checked_step(
-        config_, y, t_s, [this](const Measurement& m, T t) { return evaluate(m, t); }, last_);
-  }
-
   // alpha used in Tomei's condition [N m/rad].
   T gravity_gradient_bound_Nm_per_rad() const { return alpha_; }
-  const Evaluation& last() const { return last_; }
-  const KStatus<T>& k_status() const { return k_status_; }
-  const Model& model() const { return model_; }
-  const Gains& gains() const { return gains_; }
-  T period_s() const { return period_s_; }
 
  private:
-  Model model_;
-  DesiredTrajectory<T, N> trajectory_;
-  Gains gains_;
-  T period_s_;
+  using Base::config_;
+  using Base::gains_;
+  using Base::model_;
+  using Base::trajectory_;
   T alpha_ = T(0);
-  ConfigStatus config_{};
-  KStatus<T> k_status_{};
-  Evaluation last_{};
 };
 
 }  // namespace fj

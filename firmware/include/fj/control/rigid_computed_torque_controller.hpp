@@ -7,7 +7,7 @@
 // treats the arm as rigid with no rotor inertia: the spring and J are both ignored. (The rigid
 // law with the total inertia M + J is the slow part of SingularPerturbationController.)
 #include "fj/config_status.hpp"
-#include "fj/control/checked_step.hpp"
+#include "fj/control/model_based_law.hpp"
 #include "fj/control/computed_torque_gains.hpp"
 #include "fj/control/k_state.hpp"
 #include "fj/control/measurement.hpp"
@@ -27,24 +27,24 @@ struct RigidComputedTorqueEvaluation {
 };
 
 template <FlexibleJointModel Model>
-class RigidComputedTorqueController {
+class RigidComputedTorqueController
+    : public ModelBasedLaw<RigidComputedTorqueController<Model>, Model,
+                           ComputedTorqueGains<typename Model::Scalar, Model::kDof>,
+                           RigidComputedTorqueEvaluation<typename Model::Scalar, Model::kDof>> {
+  using Base = ModelBasedLaw<RigidComputedTorqueController<Model>, Model,
+                             ComputedTorqueGains<typename Model::Scalar, Model::kDof>,
+                             RigidComputedTorqueEvaluation<typename Model::Scalar, Model::kDof>>;
+
  public:
-  using T = typename Model::Scalar;
-  static constexpr int N = Model::kDof;
-  using Measurement = JointMeasurement<T, N>;
-  using Evaluation = RigidComputedTorqueEvaluation<T, N>;
-  using Gains = ComputedTorqueGains<T, N>;
+  using typename Base::Evaluation;
+  using typename Base::Gains;
+  using typename Base::Measurement;
+  using typename Base::T;
+  using Base::N;
 
   RigidComputedTorqueController(const Model& model, const DesiredTrajectory<T, N>& trajectory,
                                 const Gains& gains, T period_s)
-      : model_(model), trajectory_(trajectory), gains_(gains), period_s_(period_s) {
-    config_ = first_error({check_finite_positive(period_s, "control.period_s"), check_model(model),
-                           trajectory.validate(), gains.validate()});
-  }
-
-  ConfigStatus config_status() const { return config_; }
-  // Stateless law: restart only forgets the last evaluation.
-  void restart() { last_ = {}; }
+      : Base(model, trajectory, gains, period_s) {}
 
   Evaluation evaluate(const Measurement& y, T t_s) const {
     Evaluation e;
@@ -56,26 +56,10 @@ class RigidComputedTorqueController {
     return e;
   }
 
-  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
-    return checked_step(
-        config_, y, t_s, [this](const Measurement& m, T t) { return evaluate(m, t); }, last_);
-  }
-
-  const Evaluation& last() const { return last_; }
-  // No k state: the default status, for the firmware loop's telemetry.
-  const KStatus<T>& k_status() const { return k_status_; }
-  const Model& model() const { return model_; }
-  const Gains& gains() const { return gains_; }
-  T period_s() const { return period_s_; }
-
  private:
-  Model model_;
-  DesiredTrajectory<T, N> trajectory_;
-  Gains gains_;
-  T period_s_;
-  ConfigStatus config_{};
-  KStatus<T> k_status_{};
-  Evaluation last_{};
+  using Base::gains_;
+  using Base::model_;
+  using Base::trajectory_;
 };
 
 }  // namespace fj

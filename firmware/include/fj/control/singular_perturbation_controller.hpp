@@ -10,7 +10,7 @@
 // not zero. The fast damping ratio is about K_f / (2 J w_f). K_f = 0 is allowed
 // (it is then the rigid law with M + J), which is how the fast term's effect is measured.
 #include "fj/config_status.hpp"
-#include "fj/control/checked_step.hpp"
+#include "fj/control/model_based_law.hpp"
 #include "fj/control/k_state.hpp"
 #include "fj/control/measurement.hpp"
 #include "fj/math/checks.hpp"
@@ -47,23 +47,24 @@ struct SingularPerturbationEvaluation {
 };
 
 template <FlexibleJointModel Model>
-class SingularPerturbationController {
+class SingularPerturbationController
+    : public ModelBasedLaw<SingularPerturbationController<Model>, Model,
+                           SingularPerturbationGains<typename Model::Scalar, Model::kDof>,
+                           SingularPerturbationEvaluation<typename Model::Scalar, Model::kDof>> {
+  using Base = ModelBasedLaw<SingularPerturbationController<Model>, Model,
+                             SingularPerturbationGains<typename Model::Scalar, Model::kDof>,
+                             SingularPerturbationEvaluation<typename Model::Scalar, Model::kDof>>;
+
  public:
-  using T = typename Model::Scalar;
-  static constexpr int N = Model::kDof;
-  using Measurement = JointMeasurement<T, N>;
-  using Evaluation = SingularPerturbationEvaluation<T, N>;
-  using Gains = SingularPerturbationGains<T, N>;
+  using typename Base::Evaluation;
+  using typename Base::Gains;
+  using typename Base::Measurement;
+  using typename Base::T;
+  using Base::N;
 
   SingularPerturbationController(const Model& model, const DesiredTrajectory<T, N>& trajectory,
                                  const Gains& gains, T period_s)
-      : model_(model), trajectory_(trajectory), gains_(gains), period_s_(period_s) {
-    config_ = first_error({check_finite_positive(period_s, "control.period_s"), check_model(model),
-                           trajectory.validate(), gains.validate()});
-  }
-
-  ConfigStatus config_status() const { return config_; }
-  void restart() { last_ = {}; }
+      : Base(model, trajectory, gains, period_s) {}
 
   Evaluation evaluate(const Measurement& y, T t_s) const {
     Evaluation e;
@@ -79,25 +80,10 @@ class SingularPerturbationController {
     return e;
   }
 
-  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
-    return checked_step(
-        config_, y, t_s, [this](const Measurement& m, T t) { return evaluate(m, t); }, last_);
-  }
-
-  const Evaluation& last() const { return last_; }
-  const KStatus<T>& k_status() const { return k_status_; }
-  const Model& model() const { return model_; }
-  const Gains& gains() const { return gains_; }
-  T period_s() const { return period_s_; }
-
  private:
-  Model model_;
-  DesiredTrajectory<T, N> trajectory_;
-  Gains gains_;
-  T period_s_;
-  ConfigStatus config_{};
-  KStatus<T> k_status_{};
-  Evaluation last_{};
+  using Base::gains_;
+  using Base::model_;
+  using Base::trajectory_;
 };
 
 }  // namespace fj

@@ -1,12 +1,9 @@
 // Controller step() cost: both laws, float and double, 1-link and 2-link (issue 6, item 1).
-// Method: one step per iteration at t = i * period (the trajectory sample is part of step()),
-// with a fixed measurement 0.05 rad off the trajectory's start; the measurement is not fed back
-// (no plant in the loop), so the law's arithmetic is what is timed. Counters: heap allocations
-// per call (must be 0) and the fraction of steps that returned a fault (a faulted step skips the
-// law; expected 0, reported so a cheap fault path cannot pass for a fast law).
+// Method: law_steps.hpp's loop (the trajectory sample is part of step()), with a fixed
+// measurement 0.05 rad off the trajectory's start.
 #include <benchmark/benchmark.h>
 
-#include "alloc_counter.hpp"
+#include "law_steps.hpp"
 #include "fj/control/adaptive_controller.hpp"
 #include "fj/control/nonadaptive_controller.hpp"
 #include "fj/model/one_link_arm.hpp"
@@ -79,19 +76,7 @@ void run_steps(benchmark::State& state, Make make) {
   JointMeasurement<T, N> y;
   y.ql_rad = c.evaluate(y, T(0)).desired.q_rad + Vec<T, N>::Constant(T(0.05));
   y.qm_rad = y.ql_rad + Vec<T, N>::Constant(T(0.01));
-  std::size_t i = 0;
-  std::size_t faults = 0;
-  fj::test::NoHeapScope heap;
-  for (auto _ : state) {
-    const T t_s = static_cast<T>(static_cast<double>(i) * kPeriod_s);
-    const auto cmd = c.step(y, t_s);
-    benchmark::DoNotOptimize(cmd);
-    faults += cmd.fault == StepFault::kNone ? 0u : 1u;
-    ++i;
-  }
-  report_allocations(state, "allocs_per_call", heap.allocations());
-  state.counters["fault_fraction"] =
-      benchmark::Counter(static_cast<double>(faults), benchmark::Counter::kAvgIterations);
+  time_law_steps(state, c, y, kPeriod_s);
 }
 
 template <class Model>

@@ -1,11 +1,13 @@
 // Plant cost (host side, double): the derivative x' = f(x, tau) and one classic RK4 step (four
-// derivatives), 1-link and 2-link (issue 6, item 1). Method: the step benchmark integrates the
+// derivatives), 1-link and 2-link (issue 6, item 1), and the serial chains of 2, 3 and 7 joints
+// (issue 12, item 7). Method: the step benchmark integrates the
 // unforced arm from a displaced state (h = 0.1 ms, the scenarios' plant step), so the state
 // moves and the inertia solve sees changing matrices; the derivative benchmark evaluates at that
 // same initial state. Counter: heap allocations per call (must be 0).
 #include <benchmark/benchmark.h>
 
 #include "alloc_counter.hpp"
+#include "chain_cases.hpp"
 #include "fj/model/one_link_arm.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
 #include "fj/sim/plant.hpp"
@@ -21,6 +23,13 @@ template <>
 TwoLinkPlanarArm<double> model() { return TwoLinkPlanarArm<double>::from_physical(TwoLinkPhysicalParams<double>()); }
 template <>
 OneLinkArm<double> model() { return OneLinkArm<double>::from_physical(OneLinkPhysicalParams<double>()); }
+// Serial chains from chain_cases.hpp: the paper's arm as a chain (2), three_joint (3), iiwa14 (7).
+template <>
+SerialChain<double, 2> model() { return test::elastic_arm<double, 2>(); }
+template <>
+SerialChain<double, 3> model() { return test::elastic_arm<double, 3>(); }
+template <>
+SerialChain<double, 7> model() { return test::elastic_arm<double, 7>(); }
 
 template <class Model>
 sim::Plant<Model> make_plant() {
@@ -68,6 +77,12 @@ BENCHMARK(BM_PlantDerivative<OneLinkArm<double>>);
 BENCHMARK(BM_PlantDerivative<TwoLinkPlanarArm<double>>);
 BENCHMARK(BM_PlantRk4Step<OneLinkArm<double>>);
 BENCHMARK(BM_PlantRk4Step<TwoLinkPlanarArm<double>>);
+BENCHMARK(BM_PlantDerivative<SerialChain<double, 2>>);
+BENCHMARK(BM_PlantDerivative<SerialChain<double, 3>>);
+BENCHMARK(BM_PlantDerivative<SerialChain<double, 7>>);
+BENCHMARK(BM_PlantRk4Step<SerialChain<double, 2>>);
+BENCHMARK(BM_PlantRk4Step<SerialChain<double, 3>>);
+BENCHMARK(BM_PlantRk4Step<SerialChain<double, 7>>);
 
 }  // namespace
 }  // namespace fj::bench

@@ -1,6 +1,9 @@
 // Jets give exact derivatives; W_d, W_d', W_d'' from jets agree with finite differences of W_d
-// along the trajectory, and so do (W_d theta)' and (W_d theta)''.
+// along the trajectory, and so do (W_d theta)' and (W_d theta)''. A constant operand gives what
+// the same constant promoted to a jet gives.
 #include <gtest/gtest.h>
+
+#include <type_traits>
 
 #include "fj/control/desired_regressor.hpp"
 #include "fj/model/one_link_arm.hpp"
@@ -21,6 +24,26 @@ TEST(Jet, ProductSinCosAndDivisionHaveExactDerivatives) {
   EXPECT_NEAR(y.derivative(0), f(t), 1e-15);
   EXPECT_NEAR(y.derivative(1), (f(t + h) - f(t - h)) / (2 * h), 1e-8);
   EXPECT_NEAR(y.derivative(2), (f(t + h) - 2 * f(t) + f(t - h)) / (h * h), 1e-5);
+}
+
+// The constant-operand operators equal the same operation with the constant promoted to a jet
+// (whose higher coefficients are zero), coefficient for coefficient, and are the ones chosen.
+TEST(Jet, ConstantOperandsEqualPromotedConstants) {
+  using J = Jet<double, 2>;
+  const J x = J::from_derivatives(0.7, -1.3, 2.9);
+  const double k = -2.25;
+  EXPECT_EQ(x * k, x * J(k));
+  EXPECT_EQ(k * x, J(k) * x);
+  EXPECT_EQ(x + k, x + J(k));
+  EXPECT_EQ(k + x, J(k) + x);
+  EXPECT_EQ(x - k, x - J(k));
+  EXPECT_EQ(k - x, J(k) - x);
+  static_assert(std::is_same_v<decltype(x * k), J> && std::is_same_v<decltype(k - x), J>);
+  using F = Jet<float, 1>;
+  F y;
+  y.c = {1.5f, -0.25f};
+  EXPECT_EQ(y * 3.0f, y * F(3.0f));
+  EXPECT_EQ(2.0f - y, F(2.0f) - y);
 }
 
 template <class Model>

@@ -36,7 +36,7 @@ configure_file(src/runner_chain_dispatch.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/runn
 add_library(fj_sim STATIC src/scenario.cpp src/scenario_model.cpp src/runner.cpp)
 target_include_directories(fj_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(fj_sim PUBLIC fj_core fj_robots yaml-cpp nlohmann_json::nlohmann_json PRIVATE fj_warnings)
+target_link_libraries(fj_sim PUBLIC fj_core fj_odrive fj_cia402 fj_robots yaml-cpp nlohmann_json::nlohmann_json PRIVATE fj_warnings)
 target_compile_definitions(fj_sim PRIVATE FJ_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
                                           FJ_ROBOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
 # Only the tools that run serial chains link these (fj/sim/serial_chains.hpp).
@@ -47,7 +47,7 @@ target_link_libraries(fj_sim_chains PUBLIC fj_sim PRIVATE fj_warnings)
 add_executable(fj-sim src/fj_sim_main.cpp)
 target_link_libraries(fj-sim PRIVATE fj_sim fj_sim_chains CLI11::CLI11 fj_warnings)
 # Simulated hardware (issue 3, item 4): CAN bus, drives, link encoders, the lockstep rig.
-target_sources(fj_sim PRIVATE src/sim_can_bus.cpp src/sim_drive.cpp src/sim_link_encoder.cpp
+target_sources(fj_sim PRIVATE src/sim_can_bus.cpp src/sim_drive.cpp src/sim_cia402_drive.cpp src/sim_link_encoder.cpp
                               src/hardware_rig.cpp)
 # Hardware in the loop on SocketCAN (issue 4, items 2, 3 and 6): fj-controller, fj-plant, fj-replay.
 if(TARGET fj_socketcan)

@@ -24,7 +24,7 @@ function(fj_add_test name label)
   # 73 s as one, measured 2026-12-15). Helpers in the sources' anonymous namespaces must
   # therefore have distinct names within a binary.
   set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
-  target_link_libraries(${name} PRIVATE fj_core fj_test_support GTest::gtest_main fj_warnings ${ARG_LIBS})
+  target_link_libraries(${name} PRIVATE fj_core fj_odrive fj_test_support GTest::gtest_main fj_warnings ${ARG_LIBS})
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   fj_tier_needs(${label} ${name})
 endfunction()

@@ -25,7 +25,7 @@
 
 #include "fj/hal/socketcan/socket_can_bus.hpp"
 #include "fj/loop/firmware_loop.hpp"
-#include "fj/protocol/odrive_cansimple.hpp"
+#include "fj/protocol/odrive_drive_bus.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/hil/controller_filters.hpp"
 #include "fj/sim/hil/lockstep.hpp"
@@ -92,7 +92,8 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   LockstepCanBus stepped(socket);
   fj::hal::CanBus& bus = lockstep ? static_cast<fj::hal::CanBus&>(stepped) : socket;
 
-  fj::FirmwareLoop<Controller> loop(cfg.loop, ctrl, bus);
+  fj::protocol::odrive::OdriveDriveBus<N> drives(cfg.loop.bus.drive_node_ids);
+  fj::FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, bus);
   if (!loop.config_status().ok())
     throw fj::sim::ScenarioError(sc.name + ": " + loop.config_status().field + ": " +
                                  describe(loop.config_status().error));

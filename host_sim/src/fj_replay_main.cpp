@@ -16,7 +16,7 @@
 #include <string>
 
 #include "fj/loop/firmware_loop.hpp"
-#include "fj/protocol/odrive_cansimple.hpp"
+#include "fj/protocol/odrive_drive_bus.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/hil/candump_log.hpp"
 #include "fj/sim/hil/measured_trace.hpp"
@@ -68,7 +68,8 @@ int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   const auto recover_ticks = static_cast<fj::Tick>(std::llround(o.auto_recover_s / sc.period_s));
 
   ReplayBus bus(fed, origin_us);
-  fj::FirmwareLoop<Controller> loop(cfg.loop, ctrl, bus);
+  fj::protocol::odrive::OdriveDriveBus<N> drives(cfg.loop.bus.drive_node_ids);
+  fj::FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, bus);
   MeasuredTrace<Controller> trace(ticks + 1);
   bool have_run = false, diverged = false;
   fj::Tick first_run = 0, fault_since = 0;

@@ -295,7 +295,8 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
                   "link_velocity", "motor_velocity", "estimator_bandwidth_rad_s", "bus_bitrate_bps",
                   "bus_latency_us", "bus_latency_jitter_us", "bus_drop_probability", "seed",
                   "watchdog_timeout_us", "loop_torque_limit_Nm", "loop_torque_slew_Nm_per_s",
-                  "stale_after_s", "heartbeat_timeout_s", "max_deflection_rad"});
+                  "stale_after_s", "heartbeat_timeout_s", "max_deflection_rad", "drive_protocol",
+                  "cia402_rated_torque_mNm", "cia402_counts_per_rev"});
     auto& h = s.hardware;
     h.gear_ratio = r.vector(hw, hp, "gear_ratio", dof, false);
     h.link_encoder_counts_per_rev = r.vector(hw, hp, "link_encoder_counts_per_rev", dof, false);
@@ -316,6 +317,14 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     h.bus_drop_probability = r.number(hw, hp, "bus_drop_probability", 0.0);
     h.seed = r.number(hw, hp, "seed", h.seed);
     h.watchdog_timeout_us = r.number(hw, hp, "watchdog_timeout_us", 0.0);
+    h.drive_protocol = r.text(hw, hp, "drive_protocol", std::string("odrive"));
+    if (h.drive_protocol != "odrive" && h.drive_protocol != "cia402")
+      r.fail("hardware.drive_protocol", "must be 'odrive' or 'cia402'");
+    h.cia402_rated_torque_mNm = r.number(hw, hp, "cia402_rated_torque_mNm", h.cia402_rated_torque_mNm);
+    h.cia402_counts_per_rev = r.number(hw, hp, "cia402_counts_per_rev", h.cia402_counts_per_rev);
+    for (double v : {h.cia402_rated_torque_mNm, h.cia402_counts_per_rev})
+      if (!(v >= 1 && v <= 4294967295.0) || std::floor(v) != v)
+        r.fail("hardware.cia402_rated_torque_mNm", "CiA 402 scalings must be integers in [1, 2^32)");
     h.loop_torque_slew_Nm_per_s = r.number(hw, hp, "loop_torque_slew_Nm_per_s", h.loop_torque_slew_Nm_per_s);
     h.stale_after_s = r.number(hw, hp, "stale_after_s", h.stale_after_s);
     h.heartbeat_timeout_s = r.number(hw, hp, "heartbeat_timeout_s", h.heartbeat_timeout_s);
@@ -432,6 +441,9 @@ nlohmann::json to_json(const Scenario& s) {
              {"bus_drop_probability", h.bus_drop_probability},
              {"seed", h.seed},
              {"watchdog_timeout_us", h.watchdog_timeout_us},
+             {"drive_protocol", h.drive_protocol},
+             {"cia402_rated_torque_mNm", h.cia402_rated_torque_mNm},
+             {"cia402_counts_per_rev", h.cia402_counts_per_rev},
              {"loop_torque_slew_Nm_per_s", h.loop_torque_slew_Nm_per_s},
              {"stale_after_s", h.stale_after_s},
              {"heartbeat_timeout_s", h.heartbeat_timeout_s}};

@@ -71,7 +71,8 @@ void run_ticks_alone(benchmark::State& state, const sim::Scenario& sc, Controlle
   StagingCanBus mailbox(bus.attach("firmware"));
   sim::HardwareRig<Arm> rig(bus, sim::Plant<Arm>(truth, sim::build_plant_options<2>(sc.plant)),
                             sim::build_initial_state<2>(sc.initial), cfg.rig);
-  FirmwareLoop<Controller> loop(cfg.loop, ctrl, mailbox);
+  protocol::odrive::OdriveDriveBus<N> drives(cfg.loop.bus.drive_node_ids);
+  FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, mailbox);
   // Boot as FirmwarePath does: against the braked rig until the loop enters Run.
   rig.set_brake(true);
   Tick k = 0;

@@ -10,6 +10,7 @@
 #include "fj/control/nonadaptive_controller.hpp"
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
+#include "fj/protocol/odrive_drive_bus.hpp"
 
 namespace fj {
 namespace {
@@ -17,6 +18,8 @@ namespace {
 namespace od = protocol::odrive;
 using Arm = TwoLinkPlanarArm<double>;
 using Ctrl = NonadaptiveController<Arm>;
+using Drives = od::OdriveDriveBus<2>;
+using Loop = FirmwareLoop<Ctrl, Drives>;
 
 LoopOptions<double, 2> options() {
   LoopOptions<double, 2> o;
@@ -44,7 +47,8 @@ struct Harness {
   test::FakeBus bus;
   LoopOptions<double, 2> opt;
   Ctrl ctrl = make_controller();
-  FirmwareLoop<Ctrl> loop{opt, ctrl, bus};
+  Drives drives{opt.bus.drive_node_ids};
+  Loop loop{opt, ctrl, drives, bus};
   std::array<od::AxisState, 2> axis_state{od::AxisState::kIdle, od::AxisState::kIdle};
   std::array<std::uint32_t, 2> axis_error{0, 0};
   std::uint8_t seq = 0;
@@ -298,7 +302,8 @@ TEST(FirmwareLoop, TorqueIsSaturatedAndSlewLimited) {
   Harness h;
   h.opt.torque_limit_Nm << 0.5, 0.5;
   h.opt.torque_slew_Nm_per_s << 100, 100;  // 0.1 N m per tick
-  FirmwareLoop<Ctrl> loop(h.opt, h.ctrl, h.bus);
+  Drives drives(h.opt.bus.drive_node_ids);
+  Loop loop(h.opt, h.ctrl, drives, h.bus);
   // Drive the second loop by hand with the same harness feedback.
   for (int i = 0; i < 100 && loop.state() != LoopState::kRun; ++i) {
     h.publish();
@@ -420,7 +425,8 @@ TEST(FirmwareLoop, DeflectionLimitMustBePositive) {
 TEST(FirmwareLoop, InvalidOptionsNeverLeaveBoot) {
   Harness h;
   h.opt.period_s = -1;
-  FirmwareLoop<Ctrl> loop(h.opt, h.ctrl, h.bus);
+  Drives drives(h.opt.bus.drive_node_ids);
+  Loop loop(h.opt, h.ctrl, drives, h.bus);
   EXPECT_FALSE(loop.config_status().ok());
   for (int i = 0; i < 10; ++i) {
     h.publish();
@@ -429,6 +435,20 @@ TEST(FirmwareLoop, InvalidOptionsNeverLeaveBoot) {
     EXPECT_EQ(h.bus.sent_count(), 0u);
   }
   EXPECT_EQ(loop.latched_fault(), Fault::kInvalidConfig);
+}
+
+// The drives' protocol checks its node ids, and the link encoders' ids must be free of it.
+TEST(FirmwareLoop, DriveNodeIdsAreCheckedByTheDriveProtocol) {
+  Harness h;
+  h.opt.bus.drive_node_ids = {0x00, 0x20};  // 0x20 is beyond CANSimple drives' 0x00..0x1F
+  Drives drives(h.opt.bus.drive_node_ids);
+  Loop loop(h.opt, h.ctrl, drives, h.bus);
+  EXPECT_STREQ(loop.config_status().field, "bus.drive_node_ids");
+  h.opt.bus.drive_node_ids = {0x01, 0x01};
+  Drives twice(h.opt.bus.drive_node_ids);
+  Loop loop2(h.opt, h.ctrl, twice, h.bus);
+  EXPECT_FALSE(loop2.config_status().ok());
+  EXPECT_TRUE(h.loop.config_status().ok());
 }
 
 TEST(FirmwareLoop, TickDoesNotTouchTheHeap) {

@@ -10,7 +10,7 @@ SupervisorInputs healthy(Tick now, bool closed_loop = true) {
   SupervisorInputs in;
   in.now = now;
   in.all_heartbeats_fresh = true;
-  in.all_drives_closed_loop = closed_loop;
+  in.all_drives_enabled = closed_loop;
   in.feedback_fresh = true;
   return in;
 }
@@ -146,7 +146,7 @@ INSTANTIATE_TEST_SUITE_P(
                   Fault::kDriveHeartbeatLost, LoopState::kFault},
         FaultCase{"DriveError", [](SupervisorInputs& i) { i.any_drive_error = true; },
                   Fault::kDriveReportsError, LoopState::kFault},
-        FaultCase{"DriveLeftClosedLoop", [](SupervisorInputs& i) { i.all_drives_closed_loop = false; },
+        FaultCase{"DriveLeftClosedLoop", [](SupervisorInputs& i) { i.all_drives_enabled = false; },
                   Fault::kDriveLeftClosedLoop, LoopState::kFault},
         FaultCase{"BusOff", [](SupervisorInputs& i) { i.bus_off = true; }, Fault::kBusOff,
                   LoopState::kFault}),

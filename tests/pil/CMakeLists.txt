@@ -50,7 +50,7 @@ function(fj_add_target_image name)
   cmake_parse_arguments(A "" "MAIN_STACK_BYTES;STACK_WARN_BYTES" "SOURCES;DEFINES" ${ARGN})
   add_executable(${name} ${A_SOURCES})
   set_target_properties(${name} PROPERTIES SUFFIX .elf)
-  target_link_libraries(${name} PRIVATE fj_board_qemu_mps2 fj_core fj_warnings)
+  target_link_libraries(${name} PRIVATE fj_board_qemu_mps2 fj_core fj_odrive fj_cia402 fj_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${gen_dir}
                              ${PROJECT_SOURCE_DIR}/host_sim/include ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE ${A_DEFINES})
@@ -79,7 +79,8 @@ foreach(n 1 2)
   set(common_defs FJ_PIL_SCALAR=${FJ_PIL_SCALAR} FJ_PIL_SCENARIO=kPaperCase${n})
   # The simulated hardware is the host simulator's own code (heap- and exception-free).
   fj_add_target_image(fj-pil-${scenario} SOURCES src/pil_main.cpp
-    ${PROJECT_SOURCE_DIR}/host_sim/src/sim_drive.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/sim_link_encoder.cpp
+    ${PROJECT_SOURCE_DIR}/host_sim/src/sim_drive.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/sim_cia402_drive.cpp
+    ${PROJECT_SOURCE_DIR}/host_sim/src/sim_link_encoder.cpp
     MAIN_STACK_BYTES 8192
     STACK_WARN_BYTES 2048
     DEFINES ${common_defs} FJ_PIL_DURATION_S=${FJ_PIL_DURATION_S} FJ_PIL_TRACE_TICKS=${FJ_PIL_TRACE_TICKS})

@@ -13,12 +13,12 @@ fj_add_test(fj_hal_types unit SOURCES hal_types_test.cpp)
 
 # Every protocol and HAL header must build as firmware builds it: no exceptions, no RTTI.
 add_library(fj_protocol_firmware_flags OBJECT firmware_flags_check.cpp)
-target_link_libraries(fj_protocol_firmware_flags PRIVATE fj_core fj_warnings)
+target_link_libraries(fj_protocol_firmware_flags PRIVATE fj_core fj_odrive fj_cia402 fj_warnings)
 target_compile_options(fj_protocol_firmware_flags PRIVATE -fno-exceptions -fno-rtti)
 
 # Writes frames made by the C++ encoders as a candump log plus the values they carry.
 add_executable(fj_protocol_dbc_dump dbc_frame_dump.cpp)
-target_link_libraries(fj_protocol_dbc_dump PRIVATE fj_core fj_warnings)
+target_link_libraries(fj_protocol_dbc_dump PRIVATE fj_core fj_odrive fj_warnings)
 fj_tier_needs(unit fj_protocol_dbc_dump fj_protocol_firmware_flags)
 
 add_test(NAME protocol_dbc_crosscheck
@@ -27,6 +27,17 @@ add_test(NAME protocol_dbc_crosscheck
           --dbc ${FJ_CAN_DOCS}/flexjoint.dbc
           --workdir ${CMAKE_CURRENT_BINARY_DIR}/dbc_crosscheck)
 set_tests_properties(protocol_dbc_crosscheck PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# The same cross-check for the CANopen bus of CiA 402 drives (docs/can/cia402.dbc).
+add_executable(fj_protocol_cia402_dbc_dump cia402_dbc_dump.cpp)
+target_link_libraries(fj_protocol_cia402_dbc_dump PRIVATE fj_cia402 fj_warnings)
+fj_tier_needs(unit fj_protocol_cia402_dbc_dump)
+add_test(NAME protocol_cia402_dbc_crosscheck
+  COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_crosscheck.py
+          --dump-tool $<TARGET_FILE:fj_protocol_cia402_dbc_dump>
+          --dbc ${FJ_CAN_DOCS}/cia402.dbc
+          --workdir ${CMAKE_CURRENT_BINARY_DIR}/cia402_dbc_crosscheck)
+set_tests_properties(protocol_cia402_dbc_crosscheck PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
 
 add_test(NAME protocol_bus_load
   COMMAND ${FJ_SYSTEM_PYTHON} ${FJ_CAN_DOCS}/bus_load.py
@@ -42,3 +53,10 @@ add_test(NAME protocol_fuzz_frame_decoder
 set_tests_properties(protocol_fuzz_frame_decoder PROPERTIES
   LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+fj_add_test(fj_protocol_cia402 unit SOURCES cia402_test.cpp cia402_drive_bus_test.cpp LIBS fj_cia402)
+
+# The core without any drive protocol: fj_core alone, firmware flags (core_without_protocols_check.cpp).
+add_library(fj_core_without_protocols OBJECT core_without_protocols_check.cpp)
+target_link_libraries(fj_core_without_protocols PRIVATE fj_core fj_warnings)
+target_compile_options(fj_core_without_protocols PRIVATE -fno-exceptions -fno-rtti)
+fj_tier_needs(unit fj_core_without_protocols)

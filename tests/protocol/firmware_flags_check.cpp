@@ -5,6 +5,7 @@
 #include "fj/hal/can_bus.hpp"
 #include "fj/hal/can_frame.hpp"
 #include "fj/hal/clock.hpp"
+#include "fj/hal/drive.hpp"
 #include "fj/hal/fault.hpp"
 #include "fj/hal/io_result.hpp"
 #include "fj/hal/local_encoder.hpp"
@@ -12,11 +13,14 @@
 #include "fj/hal/tick.hpp"
 #include "fj/protocol/bus_layout.hpp"
 #include "fj/protocol/byte_order.hpp"
+#include "fj/protocol/cia402.hpp"
+#include "fj/protocol/cia402_drive_bus.hpp"
 #include "fj/protocol/drive_conversion.hpp"
 #include "fj/protocol/frame_decoder.hpp"
 #include "fj/protocol/link_encoder_config.hpp"
 #include "fj/protocol/link_encoder_frame.hpp"
 #include "fj/protocol/odrive_cansimple.hpp"
+#include "fj/protocol/odrive_drive_bus.hpp"
 #include "fj/protocol/reject_counters.hpp"
 #include "fj/protocol/reject_reason.hpp"
 #include "fj/protocol/sequence_tracker.hpp"
@@ -24,6 +28,10 @@
 namespace fj::protocol {
 
 template class FrameDecoder<2>;
+template class odrive::OdriveDriveBus<2>;
+template class cia402::Cia402DriveBus<7>;
+static_assert(hal::DriveBus<odrive::OdriveDriveBus<7>>);
+static_assert(hal::DriveBus<cia402::Cia402DriveBus<2>>);
 template struct DriveConversion<float>;
 template struct DriveConversion<double>;
 

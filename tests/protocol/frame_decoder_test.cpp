@@ -8,6 +8,7 @@
 
 #include "alloc_trap.hpp"
 #include "fj/protocol/frame_decoder.hpp"
+#include "fj/protocol/odrive_drive_bus.hpp"
 #include "frame_helpers.hpp"
 
 namespace fj::protocol {
@@ -26,9 +27,13 @@ TEST(ProtocolFrameDecoder, ReferenceLayoutIsValidAndBadLayoutsAreRefused) {
   BusLayout<2> link_dup = kLayout;
   link_dup.link_encoders[1].node_id = link_dup.link_encoders[0].node_id;
   EXPECT_FALSE(link_dup.validate().ok());
+  // The drives' id range is their protocol's: CANSimple drives stop below the link range.
   BusLayout<2> drive_in_link_range = kLayout;
   drive_in_link_range.drive_node_ids[1] = 0x20;
-  EXPECT_EQ(drive_in_link_range.validate().error, ConfigError::kOutOfRange);
+  EXPECT_TRUE(drive_in_link_range.validate().ok());
+  EXPECT_EQ(odrive::OdriveDriveBus<2>(drive_in_link_range.drive_node_ids).config_status().error,
+            ConfigError::kOutOfRange);
+  EXPECT_TRUE(odrive::OdriveDriveBus<2>(kLayout.drive_node_ids).config_status().ok());
 }
 
 TEST(ProtocolFrameDecoder, ClassifiesEveryMessageToItsJoint) {

@@ -6,7 +6,9 @@
 //   - its floats are finite; a link encoder reading is in range and not flagged invalid;
 //   - re-encoding the decoded message for its joint's node reproduces the frame on the wire;
 //   - the front-end and the message's own decoder agree; a second decode gives the same result;
-//   - FrameDecoder counts exactly one outcome per frame, with a reason that has a description.
+//   - FrameDecoder counts exactly one outcome per frame, with a reason that has a description;
+//   - the DriveBus of each protocol (CANSimple, CiA 402) answers for a joint it has, stores
+//     feedback only from a frame it accepted as feedback, and only finite values.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -14,8 +16,10 @@
 #include <cstring>
 #include <variant>
 
+#include "fj/protocol/cia402_drive_bus.hpp"
 #include "fj/protocol/drive_conversion.hpp"
 #include "fj/protocol/frame_decoder.hpp"
+#include "fj/protocol/odrive_drive_bus.hpp"
 #include "fj/protocol/sequence_tracker.hpp"
 
 namespace {
@@ -144,6 +148,22 @@ void check(const CanFrame& f, FrameDecoder<N>& decoder) {
   }
 }
 
+template <class Drives>
+void check_drive_bus(const CanFrame& f, Drives& drives) {
+  const auto before = drives.feedback(0).tick + drives.feedback(1).tick;
+  const fj::hal::DriveRx rx = drives.receive(f, f.timestamp_ticks);
+  FJ_REQUIRE(rx.kind == fj::hal::DriveRxKind::kNotMine || rx.joint < Drives::kDrives, f);
+  if (rx.kind == fj::hal::DriveRxKind::kRejected)
+    FJ_REQUIRE(std::strcmp(describe(rx.reason), "unknown reject reason") != 0, f);
+  if (rx.kind != fj::hal::DriveRxKind::kFeedback)
+    FJ_REQUIRE(drives.feedback(0).tick + drives.feedback(1).tick == before, f);
+  if (rx.kind == fj::hal::DriveRxKind::kFeedback) {
+    const auto& fb = drives.feedback(rx.joint);
+    FJ_REQUIRE(fb.valid && is_finite_f32(fb.value.position_rev) && is_finite_f32(fb.value.velocity_rev_s), f);
+    FJ_REQUIRE(f.dlc == 8 && !f.is_rtr() && !f.is_extended() && !f.is_error(), f);
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -162,6 +182,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static FrameDecoder<3> three(three_joint_layout());
   check(f, two);
   check(f, three);
+  static odrive::OdriveDriveBus<2> odrives(reference_two_joint_layout().drive_node_ids);
+  static cia402::Cia402DriveBus<2> cia402s({1, 2}, {cia402::DriveScaling{}, cia402::DriveScaling{}});
+  check_drive_bus(f, odrives);
+  check_drive_bus(f, cia402s);
 
   // Pure helpers on arbitrary values: quantisation never returns a value outside its contract,
   // conversions never hit UB (including the float narrowing of absurd values).

@@ -34,13 +34,13 @@ fi
 echo "fuzz: clang syntax check of the HAL and protocol headers (-fno-exceptions -fno-rtti)"
 "$cxx" -std=c++20 -fsyntax-only -fno-exceptions -fno-rtti \
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror \
-  -I"$src/hal/include" -I"$src/firmware/include" -isystem /usr/include/eigen3 \
+  -I"$src/hal/include" -I"$src/hal/backends/odrive/include" -I"$src/hal/backends/cia402/include" -I"$src/firmware/include" -isystem /usr/include/eigen3 \
   "$src/tests/protocol/firmware_flags_check.cpp"
 
 echo "fuzz: compiling with $("$cxx" --version | head -1)"
 "$cxx" -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror \
-  -I"$src/hal/include" -I"$src/firmware/include" -isystem /usr/include/eigen3 \
+  -I"$src/hal/include" -I"$src/hal/backends/odrive/include" -I"$src/hal/backends/cia402/include" -I"$src/firmware/include" -isystem /usr/include/eigen3 \
   "$src/tests/protocol/fuzz_frame_decoder.cpp" -o "$work/fuzz_frame_decoder"
 
 # Seeds: one valid frame of each kind, in the input layout of the target
@@ -54,6 +54,9 @@ seed_frame estop      '\x02\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00'
 seed_frame clear      '\x38\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00'
 seed_frame link0      '\x01\x04\x00\x00\x00\x08\x10\x00\x00\x00\xe8\x03\x07\x00'
 seed_frame link1      '\x21\x04\x00\x00\x00\x08\xff\x3f\x00\x00\x18\xfc\xff\x00'
+seed_frame tpdo1_1    '\x81\x01\x00\x00\x00\x04\x37\x02\x0c\xfe\x00\x00\x00\x00'
+seed_frame tpdo2_2    '\x82\x02\x00\x00\x00\x08\x00\x00\x02\x00\x00\xf8\xff\xff'
+seed_frame hb_cia1    '\x01\x07\x00\x00\x00\x01\x05\x00\x00\x00\x00\x00\x00\x00'
 
 echo "fuzz: running (runs=$runs, max_total_time=${max_time}s, seed=$seed)"
 export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"

@@ -21,7 +21,7 @@ fj_add_test(fj_socketcan_unit socketcan SOURCES
 add_executable(fj_socketcan_test
   vcan_main.cpp vcan_io_test.cpp vcan_bus_state_test.cpp cansend_decode_test.cpp)
 target_link_libraries(fj_socketcan_test PRIVATE
-  fj_socketcan fj_core fj_test_support GTest::gtest fj_warnings)
+  fj_socketcan fj_core fj_odrive fj_test_support GTest::gtest fj_warnings)
 
 # The QEMU guest runs a real x86-64 kernel, so sanitizer builds run there too (User-Mode Linux,
 # toolchain/uml-run, cannot map ASan's shadow memory).

@@ -25,6 +25,7 @@
 #include "fj/board/console.hpp"
 #include "fj/board/systick.hpp"
 #include "fj/loop/firmware_loop.hpp"
+#include "fj/protocol/odrive_drive_bus.hpp"
 #include "fj/sim/firmware_path_config.hpp"
 #include "fj/sim/hardware_rig.hpp"
 #include "fj/sim/plant.hpp"
@@ -46,8 +47,10 @@ using Plant = fj::sim::Plant<PlantModel>;
 // the summary reports overruns anyway.
 using Bus = fj::sim::StaticCanBus<1 + 2 * 2, 32>;
 using Rig = fj::sim::HardwareRig<PlantModel, Bus>;
-// On the concrete endpoint type (final): the tick calls the bus directly, no virtual dispatch.
-using Loop = fj::FirmwareLoop<Controller, Bus::Endpoint>;
+// The drives speak CANSimple. On the concrete endpoint type (final): the tick calls the bus
+// directly, no virtual dispatch.
+using Drives = fj::protocol::odrive::OdriveDriveBus<2>;
+using Loop = fj::FirmwareLoop<Controller, Drives, Bus::Endpoint>;
 static_assert(kScenario.hardware.ideal_wire(),
               "the PIL image models the ideal wire only (StaticCanBus): no bitrate, latency or loss");
 
@@ -81,7 +84,8 @@ const fj::sim::FirmwarePathConfig<2> g_path = fj::sim::firmware_path_config<2>(
 Controller g_controller = Setup::make(kScenario);  // built by a static constructor
 Bus g_bus;
 Bus::Endpoint& g_firmware_endpoint = g_bus.attach("firmware");  // first, as in fj-sim
-Loop g_loop(fj::sim::cast_loop_options<T>(g_path.loop), g_controller, g_firmware_endpoint);
+Drives g_drives(g_path.loop.bus.drive_node_ids);
+Loop g_loop(fj::sim::cast_loop_options<T>(g_path.loop), g_controller, g_drives, g_firmware_endpoint);
 std::optional<Rig> g_rig;  // built in main(): its construction publishes the first frames
 Mailbox g_mailbox;
 fj::Tick g_tick_index = 0;

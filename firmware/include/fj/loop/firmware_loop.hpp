@@ -1,38 +1,44 @@
 #pragma once
 // The fixed-rate firmware loop. One tick() per period, in this order:
-//   (a) drain received frames (at most kMaxFramesPerTick) through the validating decoder into
-//       per-joint samples that carry their age;
+//   (a) drain received frames (at most kMaxFramesPerTick): the link encoders' through their
+//       validating decoder, every other through the DriveBus, into per-joint samples that carry
+//       their age;
 //   (b) estimate velocities where configured (VelocityEstimator, predict every tick, correct on
 //       each new position);
 //   (c) supervise (Supervisor), and in Run step the controller at t = (now - run start) * T;
 //   (d) saturate torque per joint and limit its slew (TorqueLimiter);
-//   (e) send Set_Input_Torque per drive (or zero torque, Estop, Set_Axis_State, Clear_Errors as
-//       the supervisor says).
+//   (e) send what the supervisor decided (the torque, or zero torque, disable, enable, fault
+//       reset) in the frames of the drives' protocol (DriveBus::transmit).
 // Statically sized; no heap; no exceptions; bounded time (the drain bound and fixed N). The
-// objects it uses (controller, bus) are owned by the composition root and passed by reference.
+// objects it uses (controller, drives, bus) are owned by the composition root and passed by
+// reference. The loop knows no drive protocol: `Drives` is any hal::DriveBus (ODrive CANSimple,
+// CANopen CiA 402, in hal/backends/), chosen by the composition root.
 // Can: hal::CanBus (virtual dispatch, any backend) or a concrete `final` backend, which the
 // compiler then calls directly: a tick without indirect calls, so its call tree can be checked
 // from the disassembly (tests/pil: stack, soft double).
 #include <cstdint>
+#include <optional>
 #include <type_traits>
 
 #include "fj/control/tracking_controller.hpp"
 #include "fj/hal/can_bus.hpp"
+#include "fj/hal/drive.hpp"
 #include "fj/hal/fault.hpp"
 #include "fj/loop/joint_feedback.hpp"
 #include "fj/loop/loop_options.hpp"
 #include "fj/loop/loop_stats.hpp"
 #include "fj/loop/supervisor.hpp"
 #include "fj/loop/torque_limiter.hpp"
-#include "fj/protocol/frame_decoder.hpp"
-#include "fj/protocol/odrive_cansimple.hpp"
+#include "fj/protocol/link_encoder_frame.hpp"
+#include "fj/protocol/reject_counters.hpp"
 
 namespace fj {
 
-template <TrackingController Controller, class Can = hal::CanBus>
+template <TrackingController Controller, hal::DriveBus Drives, class Can = hal::CanBus>
 class FirmwareLoop {
   static_assert(std::is_base_of_v<hal::CanBus, Can>, "Can must implement fj::hal::CanBus");
-
+  static_assert(Drives::kDrives == static_cast<std::size_t>(Controller::N),
+                "one drive per joint");
 
  public:
   using T = typename Controller::T;
@@ -42,15 +48,16 @@ class FirmwareLoop {
   // Two frames per joint per tick plus heartbeats fit with a wide margin (docs/can/protocol.md).
   static constexpr int kMaxFramesPerTick = 16 * kN + 16;
 
-  FirmwareLoop(const Options& options, Controller& controller, Can& bus)
-      : opt_(options), controller_(controller), bus_(bus), decoder_(options.bus),
-        feedback_(options),
+  FirmwareLoop(const Options& options, Controller& controller, Drives& drives, Can& bus)
+      : opt_(options), controller_(controller), drives_(drives), bus_(bus), feedback_(options),
         stale_after_ticks_(options.stale_after_ticks()),
         heartbeat_timeout_ticks_(options.heartbeat_timeout_ticks()),
         supervisor_(SupervisorTimeouts{heartbeat_timeout_ticks_, options.enable_timeout_ticks,
                                        options.enable_retry_ticks, options.max_missed_ticks, 100,
                                        options.auto_enable}) {
     config_ = options.validate();
+    if (config_.ok()) config_ = drives.config_status();
+    if (config_.ok()) config_ = check_link_ids_free(options, drives);
     if (config_.ok()) config_ = controller.config_status();
     limiter_.configure(options.torque_limit_Nm, options.torque_slew_Nm_per_s, options.period_s);
   }
@@ -79,30 +86,30 @@ class FirmwareLoop {
     if constexpr (requires { controller_.trajectory().starved(); })
       in.reference_starved = controller_.trajectory().starved();
     in.all_heartbeats_fresh = true;
-    in.all_drives_closed_loop = true;
+    in.all_drives_enabled = true;
     for (std::size_t j = 0; j < N; ++j) {
-      const auto& hb = feedback_.drive(j).heartbeat;
-      if (!hb.fresh(now, heartbeat_timeout_ticks_)) {
+      const Sample<hal::DriveStatus>& st = drives_.status(j);
+      if (!st.fresh(now, heartbeat_timeout_ticks_)) {
         in.all_heartbeats_fresh = false;
-        in.all_drives_closed_loop = false;
+        in.all_drives_enabled = false;
         continue;
       }
-      if (hb.value.reports_error()) in.any_drive_error = true;
-      if (hb.value.axis_state != protocol::odrive::AxisState::kClosedLoopControl)
-        in.all_drives_closed_loop = false;
+      if (st.value.reports_error()) in.any_drive_error = true;
+      if (!st.value.enabled()) in.all_drives_enabled = false;
     }
 
     const SupervisorActions a = supervisor_.update(in);
     if (a.recover_bus && bus_.bus_state() == hal::BusState::kBusOff) (void)bus_.request_bus_off_recovery();
-    // Recovery: forget what the drives said before Clear_Errors (their heartbeats carry the old
+    // Recovery: forget what the drives said before the fault reset (their status carries the old
     // error until they send a new one) and resynchronise the link sequence counters.
-    if (a.send_clear_errors) feedback_.clear();
-    if (a.send_clear_errors) send_all([](std::uint8_t n) { return protocol::odrive::encode_clear_errors(n); });
-    if (a.send_estop) send_all([](std::uint8_t n) { return protocol::odrive::encode_estop(n); });
-    if (a.send_enable)
-      send_all([](std::uint8_t n) {
-        return protocol::odrive::encode_set_axis_state(n, protocol::odrive::AxisState::kClosedLoopControl);
-      });
+    if (a.send_clear_errors) {
+      feedback_.clear();
+      drives_.forget_status();
+    }
+    command_ = {};
+    command_.clear_faults = a.send_clear_errors;
+    command_.disable = a.send_estop;
+    command_.enable = a.send_enable;
     if (a.start_run) {
       controller_.restart();
       limiter_.reset();
@@ -114,6 +121,7 @@ class FirmwareLoop {
       last_tau_Nm_.setZero();
       send_torques(last_tau_Nm_);
     }
+    transmit(now);
   }
 
   /// Context: any. Operator requests, acted on at the next tick.
@@ -125,7 +133,8 @@ class FirmwareLoop {
   Fault latched_fault() const { return supervisor_.latched_fault(); }
   const Supervisor& supervisor() const { return supervisor_; }
   const LoopStats& stats() const { return stats_; }
-  const protocol::RejectCounters& reject_counters() const { return decoder_.counters(); }
+  const protocol::RejectCounters& reject_counters() const { return counters_; }
+  const Drives& drives() const { return drives_; }
   const JointFeedback<T, N>& feedback() const { return feedback_; }
   const JointMeasurement<T, kN>& last_measurement() const { return last_y_; }
   const Vec<T, kN>& last_torque_Nm() const { return last_tau_Nm_; }
@@ -140,15 +149,55 @@ class FirmwareLoop {
     for (; n < kMaxFramesPerTick; ++n) {
       if (bus_.receive(f) != hal::IoResult::kOk) break;
       ++stats_.frames_received;
-      const protocol::DecodedFrame d = decoder_.decode(f);
-      if (!d.accepted()) {
+      const std::optional<protocol::RejectReason> why = ingest(f, now);
+      if (why) {
         ++stats_.frames_rejected;
+        counters_.count_rejected(*why);
         continue;
       }
       ++stats_.frames_accepted;
-      stats_.link_frames_lost += feedback_.ingest(d, now);
+      counters_.count_accepted();
     }
     if (n == kMaxFramesPerTick) ++stats_.rx_drain_limit_hits;
+  }
+
+  // One received frame; empty when accepted, else why not. Check order (first failure wins):
+  // error frame, extended id, RTR, then the id: a link encoder's, else the drives' (which
+  // validate their own), else unknown.
+  std::optional<protocol::RejectReason> ingest(const hal::CanFrame& f, Tick now) {
+    using protocol::RejectReason;
+    if (f.is_error()) return RejectReason::kErrorFrame;
+    if (f.is_extended()) return RejectReason::kExtendedId;
+    if (f.is_rtr()) return RejectReason::kRtr;
+    if (f.id > hal::kMaxStandardId) return RejectReason::kUnknownId;
+    for (std::size_t j = 0; j < N; ++j) {
+      const auto& cfg = opt_.bus.link_encoders[j];
+      if (f.id != protocol::link::state_can_id(cfg.node_id)) continue;
+      const auto d = protocol::link::decode_link_encoder_state(f, cfg);
+      if (d.get() == nullptr) return d.reason();
+      stats_.link_frames_lost += feedback_.ingest_link(j, *d.get(), now);
+      return std::nullopt;
+    }
+    const hal::DriveRx rx = drives_.receive(f, now);
+    switch (rx.kind) {
+      case hal::DriveRxKind::kNotMine: return RejectReason::kUnknownId;
+      case hal::DriveRxKind::kRejected: return rx.reason;
+      case hal::DriveRxKind::kFeedback:
+        feedback_.ingest_motor(rx.joint, drives_.feedback(rx.joint).value, now);
+        return std::nullopt;
+      case hal::DriveRxKind::kStatus:
+      case hal::DriveRxKind::kOther: return std::nullopt;
+    }
+    return RejectReason::kUnknownId;
+  }
+
+  // Every link encoder id must be free of the drives' protocol (a CANopen heartbeat 0x700 + n
+  // can equal a link encoder's id; CANSimple's node ranges cannot).
+  static ConfigStatus check_link_ids_free(const Options& options, const Drives& drives) {
+    for (const auto& cfg : options.bus.link_encoders)
+      if (drives.uses_id(protocol::link::state_can_id(cfg.node_id)))
+        return {ConfigError::kOutOfRange, "bus.link_encoders.node_id (an id of the drives' protocol)"};
+    return {};
   }
 
   // A sample that did not arrive this tick (late or lost; fresh enough, or the supervisor would
@@ -209,18 +258,20 @@ class FirmwareLoop {
     send_torques(last_tau_Nm_);
   }
 
+  // This tick's torque, motor side, for transmit().
   void send_torques(const Vec<T, kN>& tau_Nm) {
-    for (std::size_t j = 0; j < N; ++j) {
-      const float motor_Nm = opt_.drives[j].motor_torque_Nm(tau_Nm(static_cast<int>(j)));
-      const auto frame = protocol::odrive::encode_set_input_torque(opt_.bus.drive_node_ids[j], motor_Nm);
-      if (frame) send(*frame);
-      else ++stats_.send_error;  // cannot happen after the finite checks; counted if it does
-    }
+    command_.send_torque = true;
+    for (std::size_t j = 0; j < N; ++j)
+      command_.motor_torque_Nm[j] = opt_.drives[j].motor_torque_Nm(tau_Nm(static_cast<int>(j)));
   }
 
-  template <class Make>
-  void send_all(Make make) {
-    for (std::size_t j = 0; j < N; ++j) send(make(opt_.bus.drive_node_ids[j]));
+  void transmit(Tick now) {
+    batch_.clear();
+    // A torque that cannot be encoded (not finite) cannot happen after the finite checks;
+    // counted if it does.
+    stats_.send_error += drives_.transmit(command_, now, batch_);
+    stats_.send_error += batch_.overflowed;
+    for (std::size_t i = 0; i < batch_.count; ++i) send(batch_.frames[i]);
   }
 
   void send(const hal::CanFrame& f) {
@@ -233,9 +284,12 @@ class FirmwareLoop {
 
   Options opt_;
   Controller& controller_;
+  Drives& drives_;
   Can& bus_;
-  protocol::FrameDecoder<N> decoder_;
   JointFeedback<T, N> feedback_;
+  protocol::RejectCounters counters_{};
+  hal::DriveCommand<N> command_{};
+  hal::FrameBatch<Drives::kMaxFramesPerTick> batch_{};
   std::uint32_t stale_after_ticks_;
   std::uint32_t heartbeat_timeout_ticks_;
   Supervisor supervisor_;

@@ -1,5 +1,6 @@
 #pragma once
-// What the loop knows about each joint and its drive, built from accepted frames only. Every
+// What the loop knows about each joint's motor and link angles, built from accepted frames only
+// (the drives' own status is the DriveBus's: hal/drive.hpp). Every
 // value is a Sample carrying the tick it arrived in, so its age is data (fault 200 when stale).
 // A single-turn link encoder is unwrapped: a reading more than half a turn from the previous one
 // crossed the 0 / cpr - 1 wrap, so the link angle stays continuous past +-pi (multi-turn). The
@@ -11,10 +12,11 @@
 #include <array>
 #include <cstdint>
 
+#include "fj/hal/drive.hpp"
 #include "fj/hal/sample.hpp"
 #include "fj/loop/loop_options.hpp"
 #include "fj/loop/velocity_estimator.hpp"
-#include "fj/protocol/frame_decoder.hpp"
+#include "fj/protocol/link_encoder_frame.hpp"
 #include "fj/protocol/sequence_tracker.hpp"
 
 namespace fj {
@@ -23,11 +25,6 @@ template <class T>
 struct JointSample {
   T position_rad = T(0);
   T velocity_rad_s = T(0);
-};
-
-struct DriveStatus {
-  Sample<protocol::odrive::Heartbeat> heartbeat{};
-  std::uint32_t heartbeats = 0;
 };
 
 template <class T, std::size_t N>
@@ -45,7 +42,6 @@ class JointFeedback {
     for (std::size_t j = 0; j < N; ++j) {
       motor_[j] = {};
       link_[j] = {};
-      drive_[j] = {};
       motor_estimator_[j].clear();
       link_estimator_[j].clear();
       link_sequence_[j].resynchronise();
@@ -60,36 +56,32 @@ class JointFeedback {
     }
   }
 
-  // One accepted frame. Returns the number of link frames found lost (sequence gaps).
-  std::uint32_t ingest(const protocol::DecodedFrame& d, Tick now) {
-    if (const auto* m = std::get_if<protocol::EncoderEstimatesMsg>(&d.content)) {
-      const auto& conv = opt_.drives[m->joint];
-      const T pos = conv.joint_position_rad(m->estimates.position_rev);
-      motor_estimator_[m->joint].correct(pos);
-      const T vel = opt_.motor_velocity == VelocitySource::kReported
-                        ? conv.joint_velocity_rad_s(m->estimates.velocity_rev_s)
-                        : motor_estimator_[m->joint].velocity();
-      motor_[m->joint] = Sample<JointSample<T>>::at({pos, vel}, now);
-    } else if (const auto* l = std::get_if<protocol::LinkEncoderMsg>(&d.content)) {
-      const auto& cfg = opt_.bus.link_encoders[l->joint];
-      const std::uint32_t lost = link_sequence_[l->joint].update(l->state.sequence);
-      const T pos = cfg.template position_rad<T>(unwrap(l->joint, cfg, l->state.position_counts));
-      link_estimator_[l->joint].correct(pos);
-      const T vel = opt_.link_velocity == VelocitySource::kReported
-                        ? cfg.template velocity_rad_s<T>(l->state.velocity_raw)
-                        : link_estimator_[l->joint].velocity();
-      link_[l->joint] = Sample<JointSample<T>>::at({pos, vel}, now);
-      return lost;
-    } else if (const auto* h = std::get_if<protocol::HeartbeatMsg>(&d.content)) {
-      drive_[h->joint].heartbeat = Sample<protocol::odrive::Heartbeat>::at(h->heartbeat, now);
-      ++drive_[h->joint].heartbeats;
-    }
-    return 0;
+  // A drive's accepted feedback (motor shaft, rev and rev/s), reflected through its gear.
+  void ingest_motor(std::size_t j, const hal::DriveFeedback& f, Tick now) {
+    const auto& conv = opt_.drives[j];
+    const T pos = conv.joint_position_rad(f.position_rev);
+    motor_estimator_[j].correct(pos);
+    const T vel = opt_.motor_velocity == VelocitySource::kReported
+                      ? conv.joint_velocity_rad_s(f.velocity_rev_s)
+                      : motor_estimator_[j].velocity();
+    motor_[j] = Sample<JointSample<T>>::at({pos, vel}, now);
+  }
+
+  // A link encoder's accepted state. Returns the number of its frames found lost (sequence gaps).
+  std::uint32_t ingest_link(std::size_t j, const protocol::link::LinkEncoderState& state, Tick now) {
+    const auto& cfg = opt_.bus.link_encoders[j];
+    const std::uint32_t lost = link_sequence_[j].update(state.sequence);
+    const T pos = cfg.template position_rad<T>(unwrap(j, cfg, state.position_counts));
+    link_estimator_[j].correct(pos);
+    const T vel = opt_.link_velocity == VelocitySource::kReported
+                      ? cfg.template velocity_rad_s<T>(state.velocity_raw)
+                      : link_estimator_[j].velocity();
+    link_[j] = Sample<JointSample<T>>::at({pos, vel}, now);
+    return lost;
   }
 
   const Sample<JointSample<T>>& motor(std::size_t j) const { return motor_[j]; }
   const Sample<JointSample<T>>& link(std::size_t j) const { return link_[j]; }
-  const DriveStatus& drive(std::size_t j) const { return drive_[j]; }
   std::uint32_t link_wraps() const {
     std::uint32_t n = 0;
     for (const auto& u : link_unwrap_) n += u.wraps;
@@ -145,7 +137,6 @@ class JointFeedback {
   LoopOptions<T, N> opt_;
   std::array<Sample<JointSample<T>>, N> motor_{};
   std::array<Sample<JointSample<T>>, N> link_{};
-  std::array<DriveStatus, N> drive_{};
   std::array<VelocityEstimator<T>, N> motor_estimator_{};
   std::array<VelocityEstimator<T>, N> link_estimator_{};
   std::array<protocol::SequenceTracker, N> link_sequence_{};

@@ -4,18 +4,18 @@
 //   Boot ──(options valid)──▶ WaitForDrives ──(all heartbeats, no drive error, feedback fresh,
 //        │                          ▲          auto_enable or request_enable)──▶ Enable
 //        └─(invalid options: kInvalidConfig, stays in Boot)                        │
-//                                   │                      (every drive closed loop)│
+//                                   │                      (every drive enabled)    │
 //   Fault ◀── any 3xx fault ── Run ◀───────────────────────────────────────────────┘
 //     │                        │  ▲
 //     │                        │  └── request_resume(), feedback fresh again (restarts the run)
 //     │                        └──▶ SafeStop (2xx: stale feedback, deadline overrun,
 //     │                                       deflection out of range, reference starved)
-//     └── request_recovery(): Clear_Errors (and bus-off recovery) ──▶ WaitForDrives
-//         (while a drive still reports an error there, Clear_Errors is repeated every
+//     └── request_recovery(): fault reset (and bus-off recovery) ──▶ WaitForDrives
+//         (while a drive still reports an error there, the reset is repeated every
 //          enable_retry_ticks until Enable; no error is ever cleared without a request)
 //
 // Reactions: Run sends the controller's torque; Enable and SafeStop send zero torque (drives
-// stay armed, their watchdogs stay fed); entering Fault sends Estop to every drive, repeated every
+// stay armed, their watchdogs stay fed); entering Fault disables every drive, repeated every
 // estop_repeat_ticks while in Fault. A 3xx fault raised in SafeStop escalates to Fault. The first
 // latched fault is kept until recovery; later ones are counted.
 #include <cstdint>
@@ -53,7 +53,7 @@ struct SupervisorInputs {
   bool options_valid = true;
   bool all_heartbeats_fresh = false;
   bool any_drive_error = false;
-  bool all_drives_closed_loop = false;
+  bool all_drives_enabled = false;
   bool feedback_fresh = false;
   bool bus_off = false;
   bool reference_starved = false;  // the controller's streamed reference ran out (Run only)
@@ -61,11 +61,12 @@ struct SupervisorInputs {
 };
 
 struct SupervisorActions {
-  bool send_enable = false;        // Set_Axis_State(closed loop) to every drive
+  // Requests to every drive, through the DriveBus (hal/drive.hpp: DriveCommand).
+  bool send_enable = false;        // enable closed-loop torque control
   bool send_torque = false;        // the controller's torque (state Run)
   bool send_zero_torque = false;   // zero torque (Enable, SafeStop)
-  bool send_estop = false;         // Estop to every drive
-  bool send_clear_errors = false;  // Clear_Errors to every drive
+  bool send_estop = false;         // disable now (ODrive Estop, CiA 402 quick stop)
+  bool send_clear_errors = false;  // fault reset
   bool recover_bus = false;        // ask the CAN controller to leave bus-off
   bool start_run = false;          // reset the controller and its clock: t = 0 now
 };
@@ -123,7 +124,7 @@ class Supervisor {
       if (!in.all_heartbeats_fresh) raise(Fault::kDriveHeartbeatLost, in.now);
     }
     if (state_ == LoopState::kRun) {
-      if (!in.all_drives_closed_loop) raise(Fault::kDriveLeftClosedLoop, in.now);
+      if (!in.all_drives_enabled) raise(Fault::kDriveLeftClosedLoop, in.now);
       if (!in.feedback_fresh) raise(Fault::kFeedbackStale, in.now);
       if (in.missed_ticks > t_.max_missed_ticks) raise(Fault::kDeadlineOverrun, in.now);
       if (in.reference_starved) raise(Fault::kReferenceStarved, in.now);
@@ -150,7 +151,7 @@ class Supervisor {
         break;
       case LoopState::kEnable:
         a.send_zero_torque = true;
-        if (in.all_drives_closed_loop && in.feedback_fresh) {
+        if (in.all_drives_enabled && in.feedback_fresh) {
           enter(LoopState::kRun, in.now);
           a.start_run = true;
           a.send_zero_torque = false;
@@ -166,7 +167,7 @@ class Supervisor {
         break;
       case LoopState::kSafeStop:
         a.send_zero_torque = true;
-        if (resume_requested_ && in.feedback_fresh && in.all_drives_closed_loop) {
+        if (resume_requested_ && in.feedback_fresh && in.all_drives_enabled) {
           resume_requested_ = false;
           latched_ = Fault::kNone;
           enter(LoopState::kRun, in.now);

@@ -1,5 +1,6 @@
 #pragma once
-// Who is on the bus: per joint, the drive's CANSimple node id and the link encoder's config.
+// Who is on the bus: per joint, the drive's node id (in its protocol's numbering: the DriveBus
+// checks its range, e.g. CANSimple 0x00..0x1F, CANopen 1..127) and the link encoder's config.
 // Statically sized by the number of joints; validated once at start-up.
 #include <array>
 #include <cstddef>
@@ -10,10 +11,6 @@
 
 namespace fj::protocol {
 
-// Drives must use node ids 0x00..0x1F; 0x20..0x3E belong to link encoders (see
-// link_encoder_config.hpp), so the two id ranges cannot overlap.
-inline constexpr std::uint8_t kMaxDriveNodeId = 0x1F;
-
 template <std::size_t N>
 struct BusLayout {
   static_assert(N >= 1 && N <= 31, "one drive and one link encoder per joint, 31 node ids each");
@@ -23,8 +20,6 @@ struct BusLayout {
 
   constexpr ConfigStatus validate() const {
     for (std::size_t j = 0; j < N; ++j) {
-      if (drive_node_ids[j] > kMaxDriveNodeId)
-        return {ConfigError::kOutOfRange, "bus.drive_node_ids"};
       const ConfigStatus link_status = link_encoders[j].validate();
       if (!link_status.ok()) return link_status;
       for (std::size_t k = 0; k < j; ++k) {
@@ -38,7 +33,7 @@ struct BusLayout {
   }
 };
 
-// The two-joint bus described by docs/can/flexjoint.dbc: drives on nodes 0 and 1, link
+// The two-joint ODrive bus described by docs/can/flexjoint.dbc: drives on nodes 0 and 1, link
 // encoders on nodes 0x20 and 0x21 (14-bit single-turn, the config defaults).
 constexpr BusLayout<2> reference_two_joint_layout() {
   BusLayout<2> layout;

@@ -36,12 +36,12 @@ enum class Fault : std::uint16_t {
   kReferenceStarved = 203,
 
   kDriveHeartbeatLost = 300,   // no heartbeat from a drive within the configured time
-  kDriveReportsError = 301,    // a drive heartbeat carries a nonzero axis error or error flag
+  kDriveReportsError = 301,    // a drive reports an error (ODrive axis error or flag, CiA 402 fault or EMCY)
   kNonFiniteState = 302,       // the estimated state contains a NaN or infinity
   kNonFiniteCommand = 303,     // the controller produced a NaN or infinite torque
   kBusOff = 304,               // the CAN controller went bus-off
-  kDriveEnableTimeout = 305,   // a drive did not reach closed-loop control in time
-  kDriveLeftClosedLoop = 306,  // a running drive reports a state other than closed loop
+  kDriveEnableTimeout = 305,   // a drive did not become enabled (closed-loop torque) in time
+  kDriveLeftClosedLoop = 306,  // a running drive reports a state other than enabled
 
   kInvalidConfig = 400,  // a configuration struct failed validation
 };

@@ -15,18 +15,22 @@
 #include <nlohmann/json.hpp>
 
 #include "fj/hal/can_frame.hpp"
+#include "fj/protocol/cia402.hpp"
 #include "fj/protocol/odrive_cansimple.hpp"
 #include "fj/sim/hardware_rig.hpp"
 #include "fj/sim/scenario.hpp"
 
 namespace fj::sim {
 
-// The injected malformed frame: drive 0's Get_Encoder_Estimates with DLC 4 (the decoder wants
-// 8), as a miswired or misconfigured node would send it.
-inline hal::CanFrame malformed_encoder_estimates(std::uint8_t drive_node) {
+// The injected malformed frame: drive 0's feedback with DLC 4 (the decoder wants 8), as a
+// miswired or misconfigured node would send it: CANSimple Get_Encoder_Estimates, or CiA 402 TPDO2.
+inline hal::CanFrame malformed_encoder_estimates(std::uint8_t drive_node,
+                                                 DriveProtocol speaks = DriveProtocol::kCanSimple) {
   hal::CanFrame f;
-  f.id = (std::uint32_t{drive_node} << protocol::odrive::kNodeShift) |
-         static_cast<std::uint32_t>(protocol::odrive::Cmd::kGetEncoderEstimates);
+  f.id = speaks == DriveProtocol::kCia402
+             ? protocol::cia402::cob_id_tpdo2(drive_node)
+             : (std::uint32_t{drive_node} << protocol::odrive::kNodeShift) |
+                   static_cast<std::uint32_t>(protocol::odrive::Cmd::kGetEncoderEstimates);
   f.dlc = 4;
   return f;
 }
@@ -49,7 +53,7 @@ class FaultSchedule {
       injected_.push_back({{"fault", "silence"}, {"run_tick", run_tick}, {"at_s", at_s}, {"for_s", spec_.silence_for_s}});
     }
     if (due(spec_.reboot_at_s, run_tick)) {
-      rig.drive(static_cast<std::size_t>(spec_.reboot_drive)).reboot();
+      rig.reboot_drive(static_cast<std::size_t>(spec_.reboot_drive));
       injected_.push_back({{"fault", "drive_reboot"}, {"joint", spec_.reboot_drive}, {"run_tick", run_tick}, {"at_s", at_s}});
     }
     if (due(spec_.glitch_at_s, run_tick)) {
@@ -58,7 +62,8 @@ class FaultSchedule {
                            {"frames", spec_.glitch_frames}, {"run_tick", run_tick}, {"at_s", at_s}});
     }
     if (due(spec_.malformed_at_s, run_tick)) {
-      const hal::IoResult r = injector.send(malformed_encoder_estimates(malformed_node));
+      const hal::IoResult r =
+          injector.send(malformed_encoder_estimates(malformed_node, rig.options().drive_protocol));
       injected_.push_back({{"fault", "malformed_frame"}, {"run_tick", run_tick}, {"at_s", at_s},
                            {"sent", r == hal::IoResult::kOk}});
     }

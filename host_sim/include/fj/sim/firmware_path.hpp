@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fj/loop/firmware_loop.hpp"
+#include "fj/sim/any_drive_bus.hpp"
 #include "fj/sim/builders.hpp"
 #include "fj/sim/fault_schedule.hpp"
 #include "fj/sim/firmware_path_config.hpp"
@@ -52,6 +53,9 @@ HardwareParams<N> hardware_params(const HardwareSpec& h) {
   p.bus_drop_probability = h.bus_drop_probability;
   p.seed = h.seed;
   p.watchdog_timeout_us = h.watchdog_timeout_us;
+  p.drive_protocol = h.drive_protocol == "cia402" ? DriveProtocol::kCia402 : DriveProtocol::kCanSimple;
+  p.cia402_rated_torque_mNm = h.cia402_rated_torque_mNm;
+  p.cia402_counts_per_rev = h.cia402_counts_per_rev;
   p.loop_torque_slew_Nm_per_s = h.loop_torque_slew_Nm_per_s;
   p.stale_after_s = h.stale_after_s;
   p.heartbeat_timeout_s = h.heartbeat_timeout_s;
@@ -83,7 +87,9 @@ class FirmwarePath {
         rig_(bus_, Plant<Model>(truth, build_plant_options<kN>(sc.plant)),
              build_initial_state<kN>(sc.initial), cfg_.rig),
         injector_(bus_.attach("injector")), faults_(sc.faults, sc.period_s),
-        loop_(cfg_.loop, ctrl, endpoint_) {
+        drives_(Drives::for_rig(cfg_.rig)), loop_(cfg_.loop, ctrl, drives_, endpoint_) {
+    if (const ConfigStatus st = loop_.config_status(); !st.ok())
+      throw ScenarioError(sc.name + ": " + st.field + ": " + describe(st.error));
     if (const ConfigStatus& st = rig_.config_status(); !st.ok())
       throw ScenarioError(sc.name + ": hardware: " + st.field + ": " + describe(st.error));
     bus_.set_receive_enabled(injector_, false);
@@ -135,6 +141,7 @@ class FirmwarePath {
     const auto bus = bus_.totals();
     s["path"] = "firmware";
     s["firmware"] = {
+        {"drive_protocol", describe(cfg_.rig.drive_protocol)},
         {"boot_ticks", boot_ticks_},
         {"final_state", describe(loop_.state())},
         {"latched_fault", static_cast<int>(loop_.latched_fault())},
@@ -157,7 +164,9 @@ class FirmwarePath {
     if (faults_.any()) s["firmware"]["faults_injected"] = faults_.injected();
   }
 
-  FirmwareLoop<Controller>& loop() { return loop_; }
+  using Drives = AnyDriveBus<N>;
+  using Loop = FirmwareLoop<Controller, Drives>;
+  Loop& loop() { return loop_; }
   HardwareRig<Model>& rig() { return rig_; }
   SimCanBus& bus() { return bus_; }
 
@@ -168,7 +177,8 @@ class FirmwarePath {
   HardwareRig<Model> rig_;
   SimCanEndpoint& injector_;
   FaultSchedule faults_;
-  FirmwareLoop<Controller> loop_;
+  Drives drives_;
+  Loop loop_;
   Tick k_ = 0;
   Tick boot_ticks_ = 0;
 };

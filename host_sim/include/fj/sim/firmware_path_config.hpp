@@ -40,7 +40,11 @@ struct HardwareParams {
   double bus_latency_jitter_us = 0.0;
   double bus_drop_probability = 0.0;
   double seed = hardware_defaults::kSeed;
-  double watchdog_timeout_us = 0.0;  // 0: off
+  double watchdog_timeout_us = 0.0;  // 0: off (CiA 402: the drives' RPDO timeout)
+  // The drives' protocol; CiA 402 drives take node ids 1..N and these scalings.
+  DriveProtocol drive_protocol = DriveProtocol::kCanSimple;
+  double cia402_rated_torque_mNm = hardware_defaults::kCia402RatedTorque_mNm;
+  double cia402_counts_per_rev = hardware_defaults::kCia402CountsPerRev;
   std::array<double, N> loop_torque_limit_Nm = filled<N>(hardware_defaults::kLoopTorqueLimit_Nm);
   double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
   double stale_after_s = hardware_defaults::kStaleAfter_s;
@@ -87,6 +91,7 @@ FirmwarePathConfig<N> firmware_path_config(const HardwareParams<N>& h, double pe
   c.bus.bitrate_bps = h.bus_bitrate_bps;
 
   c.rig.plant_substeps = static_cast<std::uint32_t>(plant_substeps);
+  c.rig.drive_protocol = h.drive_protocol;
   for (std::size_t j = 0; j < N; ++j) {
     const auto cpr = static_cast<std::uint32_t>(h.link_encoder_counts_per_rev[j]);
     auto& enc = c.rig.layout.link_encoders[j];
@@ -95,7 +100,11 @@ FirmwarePathConfig<N> firmware_path_config(const HardwareParams<N>& h, double pe
     enc.min_position_counts = 0;
     enc.max_position_counts = static_cast<std::int32_t>(cpr - 1);
     enc.zero_offset_counts = static_cast<std::int32_t>(cpr / 2);  // angles in [-pi, pi)
-    c.rig.layout.drive_node_ids[j] = static_cast<std::uint8_t>(j);
+    // CANSimple nodes from 0; CANopen nodes from 1 (0 is not a node id there).
+    c.rig.layout.drive_node_ids[j] =
+        static_cast<std::uint8_t>(h.drive_protocol == DriveProtocol::kCia402 ? j + 1 : j);
+    c.rig.cia402[j].torque.rated_torque_mNm = static_cast<std::uint32_t>(h.cia402_rated_torque_mNm);
+    c.rig.cia402[j].encoder.counts_per_rev = static_cast<std::uint32_t>(h.cia402_counts_per_rev);
     c.rig.drives[j].conversion.gear_ratio = h.gear_ratio[j];
     c.rig.drives[j].watchdog_timeout_us = static_cast<std::uint32_t>(h.watchdog_timeout_us);
     c.rig.drives[j].encoder_period_us = static_cast<std::uint32_t>(c.period_us);

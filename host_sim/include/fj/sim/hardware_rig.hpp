@@ -1,12 +1,14 @@
 #pragma once
-// The simulated hardware of one arm: the plant (RK4, double), one SimDrive and one
+// The simulated hardware of one arm: the plant (RK4, double), one drive (SimDrive, an ODrive on
+// CANSimple, or SimCia402Drive, a CiA 402 servo drive, as options.drive_protocol says) and one
 // SimLinkEncoder per joint, all on a bus the caller owns (SimCanBus on the host; the heap-free
 // StaticCanBus where the rig runs on the target, in the PIL image), stepping in lockstep.
 //
 // Data flow (what the firmware path sees): the drive of joint j applies its held torque (motor
 // side, clipped) times its gear ratio as the joint-side torque tau_j of the plant (which applies
-// its own PlantOptions saturation on top); it reports the plant's q_m, dq_m as
-// Get_Encoder_Estimates; the link encoder of joint j reports q_l, dq_l as counts.
+// its own PlantOptions saturation on top); it reports the plant's q_m, dq_m (Get_Encoder_Estimates
+// on its own schedule; CiA 402: TPDO2 at each SYNC, of the state the last publish left); the
+// link encoder of joint j reports q_l, dq_l as counts.
 //
 // advance(dt_us) splits [t, t + dt] into plant_substeps pieces with integer-microsecond
 // boundaries b_k = t + dt * k / plant_substeps (uneven by at most 1 us when dt is not a
@@ -39,18 +41,34 @@
 #include "fj/model/two_link_planar_arm.hpp"
 #include "fj/protocol/bus_layout.hpp"
 #include "fj/sim/plant.hpp"
+#include "fj/protocol/cia402_drive_bus.hpp"
 #include "fj/sim/sim_can_bus.hpp"
+#include "fj/sim/sim_cia402_drive.hpp"
 #include "fj/sim/sim_drive.hpp"
 #include "fj/sim/sim_link_encoder.hpp"
 
 namespace fj::sim {
 
+// Which protocol the drives speak (and the firmware's DriveBus with them).
+enum class DriveProtocol : std::uint8_t {
+  kCanSimple = 0,  // ODrive CANSimple: node ids 0x00..0x1F
+  kCia402 = 1,     // CANopen CiA 402, cyclic synchronous torque: node ids 1..127
+};
+
+constexpr const char* describe(DriveProtocol p) {
+  return p == DriveProtocol::kCia402 ? "cia402" : "odrive";
+}
+
 template <std::size_t N>
 struct HardwareRigOptions {
+  DriveProtocol drive_protocol = DriveProtocol::kCanSimple;
   // Node ids of the drives and the link encoders' wire configuration (counts per rev, zero,
   // direction, range): the same layout the firmware decodes with.
   protocol::BusLayout<N> layout{};
-  std::array<SimDriveOptions, N> drives{};  // gear ratio, torque limit, watchdog, rates
+  // Gear ratio, torque limit, watchdog (CiA 402: the RPDO timeout), heartbeat and boot times.
+  std::array<SimDriveOptions, N> drives{};
+  // CiA 402 only: rated torque and encoder increments of each drive.
+  std::array<protocol::cia402::DriveScaling, N> cia402{};
   std::array<SimLinkEncoderOptions, N> link_encoders{};  // rate, noise, seed
   // RK4 steps per advance(); 10 at a 1 ms period = 0.1 ms, the direct path's default
   // (scenario `plant_substeps`), which resolves the fastest plant mode.
@@ -64,6 +82,10 @@ struct HardwareRigOptions {
       if (!d.ok()) return d;
       const ConfigStatus e = link_encoders[j].validate();
       if (!e.ok()) return e;
+      if (drive_protocol == DriveProtocol::kCia402) {
+        const ConfigStatus c = cia402[j].validate();
+        if (!c.ok()) return c;
+      }
     }
     if (plant_substeps == 0) return {ConfigError::kNotPositive, "rig.plant_substeps"};
     return {};
@@ -116,9 +138,20 @@ class HardwareRig {
   const State& state() const { return state_; }
   std::uint64_t now_us() const { return now_us_; }
   const Plant<Model>& plant() const { return plant_; }
-  // j < kJoints, on a rig whose config_status() is ok.
+  // j < kJoints, on a rig whose config_status() is ok and whose drives speak that protocol.
   SimDrive& drive(std::size_t j) { return *drives_[j]; }
   const SimDrive& drive(std::size_t j) const { return *drives_[j]; }
+  SimCia402Drive& cia402_drive(std::size_t j) { return *cia402_drives_[j]; }
+  const SimCia402Drive& cia402_drive(std::size_t j) const { return *cia402_drives_[j]; }
+  // Either protocol: reboot drive j now, or raise a drive error (an ODrive axis error bit, a
+  // CiA 402 EMCY code).
+  void reboot_drive(std::size_t j) {
+    if (drives_[j]) drives_[j]->reboot();
+    if (cia402_drives_[j]) cia402_drives_[j]->reboot();
+  }
+  bool drive_armed(std::size_t j) const {
+    return drives_[j] ? drives_[j]->armed() : cia402_drives_[j] && cia402_drives_[j]->armed();
+  }
   SimLinkEncoder& encoder(std::size_t j) { return *encoders_[j]; }
   const SimLinkEncoder& encoder(std::size_t j) const { return *encoders_[j]; }
   // Joint-side torques the drives apply now (before the plant's own saturation).
@@ -127,6 +160,18 @@ class HardwareRig {
 
  private:
   void publish_all(std::uint64_t at_us);
+  SimCia402DriveOptions cia402_options(std::size_t j) const {
+    SimCia402DriveOptions o;
+    const SimDriveOptions& d = options_.drives[j];
+    o.conversion = d.conversion;
+    o.torque_limit_Nm = d.torque_limit_Nm;
+    o.heartbeat_period_us = d.heartbeat_period_us;
+    o.rpdo_timeout_us = d.watchdog_timeout_us;
+    o.boot_time_us = d.boot_time_us;
+    o.torque_scale = options_.cia402[j].torque;
+    o.encoder_scale = options_.cia402[j].encoder;
+    return o;
+  }
 
   Bus* bus_;
   Plant<Model> plant_;
@@ -134,6 +179,7 @@ class HardwareRig {
   HardwareRigOptions<kJoints> options_;
   ConfigStatus config_;
   std::array<std::optional<SimDrive>, kJoints> drives_;
+  std::array<std::optional<SimCia402Drive>, kJoints> cia402_drives_;
   std::array<std::optional<SimLinkEncoder>, kJoints> encoders_;
   std::uint64_t now_us_;
   bool braked_ = false;
@@ -150,16 +196,21 @@ HardwareRig<Model, Bus>::HardwareRig(Bus& bus, const Plant<Model>& plant, const 
       now_us_(bus.now_us()) {
   if (!config_.ok()) return;
   for (std::size_t j = 0; j < kJoints; ++j) {
-    // A drive's controller accepts only its own node's ids (ODrive filters on the node id);
+    // An ODrive's controller accepts only its own node's ids (it filters on the node id); a
+    // CiA 402 drive hears the whole bus (NMT and SYNC are broadcasts) and ignores other nodes;
     // a link encoder listens to nothing. Only the firmware's endpoint sees the whole bus.
     const std::uint8_t node = options_.layout.drive_node_ids[j];
     auto& drive_ep = bus.attach(kRigDriveEndpointNames[j]);
-    bus.set_acceptance_filter(
-        drive_ep, std::uint32_t{node} << protocol::odrive::kNodeShift,
-        std::uint32_t{protocol::odrive::kMaxNodeId} << protocol::odrive::kNodeShift);
     auto& link_ep = bus.attach(kRigLinkEndpointNames[j]);
     bus.set_receive_enabled(link_ep, false);
-    drives_[j].emplace(drive_ep, node, options_.drives[j], now_us_);
+    if (options_.drive_protocol == DriveProtocol::kCia402) {
+      cia402_drives_[j].emplace(drive_ep, node, cia402_options(j), now_us_);
+    } else {
+      bus.set_acceptance_filter(
+          drive_ep, std::uint32_t{node} << protocol::odrive::kNodeShift,
+          std::uint32_t{protocol::odrive::kMaxNodeId} << protocol::odrive::kNodeShift);
+      drives_[j].emplace(drive_ep, node, options_.drives[j], now_us_);
+    }
     encoders_[j].emplace(link_ep, options_.layout.link_encoders[j], options_.link_encoders[j],
                          now_us_);
   }
@@ -172,7 +223,8 @@ typename HardwareRig<Model, Bus>::Vector HardwareRig<Model, Bus>::applied_torque
   Vector tau = Vector::Zero();
   if (!config_.ok()) return tau;
   for (std::size_t j = 0; j < kJoints; ++j)
-    tau(static_cast<Eigen::Index>(j)) = drives_[j]->applied_joint_torque_Nm();
+    tau(static_cast<Eigen::Index>(j)) = drives_[j] ? drives_[j]->applied_joint_torque_Nm()
+                                                   : cia402_drives_[j]->applied_joint_torque_Nm();
   return tau;
 }
 
@@ -180,7 +232,8 @@ template <FlexibleJointModel Model, class Bus>
 void HardwareRig<Model, Bus>::publish_all(std::uint64_t at_us) {
   for (std::size_t j = 0; j < kJoints; ++j) {
     const auto i = static_cast<Eigen::Index>(j);
-    drives_[j]->publish_due(at_us, state_.qm_rad(i), state_.dqm_rad_s(i));
+    if (drives_[j]) drives_[j]->publish_due(at_us, state_.qm_rad(i), state_.dqm_rad_s(i));
+    else cia402_drives_[j]->publish_due(at_us, state_.qm_rad(i), state_.dqm_rad_s(i));
     encoders_[j]->publish_due(at_us, state_.ql_rad(i), state_.dql_rad_s(i));
   }
 }
@@ -194,7 +247,10 @@ void HardwareRig<Model, Bus>::advance(std::uint64_t dt_us) {
     const std::uint64_t begin_us = t0 + dt_us * k / n;
     const std::uint64_t end_us = t0 + dt_us * (k + 1) / n;
     bus_->advance_to(begin_us);
-    for (auto& d : drives_) d->process_rx(begin_us);
+    for (std::size_t j = 0; j < kJoints; ++j) {
+      if (drives_[j]) drives_[j]->process_rx(begin_us);
+      else cia402_drives_[j]->process_rx(begin_us);
+    }
     if (end_us > begin_us && !braked_) {
       // us / 1e6 is the correctly rounded step, the same double as the direct path's
       // period_s / plant_substeps for the usual values (0.001 / 10 == 100 / 1e6).

@@ -117,7 +117,10 @@ struct HardwareSpec {
   double bus_latency_jitter_us = 0;
   double bus_drop_probability = 0;
   double seed = hardware_defaults::kSeed;
-  double watchdog_timeout_us = 0;                  // 0: off
+  double watchdog_timeout_us = 0;                  // 0: off (CiA 402: the RPDO timeout)
+  std::string drive_protocol = "odrive";           // "odrive" (CANSimple) | "cia402"
+  double cia402_rated_torque_mNm = hardware_defaults::kCia402RatedTorque_mNm;  // motor side
+  double cia402_counts_per_rev = hardware_defaults::kCia402CountsPerRev;       // motor encoder
   std::vector<double> loop_torque_limit_Nm;        // empty: 50 each
   double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
   double stale_after_s = hardware_defaults::kStaleAfter_s;

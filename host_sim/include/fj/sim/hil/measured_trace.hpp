@@ -36,7 +36,8 @@ class MeasuredTrace {
 
   /// Context: loop, after a tick in which the loop ran the controller. `k_before`: the
   /// controller's k before that tick (as fj-sim records it). No allocation within capacity.
-  void record(double t_s, const FirmwareLoop<Controller>& loop, const Controller& ctrl, double k_before) {
+  template <class Loop>
+  void record(double t_s, const Loop& loop, const Controller& ctrl, double k_before) {
     if (table_.data.size() + width_ > table_.data.capacity()) {
       ++rows_not_stored_;
       return;
@@ -104,8 +105,8 @@ class MeasuredTrace {
 };
 
 /// The loop's counters and state for summary.json's "loop" object.
-template <class Controller>
-nlohmann::json loop_counters_json(const FirmwareLoop<Controller>& loop) {
+template <class Loop>
+nlohmann::json loop_counters_json(const Loop& loop) {
   const LoopStats& st = loop.stats();
   const auto& rc = loop.reject_counters();
   nlohmann::json reasons = nlohmann::json::array();

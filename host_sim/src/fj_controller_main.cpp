@@ -12,6 +12,7 @@
 // --duration counts from the first entry into Run. Writes DIR/trace.csv (measured: what the
 // loop decoded from CAN) and DIR/summary.json (fj-sim's keys, path "hil-realtime" or
 // "hil-lockstep", plus "loop" statistics). SIGINT/SIGTERM: zero torque and Set_Axis_State idle
+// (CiA 402 drives: disable voltage)
 // to every drive, files written, exit 0. Exit 1: the interface cannot be opened; 2: bad options
 // or scenario; 3 (lockstep): the plant stopped answering, or the lockstep protocol broke.
 #include <CLI/CLI.hpp>
@@ -25,7 +26,7 @@
 
 #include "fj/hal/socketcan/socket_can_bus.hpp"
 #include "fj/loop/firmware_loop.hpp"
-#include "fj/protocol/odrive_drive_bus.hpp"
+#include "fj/sim/any_drive_bus.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/hil/controller_filters.hpp"
 #include "fj/sim/hil/lockstep.hpp"
@@ -72,15 +73,15 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   if (o.max_missed_ticks >= 0) cfg.loop.max_missed_ticks = static_cast<std::uint32_t>(o.max_missed_ticks);
   const bool lockstep = o.mode == "lockstep";
   if (lockstep)
-    if (const std::string why = check_lockstep_layout(cfg.loop.bus); !why.empty()) throw fj::sim::ScenarioError(why);
+    if (const std::string why = check_lockstep_layout(cfg.loop.bus, cfg.rig.drive_protocol); !why.empty())
+      throw fj::sim::ScenarioError(why);
   const std::int64_t period_ns = static_cast<std::int64_t>(cfg.period_us) * 1000;
   const auto duration_ticks = static_cast<fj::Tick>(std::llround(sc.duration_s / sc.period_s));
   const auto boot_ticks = static_cast<fj::Tick>(std::llround(o.boot_timeout_s / sc.period_s));
   const auto recover_ticks = static_cast<fj::Tick>(std::llround(o.auto_recover_s / sc.period_s));
   const int timeout_ms = static_cast<int>(std::llround(o.lockstep_timeout_s * 1000));
 
-  auto filters = controller_filters<N>(cfg.loop.bus);
-  std::vector<fj::hal::CanIdFilter> all_filters(filters.begin(), filters.end());
+  std::vector<fj::hal::CanIdFilter> all_filters = controller_filters<N>(cfg.loop.bus, cfg.rig.drive_protocol);
   if (lockstep) all_filters.push_back(fj::hal::CanIdFilter{kSyncId, 0x7FF, false});
   const std::int64_t origin_ns = monotonic_ns() + 10 * period_ns;
   fj::hal::SocketCanOptions so;
@@ -92,7 +93,7 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   LockstepCanBus stepped(socket);
   fj::hal::CanBus& bus = lockstep ? static_cast<fj::hal::CanBus&>(stepped) : socket;
 
-  fj::protocol::odrive::OdriveDriveBus<N> drives(cfg.loop.bus.drive_node_ids);
+  auto drives = fj::sim::AnyDriveBus<N>::for_rig(cfg.rig);
   fj::FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, bus);
   if (!loop.config_status().ok())
     throw fj::sim::ScenarioError(sc.name + ": " + loop.config_status().field + ": " +
@@ -226,15 +227,22 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   }
   if (!have_run && !interrupted && lockstep_error.empty()) reason = "the loop did not reach Run within --boot-timeout";
 
-  // Leave the drives safe: zero torque, then idle (both twice: a lost frame is not fatal),
-  // after the last tick's commands.
+  // Leave the drives safe: zero torque, then idle (CiA 402: disable voltage with zero torque,
+  // applied at a SYNC), twice: a lost frame is not fatal; after the last tick's commands.
   if (lockstep) (void)stepped.flush();
-  for (int rep = 0; rep < 2; ++rep)
+  namespace co = fj::protocol::cia402;
+  for (int rep = 0; rep < 2; ++rep) {
     for (std::size_t j = 0; j < N; ++j) {
       const std::uint8_t node = cfg.loop.bus.drive_node_ids[j];
+      if (cfg.rig.drive_protocol == fj::sim::DriveProtocol::kCia402) {
+        (void)socket.send(co::encode_rpdo1(node, {co::kControlwordDisableVoltage, 0}));
+        continue;
+      }
       if (const auto f = fj::protocol::odrive::encode_set_input_torque(node, 0.0f)) (void)socket.send(*f);
       (void)socket.send(fj::protocol::odrive::encode_set_axis_state(node, fj::protocol::odrive::AxisState::kIdle));
     }
+    if (cfg.rig.drive_protocol == fj::sim::DriveProtocol::kCia402) (void)socket.send(*co::encode_sync());
+  }
   if (lockstep) (void)stepped.send_report(loop.state(), ReportKind::kBye);
 
   std::filesystem::create_directories(o.out_dir);

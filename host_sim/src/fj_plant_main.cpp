@@ -239,8 +239,8 @@ LoopResult run_realtime(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
     if (!p.released) {
       bool armed = true, torque = false;
       for (std::size_t j = 0; j < N; ++j) {
-        armed = armed && p.rig.drive(j).armed();
-        torque = torque || p.rig.drive(j).applied_motor_torque_Nm() != 0.0;
+        armed = armed && p.rig.drive_armed(j);
+        torque = torque || p.rig.applied_torque_Nm()(static_cast<Eigen::Index>(j)) != 0.0;
       }
       if (armed && torque) {
         p.release();
@@ -349,7 +349,8 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in) {
     throw fj::sim::ScenarioError("--reboot-drive / --glitch-encoder: no such joint (0.." + std::to_string(N - 1) + ")");
   const bool lockstep = o.mode == "lockstep";
   if (lockstep)
-    if (const std::string why = check_lockstep_layout(cfg.rig.layout); !why.empty()) throw fj::sim::ScenarioError(why);
+    if (const std::string why = check_lockstep_layout(cfg.rig.layout, cfg.rig.drive_protocol); !why.empty())
+      throw fj::sim::ScenarioError(why);
 
   // Preallocated: truth trace and timing samples for the whole run (or 10 min without --duration).
   const double horizon_s = o.duration_s > 0 ? o.duration_s : 600.0;
@@ -416,6 +417,16 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in) {
   }
   nlohmann::json drives = nlohmann::json::array();
   for (std::size_t j = 0; j < N; ++j) {
+    if (cfg.rig.drive_protocol == fj::sim::DriveProtocol::kCia402) {
+      const auto& d = p.rig.cia402_drive(j);
+      const auto& c = d.counters();
+      drives.push_back({{"rpdo_timeouts", c.rpdo_timeouts},
+                        {"torque_commands_applied", c.torque_commands_applied},
+                        {"frames_discarded_booting", c.frames_discarded_booting},
+                        {"cia402_state", fj::protocol::cia402::describe(d.state())},
+                        {"error_code", d.error_code()}});
+      continue;
+    }
     const auto& c = p.rig.drive(j).counters();
     drives.push_back({{"watchdog_expiries", c.watchdog_expiries},
                       {"torque_commands_applied", c.torque_commands_applied},

@@ -120,6 +120,31 @@ TEST(Cia402PathFaults, ARebootedDriveIsStartedAgainAndRecoversOnRequest) {
   EXPECT_TRUE(r.path.rig().cia402_drive(1).armed());
 }
 
+// Another master puts drive 1 into pre-operational: it leaves operation enabled (CiA 402's
+// abort-connection reaction) and its PDOs stop. Stale feedback stops the run first (200); its
+// heartbeat then says pre-operational, a drive no longer enabled, fault 306; the firmware starts
+// it again (NMT) and recovery walks it back to operation enabled.
+TEST(Cia402PathFaults, ADriveThatDropsOutOfOperationEnabledIsAFaultAndRecovers) {
+  Cia402PathRig r;
+  auto& other_master = r.path.bus().attach("other-master");
+  r.step(100);
+  ASSERT_EQ(other_master.send(protocol::cia402::encode_nmt(
+                protocol::cia402::NmtCommand::kEnterPreOperational, 1)),
+            hal::IoResult::kOk);
+  ASSERT_GE(r.until(LoopState::kSafeStop, 20), 0);
+  EXPECT_EQ(r.path.loop().latched_fault(), Fault::kFeedbackStale);
+  EXPECT_FALSE(r.path.rig().cia402_drive(0).armed());
+  ASSERT_GE(r.until(LoopState::kFault, 200), 0);  // the next heartbeat, within 100 ms
+  EXPECT_EQ(r.path.loop().latched_fault(), Fault::kDriveLeftClosedLoop);
+  r.path.rig().set_brake(true);
+  r.step(100);
+  EXPECT_EQ(r.path.rig().cia402_drive(0).nmt_state(), protocol::cia402::NmtState::kOperational);
+  r.path.rig().set_brake(false);
+  r.path.loop().request_recovery();
+  ASSERT_GE(r.until(LoopState::kRun, 500), 0) << describe(r.state());
+  EXPECT_TRUE(r.path.rig().cia402_drive(0).armed());
+}
+
 TEST(Cia402PathFaults, WhenTheFirmwareStopsTheRpdoTimeoutFaultsTheDrives) {
   Cia402PathRig r;
   r.step(100);

@@ -237,6 +237,13 @@ def main():
         print("two 2 s lockstep runs of paper-case1: trace.csv, plant_trace.csv and the controller's trace.csv byte-identical")
     elif c == "case2":
         check_lockstep(a, "lockstep/case2", "case2", 20, must_stop=False)
+    elif c == "cia402":
+        s = check_lockstep(a, "lockstep/cia402", "cia402", 2, must_stop=False)
+        states = [d["cia402_state"] for d in s["plant"]["drives"]]
+        # fj-controller's parting RPDOs (disable voltage, zero torque) and SYNC leave them off.
+        if states != ["switch on disabled"] * len(states):
+            fail("the CiA 402 drives were left in %s" % states)
+        print("the CiA 402 drives were left in %s" % states)
     elif c == "10khz":
         check_lockstep(a, "lockstep/case1-10khz", "case1-10khz", 0.5, must_stop=False)
     elif c == "silence":

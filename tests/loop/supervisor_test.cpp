@@ -152,6 +152,23 @@ INSTANTIATE_TEST_SUITE_P(
                   LoopState::kFault}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
 
+// A drive that drops out of enabled during a SafeStop could never be resumed: it escalates to
+// Fault (306), from which recovery re-enables it.
+TEST(Supervisor, ADriveThatLeavesEnabledInSafeStopIsAFault) {
+  Supervisor s({});
+  bring_up(s);
+  auto stale = healthy(3);
+  stale.feedback_fresh = false;
+  s.update(stale);
+  ASSERT_EQ(s.state(), LoopState::kSafeStop);
+  auto dropped = healthy(4);
+  dropped.feedback_fresh = false;
+  dropped.all_drives_enabled = false;
+  EXPECT_TRUE(s.update(dropped).send_estop);
+  EXPECT_EQ(s.state(), LoopState::kFault);
+  EXPECT_EQ(s.latched_fault(), Fault::kDriveLeftClosedLoop);
+}
+
 TEST(Supervisor, RaisedRuntimeFaultsLatchAndAHardFaultEscalatesASafeStop) {
   Supervisor s({});
   bring_up(s);

@@ -34,8 +34,9 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
   COMMAND ${FJ_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/gen_scenario_header.py ${gen_dir}/paper_scenarios.hpp
           kPaperCase1=${scenario_dir}/paper-case1.yaml kPaperCase2=${scenario_dir}/paper-case2.yaml
+          kPaperCase1Cia402=${scenario_dir}/paper-case1-cia402.yaml
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gen_scenario_header.py ${scenario_dir}/paper-case1.yaml
-          ${scenario_dir}/paper-case2.yaml
+          ${scenario_dir}/paper-case2.yaml ${scenario_dir}/paper-case1-cia402.yaml
   COMMENT "Generating the PIL scenario header from the paper YAML")
 add_custom_target(fj_pil_scenarios DEPENDS ${gen_dir}/paper_scenarios.hpp)
 
@@ -132,6 +133,31 @@ foreach(n 1 2)
       ${tools}/check_soft_double.py --objdump ${FJ_ARM_OBJDUMP} --image ${pil_img} --root SysTick_Handler)
   endif()
 endforeach()
+
+# The whole loop with CiA 402 drives (docs/drives.md): the firmware is the SYNC producer and
+# speaks PDOs to simulated CiA 402 drives; the same checks as the CANSimple images' loop.
+set(scenario paper-case1-cia402)
+set(pil_img $<TARGET_FILE:fj-pil-${scenario}>)
+fj_add_target_image(fj-pil-${scenario} SOURCES src/pil_main.cpp
+  ${PROJECT_SOURCE_DIR}/host_sim/src/sim_drive.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/sim_cia402_drive.cpp
+  ${PROJECT_SOURCE_DIR}/host_sim/src/sim_link_encoder.cpp
+  MAIN_STACK_BYTES 8192 STACK_WARN_BYTES 2048
+  DEFINES FJ_PIL_SCALAR=${FJ_PIL_SCALAR} FJ_PIL_SCENARIO=kPaperCase1Cia402
+          FJ_PIL_DURATION_S=${FJ_PIL_DURATION_S} FJ_PIL_TRACE_TICKS=${FJ_PIL_TRACE_TICKS})
+fj_add_image_test(pil.${core}.${scenario}.matches_host pil ${tools}/run_pil.py ${qemu_args}
+  --image ${pil_img} --fj-sim ${FJ_HOST_SIM} --scenario ${scenario} --duration ${FJ_PIL_DURATION_S}
+  --tolerances ${tools}/pil_tolerances.json --core ${core}
+  --out ${CMAKE_CURRENT_BINARY_DIR}/pil-out/${scenario})
+fj_add_image_test(bench.${core}.${scenario}.instructions_per_tick "pil;bench" ${tools}/run_bench.py
+  ${qemu_args} --image ${pil_img} --scenario ${scenario} --core ${core}
+  --clock-hz ${FJ_BENCH_CLOCK_HZ} --headroom 0.5
+  --out ${CMAKE_CURRENT_BINARY_DIR}/bench/target_cost_${core}_${scenario}.json)
+fj_add_image_test(budget.${core}.fj-pil-${scenario}.no_heap_exceptions_rtti "pil;budget"
+  ${tools}/check_symbols.py --nm ${FJ_ARM_NM} --image ${pil_img})
+if(core STREQUAL "cortex-m4f")
+  fj_add_image_test(budget.${core}.fj-pil-${scenario}.no_soft_double_in_tick "pil;budget"
+    ${tools}/check_soft_double.py --objdump ${FJ_ARM_OBJDUMP} --image ${pil_img} --root SysTick_Handler)
+endif()
 
 # Serial arms from a URDF (issue 12, item 6): one law's tick on a generated arm
 # (firmware/include/fj/robots/), cost measured as in the PIL images (run_bench.py: instructions

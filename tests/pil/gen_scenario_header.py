@@ -23,11 +23,14 @@ HARDWARE_PER_JOINT = ("gear_ratio", "link_encoder_counts_per_rev", "link_encoder
 HARDWARE_ORDER = ("gear_ratio", "link_encoder_counts_per_rev", "link_encoder_noise_counts",
                   "link_velocity", "motor_velocity", "estimator_bandwidth_rad_s",
                   "bus_bitrate_bps", "bus_latency_us", "bus_latency_jitter_us",
-                  "bus_drop_probability", "seed", "watchdog_timeout_us", "loop_torque_limit_Nm",
+                  "bus_drop_probability", "seed", "watchdog_timeout_us", "drive_protocol",
+                  "cia402_rated_torque_mNm", "cia402_counts_per_rev", "loop_torque_limit_Nm",
                   "loop_torque_slew_Nm_per_s", "stale_after_s", "heartbeat_timeout_s",
                   "max_deflection_rad")
 VELOCITY_SOURCES = {"reported": "fj::VelocitySource::kReported",
                     "estimated": "fj::VelocitySource::kEstimated"}
+DRIVE_PROTOCOLS = {"odrive": "fj::sim::DriveProtocol::kCanSimple",
+                   "cia402": "fj::sim::DriveProtocol::kCia402"}
 
 
 def hardware(section, where):
@@ -42,6 +45,10 @@ def hardware(section, where):
             if value not in VELOCITY_SOURCES:
                 fail(f"{where}.{key}: must be 'reported' or 'estimated'")
             fields.append(f".{key} = {VELOCITY_SOURCES[value]}")
+        elif key == "drive_protocol":
+            if value not in DRIVE_PROTOCOLS:
+                fail(f"{where}.{key}: must be 'odrive' or 'cia402'")
+            fields.append(f".{key} = {DRIVE_PROTOCOLS[value]}")
         else:
             fields.append(f".{key} = {float(value)!r}")
     done(section, where)

@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+
+#include "dbc_dump_writer.hpp"
 #include <variant>
 
 #include "fj/protocol/frame_decoder.hpp"
@@ -28,40 +30,12 @@ std::optional<Msg> decode_as(const CanFrame& f) {
   return std::nullopt;
 }
 
-struct Writer {
-  std::FILE* log = nullptr;
-  std::FILE* expected = nullptr;
-  int count = 0;
-  int failures = 0;
-
-  void add(const CanFrame& f, const std::string& message, const std::string& signals_json) {
-    std::fprintf(log, "(%d.%06d) vcan0 %03" PRIX32 "#", count / 1000, (count % 1000) * 1000, f.id);
-    for (int i = 0; i < f.dlc; ++i) std::fprintf(log, "%02X", f.data[static_cast<std::size_t>(i)]);
-    std::fprintf(log, "\n");
-    std::fprintf(expected,
-                 "{\"id\": %" PRIu32 ", \"dlc\": %d, \"message\": \"%s\", \"signals\": {%s}}\n",
-                 f.id, f.dlc, message.c_str(), signals_json.c_str());
-    ++count;
-  }
-  void check(bool ok, const char* what) {
-    if (!ok) {
-      std::fprintf(stderr, "C++ self-check failed: %s\n", what);
-      ++failures;
-    }
-  }
-};
-
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-std::string num(std::int64_t v) {
-  return std::to_string(v);
-}
-std::string field(const char* name, const std::string& value) {
-  return std::string("\"") + name + "\": " + value;
-}
+using Writer = fj::test::DbcDumpWriter;
+using fj::test::dbc_field;
+using fj::test::dbc_num;
+std::string num(double v) { return dbc_num(v); }
+std::string num(std::int64_t v) { return dbc_num(v); }
+std::string field(const char* name, const std::string& value) { return dbc_field(name, value); }
 
 void heartbeats(Writer& w) {
   const odrive::Heartbeat cases[] = {
@@ -163,18 +137,9 @@ int main(int argc, char** argv) {
   }
   const std::string dir = argv[1];
   Writer w;
-  w.log = std::fopen((dir + "/frames.log").c_str(), "w");
-  w.expected = std::fopen((dir + "/expected.jsonl").c_str(), "w");
-  if (w.log == nullptr || w.expected == nullptr) {
-    std::fprintf(stderr, "cannot write into %s\n", dir.c_str());
-    return 2;
-  }
+  if (!w.open(dir)) return 2;
   heartbeats(w);
   drive_commands(w);
   link_encoders(w);
-  std::fclose(w.log);
-  std::fclose(w.expected);
-  std::printf("wrote %d frames to %s (C++ self-check failures: %d)\n", w.count, dir.c_str(),
-              w.failures);
-  return w.failures == 0 ? 0 : 1;
+  return w.finish();
 }

@@ -20,11 +20,13 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <type_traits>
 
 #include "controller_setup.hpp"
 #include "fj/board/console.hpp"
 #include "fj/board/systick.hpp"
 #include "fj/loop/firmware_loop.hpp"
+#include "fj/protocol/cia402_drive_bus.hpp"
 #include "fj/protocol/odrive_drive_bus.hpp"
 #include "fj/sim/firmware_path_config.hpp"
 #include "fj/sim/hardware_rig.hpp"
@@ -47,9 +49,12 @@ using Plant = fj::sim::Plant<PlantModel>;
 // the summary reports overruns anyway.
 using Bus = fj::sim::StaticCanBus<1 + 2 * 2, 32>;
 using Rig = fj::sim::HardwareRig<PlantModel, Bus>;
-// The drives speak CANSimple. On the concrete endpoint type (final): the tick calls the bus
+// The drives speak the scenario's protocol (CANSimple, or CiA 402: the firmware then produces
+// SYNC), chosen at compile time. On the concrete endpoint type (final): the tick calls the bus
 // directly, no virtual dispatch.
-using Drives = fj::protocol::odrive::OdriveDriveBus<2>;
+constexpr bool kCia402 = kScenario.hardware.drive_protocol == fj::sim::DriveProtocol::kCia402;
+using Drives = std::conditional_t<kCia402, fj::protocol::cia402::Cia402DriveBus<2>,
+                                  fj::protocol::odrive::OdriveDriveBus<2>>;
 using Loop = fj::FirmwareLoop<Controller, Drives, Bus::Endpoint>;
 static_assert(kScenario.hardware.ideal_wire(),
               "the PIL image models the ideal wire only (StaticCanBus): no bitrate, latency or loss");
@@ -84,7 +89,14 @@ const fj::sim::FirmwarePathConfig<2> g_path = fj::sim::firmware_path_config<2>(
 Controller g_controller = Setup::make(kScenario);  // built by a static constructor
 Bus g_bus;
 Bus::Endpoint& g_firmware_endpoint = g_bus.attach("firmware");  // first, as in fj-sim
-Drives g_drives(g_path.loop.bus.drive_node_ids);
+template <class D>
+D make_drives(const fj::sim::HardwareRigOptions<2>& rig) {
+  if constexpr (std::is_same_v<D, fj::protocol::cia402::Cia402DriveBus<2>>)
+    return D(rig.layout.drive_node_ids, rig.cia402);
+  else
+    return D(rig.layout.drive_node_ids);
+}
+Drives g_drives = make_drives<Drives>(g_path.rig);
 Loop g_loop(fj::sim::cast_loop_options<T>(g_path.loop), g_controller, g_drives, g_firmware_endpoint);
 std::optional<Rig> g_rig;  // built in main(): its construction publishes the first frames
 Mailbox g_mailbox;

@@ -19,6 +19,8 @@ concept TrackingController = requires(C c, const C cc, const typename C::Measure
   { c.restart() };
   { cc.config_status() } -> std::same_as<ConfigStatus>;
   { cc.k_status() } -> std::convertible_to<KStatus<typename C::T>>;
+  // The reference it tracks; starved(): a streamed reference ran out (the loop safe-stops).
+  { cc.trajectory().starved() } -> std::convertible_to<bool>;
 };
 
 }  // namespace fj

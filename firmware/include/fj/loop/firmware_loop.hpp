@@ -83,8 +83,7 @@ class FirmwareLoop {
     in.missed_ticks = missed;
     in.bus_off = bus_.bus_state() == hal::BusState::kBusOff;
     in.feedback_fresh = feedback_.oldest_feedback_age(now) <= stale_after_ticks_;
-    if constexpr (requires { controller_.trajectory().starved(); })
-      in.reference_starved = controller_.trajectory().starved();
+    in.reference_starved = controller_.trajectory().starved();
     in.all_heartbeats_fresh = true;
     in.all_drives_enabled = true;
     for (std::size_t j = 0; j < N; ++j) {

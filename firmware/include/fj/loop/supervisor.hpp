@@ -9,7 +9,9 @@
 //     │                        │  ▲
 //     │                        │  └── request_resume(), feedback fresh again (restarts the run)
 //     │                        └──▶ SafeStop (2xx: stale feedback, deadline overrun,
-//     │                                       deflection out of range, reference starved)
+//     │                                       deflection out of range, reference starved;
+//     │                                       a 3xx there, e.g. a drive no longer enabled,
+//     │                                       escalates to Fault)
 //     └── request_recovery(): fault reset (and bus-off recovery) ──▶ WaitForDrives
 //         (while a drive still reports an error there, the reset is repeated every
 //          enable_retry_ticks until Enable; no error is ever cleared without a request)
@@ -123,8 +125,12 @@ class Supervisor {
       if (in.any_drive_error) raise(Fault::kDriveReportsError, in.now);
       if (!in.all_heartbeats_fresh) raise(Fault::kDriveHeartbeatLost, in.now);
     }
-    if (state_ == LoopState::kRun) {
+    // SafeStop holds the drives enabled at zero torque: one that drops out of enabled there
+    // could never be resumed (resume needs every drive enabled), so it is a fault too, which
+    // recovery can then clear.
+    if (state_ == LoopState::kRun || state_ == LoopState::kSafeStop)
       if (!in.all_drives_enabled) raise(Fault::kDriveLeftClosedLoop, in.now);
+    if (state_ == LoopState::kRun) {
       if (!in.feedback_fresh) raise(Fault::kFeedbackStale, in.now);
       if (in.missed_ticks > t_.max_missed_ticks) raise(Fault::kDeadlineOverrun, in.now);
       if (in.reference_starved) raise(Fault::kReferenceStarved, in.now);

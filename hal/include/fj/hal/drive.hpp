@@ -77,6 +77,23 @@ struct DriveRx {
   protocol::RejectReason reason = protocol::RejectReason::kUnknownId;
 };
 
+// Helpers for protocols. The joint of a node id (N when none has it).
+template <std::size_t N>
+constexpr std::size_t joint_of_node(const std::array<std::uint8_t, N>& node_ids, std::uint8_t node) {
+  for (std::size_t j = 0; j < N; ++j)
+    if (node_ids[j] == node) return j;
+  return N;
+}
+constexpr DriveRx drive_rx_rejected(std::size_t joint, protocol::RejectReason why) {
+  return {DriveRxKind::kRejected, joint, why};
+}
+// A frame the loop does not read (a command on the bus): kOther when valid, else its reason.
+template <class V>
+constexpr DriveRx drive_rx_seen(std::size_t joint, const protocol::Decoded<V>& d) {
+  return d.get() != nullptr ? DriveRx{DriveRxKind::kOther, joint, {}}
+                            : drive_rx_rejected(joint, d.reason());
+}
+
 // What the supervisor asks of every drive this tick. Several requests may be set at once; a
 // protocol acts on them in the order listed (clear, disable, enable, then the torque).
 template <std::size_t N>

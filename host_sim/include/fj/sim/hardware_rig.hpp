@@ -42,22 +42,13 @@
 #include "fj/protocol/bus_layout.hpp"
 #include "fj/sim/plant.hpp"
 #include "fj/protocol/cia402_drive_bus.hpp"
+#include "fj/sim/drive_protocol.hpp"
 #include "fj/sim/sim_can_bus.hpp"
 #include "fj/sim/sim_cia402_drive.hpp"
 #include "fj/sim/sim_drive.hpp"
 #include "fj/sim/sim_link_encoder.hpp"
 
 namespace fj::sim {
-
-// Which protocol the drives speak (and the firmware's DriveBus with them).
-enum class DriveProtocol : std::uint8_t {
-  kCanSimple = 0,  // ODrive CANSimple: node ids 0x00..0x1F
-  kCia402 = 1,     // CANopen CiA 402, cyclic synchronous torque: node ids 1..127
-};
-
-constexpr const char* describe(DriveProtocol p) {
-  return p == DriveProtocol::kCia402 ? "cia402" : "odrive";
-}
 
 template <std::size_t N>
 struct HardwareRigOptions {

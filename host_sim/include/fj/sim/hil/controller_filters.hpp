@@ -1,23 +1,35 @@
 #pragma once
-// CAN_RAW_FILTER entries for the ids the firmware loop decodes: every CANSimple command of each
-// drive node (node << 5 | cmd, cmd 0..31) and the state frame of each link encoder. Frames
-// outside these never reach the loop (the kernel drops them); frames inside that are malformed
-// reach the decoder and are counted as rejected.
-#include <array>
+// CAN_RAW_FILTER entries for the ids the firmware loop decodes: the state frame of each link
+// encoder and, per drive, every CANSimple command of its node (node << 5 | cmd, cmd 0..31) or
+// the CANopen ids a CiA 402 drive sends (TPDO1, TPDO2, EMCY, heartbeat). Frames outside these
+// never reach the loop (the kernel drops them); frames inside that are malformed reach the
+// decoder and are counted as rejected.
 #include <cstddef>
+#include <vector>
 
 #include "fj/hal/socketcan/socket_can_options.hpp"
 #include "fj/protocol/bus_layout.hpp"
+#include "fj/protocol/cia402.hpp"
 #include "fj/protocol/link_encoder_frame.hpp"
+#include "fj/sim/drive_protocol.hpp"
 
 namespace fj::sim::hil {
 
 template <std::size_t N>
-std::array<hal::CanIdFilter, 2 * N> controller_filters(const protocol::BusLayout<N>& layout) {
-  std::array<hal::CanIdFilter, 2 * N> f{};
+std::vector<hal::CanIdFilter> controller_filters(const protocol::BusLayout<N>& layout,
+                                                 DriveProtocol drives = DriveProtocol::kCanSimple) {
+  namespace co = protocol::cia402;
+  std::vector<hal::CanIdFilter> f;
   for (std::size_t j = 0; j < N; ++j) {
-    f[2 * j] = hal::CanIdFilter{static_cast<std::uint32_t>(layout.drive_node_ids[j]) << 5, 0x7E0, false};
-    f[2 * j + 1] = hal::CanIdFilter{protocol::link::state_can_id(layout.link_encoders[j].node_id), 0x7FF, false};
+    const std::uint8_t node = layout.drive_node_ids[j];
+    if (drives == DriveProtocol::kCia402) {
+      for (const std::uint32_t id : {co::cob_id_tpdo1(node), co::cob_id_tpdo2(node),
+                                     co::cob_id_emcy(node), co::cob_id_heartbeat(node)})
+        f.push_back(hal::CanIdFilter{id, 0x7FF, false});
+    } else {
+      f.push_back(hal::CanIdFilter{static_cast<std::uint32_t>(node) << 5, 0x7E0, false});
+    }
+    f.push_back(hal::CanIdFilter{protocol::link::state_can_id(layout.link_encoders[j].node_id), 0x7FF, false});
   }
   return f;
 }

@@ -36,6 +36,7 @@
 #include "fj/hal/socketcan/socket_can_bus.hpp"
 #include "fj/loop/supervisor.hpp"
 #include "fj/protocol/bus_layout.hpp"
+#include "fj/sim/drive_protocol.hpp"
 #include "fj/protocol/odrive_cansimple.hpp"
 #include "fj/sim/hil/realtime_clock.hpp"
 #include "fj/sim/hil/stop_signal.hpp"
@@ -65,9 +66,13 @@ hal::CanFrame encode_report(const Report& d);
 // A well-formed REPORT (id 0x7F0, DLC 6, known state and kind); nullopt otherwise.
 std::optional<Report> decode_report(const hal::CanFrame& f);
 
-// Empty when the layout can run in lockstep; else why not.
+// Empty when the layout can run in lockstep; else why not. CANSimple node 4's ids include
+// 0x080; CANopen's 0x080 is the SYNC itself, which the CiA 402 firmware also produces (DLC 0,
+// after its RPDOs; the plant's lockstep SYNC carries a counter and reaches only the controller).
 template <std::size_t N>
-std::string check_lockstep_layout(const protocol::BusLayout<N>& layout) {
+std::string check_lockstep_layout(const protocol::BusLayout<N>& layout,
+                                  DriveProtocol drives = DriveProtocol::kCanSimple) {
+  if (drives == DriveProtocol::kCia402) return {};
   for (std::size_t j = 0; j < N; ++j)
     if (protocol::odrive::node_of(kSyncId) == layout.drive_node_ids[j])
       return "lockstep: drive node " + std::to_string(layout.drive_node_ids[j]) +

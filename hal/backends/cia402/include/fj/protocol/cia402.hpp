@@ -438,12 +438,26 @@ constexpr std::int64_t round_saturate(double x, std::int64_t lo, std::int64_t hi
   if (frac <= -0.5) --t;
   return t < lo ? lo : (t > hi ? hi : t);
 }
+// The same in float, for values a tick converts (|x| < 2^23 after saturation: frac is exact).
+constexpr std::int32_t round_saturate_f32(float x, std::int32_t lo, std::int32_t hi) {
+  if (!(x == x)) return 0;
+  if (x >= static_cast<float>(hi)) return hi;
+  if (x <= static_cast<float>(lo)) return lo;
+  std::int32_t t = static_cast<std::int32_t>(x);
+  const float frac = x - static_cast<float>(t);
+  if (frac >= 0.5f) ++t;
+  if (frac <= -0.5f) --t;
+  return t < lo ? lo : (t > hi ? hi : t);
+}
 }  // namespace detail
 
 inline constexpr std::int16_t kMaxTorquePermille = 32767;  // saturation is symmetric: +-32767
 
 // Motor-side torque [N*m] <-> thousandths of the rated torque 0x6076 [mN*m]. 1 LSB =
-// rated_torque_mNm / 1000 mN*m (e.g. 1.5 mN*m at a rated 1.5 N*m). Computed in double.
+// rated_torque_mNm / 1000 mN*m (e.g. 1.5 mN*m at a rated 1.5 N*m). Computed in float, the
+// wire's own precision (a Cortex-M4F has no double unit, and this runs in the tick): the
+// relative error of the product, a few 1e-8, is far below the 1 / 32767 of one LSB, so only
+// values within that of a half LSB can round the other way.
 struct TorqueScale {
   std::uint32_t rated_torque_mNm = 0;
 
@@ -456,23 +470,20 @@ struct TorqueScale {
   // it as a send error, it never becomes a silent 0 on the wire.
   constexpr std::optional<std::int16_t> to_permille(float motor_Nm) const {
     if (!is_finite_f32(motor_Nm) || rated_torque_mNm == 0) return std::nullopt;
-    const double permille =
-        static_cast<double>(motor_Nm) * 1.0e6 / static_cast<double>(rated_torque_mNm);
+    const float permille = motor_Nm * (1.0e6f / static_cast<float>(rated_torque_mNm));
     return static_cast<std::int16_t>(
-        detail::round_saturate(permille, -kMaxTorquePermille, kMaxTorquePermille));
+        detail::round_saturate_f32(permille, -kMaxTorquePermille, kMaxTorquePermille));
   }
   // Any int16 (-32768 included). Precondition: validate().ok() (else the result is 0).
   constexpr float to_Nm(std::int16_t permille) const {
-    return static_cast<float>(static_cast<double>(permille) *
-                              static_cast<double>(rated_torque_mNm) * 1.0e-6);
+    return static_cast<float>(permille) * (static_cast<float>(rated_torque_mNm) * 1.0e-6f);
   }
 };
 
-// Encoder increments <-> motor-side revolutions. Divided in double, then narrowed once to float
-// (relative error <= 2^-24): single counts stay distinguishable while |counts| < 2^23 (e.g. 64
-// rev at 2^17 counts/rev); beyond that the float's resolution governs, and callers that need
-// exact multi-turn positions keep the raw TxPdo2 counts. Precondition of the conversions:
-// validate().ok().
+// Encoder increments <-> motor-side revolutions, in float: single counts stay distinguishable
+// while |counts| < 2^23 (e.g. 64 rev at 2^17 counts/rev); beyond that the float's resolution
+// governs, and callers that need exact multi-turn positions keep the raw TxPdo2 counts.
+// Precondition of the conversions: validate().ok().
 struct EncoderScale {
   std::uint32_t counts_per_rev = 0;
 
@@ -480,8 +491,10 @@ struct EncoderScale {
     if (counts_per_rev == 0) return {ConfigError::kNotPositive, "cia402.counts_per_rev"};
     return {};
   }
+  // In float (the tick's precision on a Cortex-M4F): exact below 2^24 counts, within 2 ulp
+  // beyond.
   constexpr float position_rev(std::int32_t counts) const {
-    return static_cast<float>(static_cast<double>(counts) / static_cast<double>(counts_per_rev));
+    return static_cast<float>(counts) / static_cast<float>(counts_per_rev);
   }
   constexpr float velocity_rev_s(std::int32_t counts_s) const { return position_rev(counts_s); }
   // For the simulated drive: rounded to nearest, saturating at the int32 limits (a real drive's

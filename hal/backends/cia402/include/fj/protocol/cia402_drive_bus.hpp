@@ -215,17 +215,15 @@ class Cia402DriveBus {
     status_[j] = Sample<hal::DriveStatus>::at(s, now);
   }
   constexpr std::size_t joint_of_node(std::uint8_t node) const {
-    for (std::size_t j = 0; j < N; ++j)
-      if (node_ids_[j] == node) return j;
-    return N;
+    return hal::joint_of_node(node_ids_, node);
   }
   static constexpr hal::DriveRx rejected(std::size_t j, RejectReason why) {
-    return {hal::DriveRxKind::kRejected, j, why};
+    return hal::drive_rx_rejected(j, why);
   }
+  // NMT and SYNC belong to no joint: reported as joint 0.
   template <class V>
   static constexpr hal::DriveRx seen(std::size_t j, const Decoded<V>& d) {
-    return d.get() != nullptr ? hal::DriveRx{hal::DriveRxKind::kOther, j < N ? j : 0, {}}
-                              : rejected(j < N ? j : 0, d.reason());
+    return hal::drive_rx_seen(j < N ? j : 0, d);
   }
 
   std::array<std::uint8_t, N> node_ids_{};

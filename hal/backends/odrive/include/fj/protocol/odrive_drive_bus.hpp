@@ -120,18 +120,14 @@ class OdriveDriveBus {
 
  private:
   constexpr std::size_t joint_of_node(std::uint8_t node) const {
-    for (std::size_t j = 0; j < N; ++j)
-      if (node_ids_[j] == node) return j;
-    return N;
+    return hal::joint_of_node(node_ids_, node);
   }
   static constexpr hal::DriveRx rejected(std::size_t j, RejectReason why) {
-    return {hal::DriveRxKind::kRejected, j, why};
+    return hal::drive_rx_rejected(j, why);
   }
-  // A valid frame the loop does not read (a command on the bus), or its reason.
   template <class V>
   static constexpr hal::DriveRx seen(std::size_t j, const Decoded<V>& d) {
-    return d.get() != nullptr ? hal::DriveRx{hal::DriveRxKind::kOther, j, {}}
-                              : rejected(j, d.reason());
+    return hal::drive_rx_seen(j, d);
   }
 
   std::array<std::uint8_t, N> node_ids_{};

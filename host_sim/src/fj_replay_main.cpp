@@ -3,8 +3,8 @@
 // The loop (controller from the scenario, options from build_firmware_path_config, as
 // fj-controller) ticks at the scenario period from the first frame's time: tick k at
 // t0 + k T receives every frame logged at or before that time, in timestamp order. Commands a
-// host sends to the drives (Estop, Set_Axis_State, Set_Input_Torque, Clear_Errors: the recorded
-// controller's own frames, which its socket never received) are not fed; what the loop sends
+// host sends to the drives (the recorded controller's own frames, which its socket never
+// received: see sent_by_host; either drive protocol, as the scenario says) are not fed; what the loop sends
 // goes nowhere. The replay ends with the log. Writes DIR/trace.csv and DIR/summary.json as
 // fj-controller does (path "replay"; "replay" has the frame counts). Exit 2 on bad input.
 #include <CLI/CLI.hpp>
@@ -16,7 +16,8 @@
 #include <string>
 
 #include "fj/loop/firmware_loop.hpp"
-#include "fj/protocol/odrive_drive_bus.hpp"
+#include "fj/protocol/cia402.hpp"
+#include "fj/sim/any_drive_bus.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/hil/candump_log.hpp"
 #include "fj/sim/hil/measured_trace.hpp"
@@ -37,13 +38,22 @@ struct ReplayCli {
   double auto_recover_s = 0;
 };
 
+// A frame the recorded controller itself sent (its socket never received it), so not fed.
+// CANSimple: Estop, Set_Axis_State, Set_Input_Torque, Clear_Errors to a drive node. CiA 402:
+// NMT, SYNC and each drive's RPDO1 (the firmware is NMT master and SYNC producer).
 template <std::size_t N>
-bool sent_by_host(const fj::hal::CanFrame& f, const fj::protocol::BusLayout<N>& layout) {
+bool sent_by_host(const fj::hal::CanFrame& f, const fj::protocol::BusLayout<N>& layout,
+                  fj::sim::DriveProtocol drives) {
   if (f.is_extended() || f.is_error()) return false;
+  const auto& nodes = layout.drive_node_ids;
+  if (drives == fj::sim::DriveProtocol::kCia402) {
+    namespace co = fj::protocol::cia402;
+    if (f.id == co::kCobIdNmt || f.id == co::kCobIdSync) return true;
+    return std::any_of(nodes.begin(), nodes.end(), [&](std::uint8_t n) { return f.id == co::cob_id_rpdo1(n); });
+  }
   const auto node = static_cast<std::uint8_t>(f.id >> 5);
   const std::uint32_t cmd = f.id & 0x1F;
-  const bool drive = std::find(layout.drive_node_ids.begin(), layout.drive_node_ids.end(), node) !=
-                     layout.drive_node_ids.end();
+  const bool drive = std::find(nodes.begin(), nodes.end(), node) != nodes.end();
   return drive && (cmd == 0x02 || cmd == 0x07 || cmd == 0x0E || cmd == 0x18);
 }
 
@@ -56,7 +66,7 @@ int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   fed.reserve(log.frames.size());
   std::size_t host_frames = 0;
   for (const auto& f : log.frames) {
-    if (sent_by_host(f.frame, cfg.loop.bus)) ++host_frames;
+    if (sent_by_host(f.frame, cfg.loop.bus, cfg.rig.drive_protocol)) ++host_frames;
     else fed.push_back(f);
   }
   std::stable_sort(fed.begin(), fed.end(), [](const LoggedFrame& a, const LoggedFrame& b) { return a.time_us < b.time_us; });
@@ -68,7 +78,7 @@ int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   const auto recover_ticks = static_cast<fj::Tick>(std::llround(o.auto_recover_s / sc.period_s));
 
   ReplayBus bus(fed, origin_us);
-  fj::protocol::odrive::OdriveDriveBus<N> drives(cfg.loop.bus.drive_node_ids);
+  auto drives = fj::sim::AnyDriveBus<N>::for_rig(cfg.rig);
   fj::FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, bus);
   MeasuredTrace<Controller> trace(ticks + 1);
   bool have_run = false, diverged = false;

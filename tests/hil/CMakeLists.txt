@@ -47,6 +47,7 @@ endforeach()
 add_test(NAME fj_replay_log
   COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.py
           --fj-replay $<TARGET_FILE:fj-replay> --dbc ${PROJECT_SOURCE_DIR}/docs/can/flexjoint.dbc
+          --cia402-dbc ${PROJECT_SOURCE_DIR}/docs/can/cia402.dbc
           --workdir ${CMAKE_CURRENT_BINARY_DIR}/replay)
 set_tests_properties(fj_replay_log PROPERTIES LABELS hil TIMEOUT 120 SKIP_RETURN_CODE 77)
 fj_tier_needs(hil fj-replay)

@@ -212,10 +212,17 @@ def check_realtime(a, name):
         if any(dr["axis_state"] != AXIS_IDLE and dr["watchdog_expiries"] == 0 for dr in p["drives"]):
             fail("a drive neither went idle nor stopped on its watchdog: %s" % p["drives"])
         # A 3 s silence is longer than every staleness and heartbeat limit, however the machine
-        # schedules: the loop must have stopped (feedback stale 200, or a heartbeat lost 3xx).
+        # schedules: the loop must have stopped. Which fault stops it first depends on the guest's
+        # speed, not on the firmware: feedback stale (200) or a drive lost (300, 301, 305, 306) in
+        # the silence; or, on a guest that skips hundreds of periods (a CI run: 251 skipped, p99
+        # period error 2.2 s), a deadline overrun (201) or a deflection out of range (202) before
+        # it, because the plant ran seconds of wall time on one stale command. Each is a safe stop.
+        # A non-finite state or command (302, 303) is a bug, whatever the machine.
         code = l["latched_fault"]
-        if l["final_state"] not in ("SafeStop", "Fault") or not (code == 200 or code // 100 == 3):
-            fail("after the silence the loop is in %s with fault %d" % (l["final_state"], code))
+        safe_stops = (200, 201, 202, 300, 301, 304, 305, 306)
+        if l["final_state"] not in ("SafeStop", "Fault") or code not in safe_stops:
+            fail("after the silence the loop is in %s with fault %d (a safe stop is one of %s)" % (
+                l["final_state"], code, safe_stops))
 
 
 def main():

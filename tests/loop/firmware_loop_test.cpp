@@ -10,6 +10,7 @@
 #include "fj/control/nonadaptive_controller.hpp"
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
+#include "fj/protocol/cia402_drive_bus.hpp"
 #include "fj/protocol/odrive_drive_bus.hpp"
 
 namespace fj {
@@ -435,6 +436,26 @@ TEST(FirmwareLoop, InvalidOptionsNeverLeaveBoot) {
     EXPECT_EQ(h.bus.sent_count(), 0u);
   }
   EXPECT_EQ(loop.latched_fault(), Fault::kInvalidConfig);
+}
+
+// A drive protocol that talks every tick (CiA 402: RPDOs and SYNC) stays silent too when the
+// configuration is invalid: here node 0, which is no CANopen node.
+TEST(FirmwareLoop, AnInvalidConfigurationSendsNothingWhateverTheProtocol) {
+  Harness h;
+  using Cia = protocol::cia402::Cia402DriveBus<2>;
+  Cia drives({0, 1}, {protocol::cia402::DriveScaling{}, protocol::cia402::DriveScaling{}});
+  FirmwareLoop<Ctrl, Cia> loop(h.opt, h.ctrl, drives, h.bus);
+  EXPECT_FALSE(loop.config_status().ok());
+  for (int i = 0; i < 10; ++i) {
+    h.bus.clear_sent();
+    loop.tick(h.now++);
+    EXPECT_EQ(h.bus.sent_count(), 0u);
+  }
+  Cia valid({1, 2}, {protocol::cia402::DriveScaling{}, protocol::cia402::DriveScaling{}});
+  FirmwareLoop<Ctrl, Cia> talks(h.opt, h.ctrl, valid, h.bus);
+  h.bus.clear_sent();
+  talks.tick(h.now++);
+  EXPECT_EQ(h.bus.sent_count(), 3u);  // RPDO1 per drive, then SYNC, from the first tick
 }
 
 // The drives' protocol checks its node ids, and the link encoders' ids must be free of it.

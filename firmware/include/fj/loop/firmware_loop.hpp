@@ -120,7 +120,9 @@ class FirmwareLoop {
       last_tau_Nm_.setZero();
       send_torques(last_tau_Nm_);
     }
-    transmit(now);
+    // An invalid configuration sends nothing at all (a CiA 402 bus would otherwise get SYNC and
+    // RPDOs every tick, addressed by ids nobody validated).
+    if (config_.ok()) transmit(now);
   }
 
   /// Context: any. Operator requests, acted on at the next tick.

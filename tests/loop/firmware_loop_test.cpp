@@ -12,6 +12,8 @@
 #include "fj/model/two_link_planar_arm.hpp"
 #include "fj/protocol/cia402_drive_bus.hpp"
 #include "fj/protocol/odrive_drive_bus.hpp"
+#include "fj/protocol/waypoint_frame.hpp"
+#include "fj/trajectory/waypoint_assembler.hpp"
 
 namespace fj {
 namespace {
@@ -380,6 +382,66 @@ TEST(FirmwareLoop, AStreamThatStopsArrivingIsHeldThenSafeStopsAsStarved) {
       << "held for longer than the look-ahead and the hold limit";
   ASSERT_EQ(h.count_sent(od::Cmd::kSetInputTorque), 2);
   for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(*od::decode_set_input_torque(h.bus.sent(i)).get(), 0.0f);
+}
+
+// The same stream over the bus, as a host sends it (fj/protocol/waypoint_frame.hpp, one frame
+// per joint per waypoint): the loop does not enable its drives before there is a reference;
+// on the first waypoint it enables, then runs and tracks what the frames say; a malformed waypoint
+// frame is rejected and counted, and an id the drives own cannot be the stream's.
+TEST(FirmwareLoop, TakesAStreamedReferenceFromTheBusAndEnablesOnlyOnceItHasOne) {
+  const StreamOptions<double> so;
+  StreamedReference<double, 2> ref(so);
+  WaypointAssembler<double, 2> waypoints(ref);
+  DesiredTrajectory<double, 2> traj;
+  traj.kind = TrajectoryKind::kStreamed;
+  traj.stream = &ref;
+  Harness h(options(), Ctrl(Arm::from_physical(TwoLinkPhysicalParams<double>()), traj,
+                            TrackingGains<double, 2>(), 1e-3));
+  h.loop.take_waypoints(waypoints);
+  ASSERT_TRUE(h.loop.config_status().ok());
+  const std::uint8_t node = h.opt.bus.waypoint_node_id;
+  for (int i = 0; i < 100; ++i) h.step();
+  EXPECT_EQ(h.loop.state(), LoopState::kWaitForDrives) << "enabled without a reference";
+  EXPECT_EQ(h.count_sent(od::Cmd::kSetAxisState), 0);
+  std::uint32_t next = 900;  // the host's own numbering
+  auto send_waypoint = [&] {
+    for (std::uint8_t j = 0; j < 2; ++j)
+      h.bus.push(protocol::waypoint::encode(node, {j, next, static_cast<float>(h.ql[j])}));
+    ++next;
+  };
+  send_waypoint();  // one waypoint is a reference: that position, at rest (StreamedReference)
+  h.step();
+  EXPECT_EQ(h.loop.state(), LoopState::kEnable);
+  send_waypoint();
+  h.run_until(LoopState::kRun);
+  EXPECT_EQ(waypoints.counters().complete, 2u);
+  const auto rejected_before = h.loop.stats().frames_rejected;
+  hal::CanFrame bad = protocol::waypoint::encode(node, {0, next, 1.0f});
+  bad.dlc = 4;
+  h.bus.push(bad);
+  for (int i = 0; i < 300; ++i) {
+    if (h.loop.run_time_s(h.now) + so.sample_period_s >= static_cast<double>(next - 900) * so.sample_period_s)
+      send_waypoint();
+    h.step();
+    ASSERT_EQ(h.loop.state(), LoopState::kRun) << "tick " << i;
+  }
+  EXPECT_EQ(h.loop.stats().frames_rejected, rejected_before + 1);
+  EXPECT_EQ(h.loop.reject_counters().of(protocol::RejectReason::kWrongDlc), 1u);
+  EXPECT_EQ(ref.counters().held, 0u);
+  // The reference is the streamed positions (the links at rest where the harness holds them).
+  const auto s = ref.sample(h.loop.run_time_s(h.now));
+  EXPECT_NEAR(s.q_rad(0), static_cast<float>(h.ql[0]), 1e-6);
+  EXPECT_NEAR(s.q_rad(1), static_cast<float>(h.ql[1]), 1e-6);
+
+  // A stream node whose ids a drive owns is refused (CANSimple node 1's commands 0x10..0x11).
+  LoopOptions<double, 2> clash = options();
+  clash.bus.waypoint_node_id = clash.bus.drive_node_ids[1];
+  Drives clash_drives(clash.bus.drive_node_ids);
+  Ctrl c2 = Ctrl(Arm::from_physical(TwoLinkPhysicalParams<double>()), traj, TrackingGains<double, 2>(), 1e-3);
+  Loop clash_loop(clash, c2, clash_drives, h.bus);
+  ASSERT_TRUE(clash_loop.config_status().ok());
+  clash_loop.take_waypoints(waypoints);
+  EXPECT_STREQ(clash_loop.config_status().field, "bus.waypoint_node_id (an id of the drives' protocol)");
 }
 
 TEST(FirmwareLoop, ALinkEncoderJumpBeyondTheDeflectionLimitSafeStopsBeforeTheController) {

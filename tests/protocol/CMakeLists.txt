@@ -8,7 +8,7 @@ set(FJ_CAN_DOCS ${PROJECT_SOURCE_DIR}/docs/can)
 
 fj_add_test(fj_protocol_codec unit SOURCES
   odrive_cansimple_test.cpp link_encoder_frame_test.cpp frame_decoder_test.cpp
-  drive_conversion_test.cpp)
+  drive_conversion_test.cpp waypoint_frame_test.cpp)
 fj_add_test(fj_hal_types unit SOURCES hal_types_test.cpp)
 
 # Every protocol and HAL header must build as firmware builds it: no exceptions, no RTTI.

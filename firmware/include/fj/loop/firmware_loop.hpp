@@ -1,8 +1,8 @@
 #pragma once
 // The fixed-rate firmware loop. One tick() per period, in this order:
 //   (a) drain received frames (at most kMaxFramesPerTick): the link encoders' through their
-//       validating decoder, every other through the DriveBus, into per-joint samples that carry
-//       their age;
+//       validating decoder, a streamed reference's waypoints into its assembler, every other
+//       through the DriveBus, into per-joint samples that carry their age;
 //   (b) estimate velocities where configured (VelocityEstimator, predict every tick, correct on
 //       each new position);
 //   (c) supervise (Supervisor), and in Run step the controller at t = (now - run start) * T;
@@ -31,6 +31,8 @@
 #include "fj/loop/torque_limiter.hpp"
 #include "fj/protocol/link_encoder_frame.hpp"
 #include "fj/protocol/reject_counters.hpp"
+#include "fj/protocol/waypoint_frame.hpp"
+#include "fj/trajectory/waypoint_assembler.hpp"
 
 namespace fj {
 
@@ -63,6 +65,19 @@ class FirmwareLoop {
   }
 
   ConfigStatus config_status() const { return config_; }
+
+  /// Context: the composition root, before the first tick. The loop decodes the waypoint frames
+  /// of opt.bus.waypoint_node_id (one per joint) into `waypoints`, whose reference the
+  /// controller tracks (DesiredTrajectory kind kStreamed). Without it those ids are unknown.
+  /// Their ids must be free of the drives' protocol, else the configuration is invalid.
+  void take_waypoints(WaypointAssembler<T, kN>& waypoints) {
+    waypoints_ = &waypoints;
+    if (!config_.ok()) return;
+    for (int j = 0; j < kN; ++j)
+      if (drives_.uses_id(protocol::waypoint::can_id(opt_.bus.waypoint_node_id, static_cast<std::uint8_t>(j))))
+        config_ = {ConfigError::kOutOfRange, "bus.waypoint_node_id (an id of the drives' protocol)"};
+  }
+  const WaypointAssembler<T, kN>* waypoints() const { return waypoints_; }
 
   /// Context: loop. Exactly once per period; `now` counts periods (a skipped period shows as a
   /// jump and is counted as missed).
@@ -163,8 +178,8 @@ class FirmwareLoop {
   }
 
   // One received frame; empty when accepted, else why not. Check order (first failure wins):
-  // error frame, extended id, RTR, then the id: a link encoder's, else the drives' (which
-  // validate their own), else unknown.
+  // error frame, extended id, RTR, then the id: a link encoder's, else a waypoint's (when the
+  // loop takes a stream), else the drives' (which validate their own), else unknown.
   std::optional<protocol::RejectReason> ingest(const hal::CanFrame& f, Tick now) {
     using protocol::RejectReason;
     if (f.is_error()) return RejectReason::kErrorFrame;
@@ -177,6 +192,12 @@ class FirmwareLoop {
       const auto d = protocol::link::decode_link_encoder_state(f, cfg);
       if (d.get() == nullptr) return d.reason();
       stats_.link_frames_lost += feedback_.ingest_link(j, *d.get(), now);
+      return std::nullopt;
+    }
+    if (waypoints_ != nullptr && protocol::waypoint::joint_of(f.id, opt_.bus.waypoint_node_id, kN) >= 0) {
+      const auto d = protocol::waypoint::decode(f, opt_.bus.waypoint_node_id, kN);
+      if (d.get() == nullptr) return d.reason();
+      waypoints_->take(*d.get());
       return std::nullopt;
     }
     const hal::DriveRx rx = drives_.receive(f, now);
@@ -287,6 +308,7 @@ class FirmwareLoop {
   Controller& controller_;
   Drives& drives_;
   Can& bus_;
+  WaypointAssembler<T, kN>* waypoints_ = nullptr;
   JointFeedback<T, N> feedback_;
   protocol::RejectCounters counters_{};
   hal::DriveCommand<N> command_{};

@@ -58,7 +58,9 @@ struct SupervisorInputs {
   bool all_drives_enabled = false;
   bool feedback_fresh = false;
   bool bus_off = false;
-  bool reference_starved = false;  // the controller's streamed reference ran out (Run only)
+  // The controller's streamed reference has no waypoints, or ran out: in Run a fault; in
+  // WaitForDrives the drives are not enabled (no torque without a reference to follow).
+  bool reference_starved = false;
   std::uint32_t missed_ticks = 0;  // periods skipped since the previous tick
 };
 
@@ -142,7 +144,7 @@ class Supervisor {
         break;
       case LoopState::kWaitForDrives:
         if (in.all_heartbeats_fresh && !in.any_drive_error && in.feedback_fresh && !in.bus_off &&
-            (t_.auto_enable || enable_requested_)) {
+            !in.reference_starved && (t_.auto_enable || enable_requested_)) {
           enable_requested_ = false;
           recovering_ = false;
           enter(LoopState::kEnable, in.now);

@@ -8,6 +8,7 @@
 
 #include "fj/config_status.hpp"
 #include "fj/protocol/link_encoder_config.hpp"
+#include "fj/protocol/waypoint_frame.hpp"
 
 namespace fj::protocol {
 
@@ -17,8 +18,12 @@ struct BusLayout {
 
   std::array<std::uint8_t, N> drive_node_ids{};
   std::array<link::LinkEncoderConfig, N> link_encoders{};
+  // The node a host streams waypoints from (fj/protocol/waypoint_frame.hpp), when the loop
+  // takes a streamed reference (FirmwareLoop::take_waypoints).
+  std::uint8_t waypoint_node_id = waypoint::kDefaultNodeId;
 
   constexpr ConfigStatus validate() const {
+    if (waypoint_node_id > 0x3F) return {ConfigError::kOutOfRange, "bus.waypoint_node_id"};
     for (std::size_t j = 0; j < N; ++j) {
       const ConfigStatus link_status = link_encoders[j].validate();
       if (!link_status.ok()) return link_status;

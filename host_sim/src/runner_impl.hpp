@@ -15,6 +15,7 @@
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/lyapunov.hpp"
 #include "fj/sim/runner.hpp"
+#include "fj/sim/waypoint_sender.hpp"
 
 namespace fj::sim::detail {
 
@@ -122,32 +123,6 @@ struct Probe<MotorPdGravityController<Model>> : BaselineProbe<MotorPdGravityCont
 };
 
 constexpr double kErrorWindow_s = kTrackingWindow_s;
-
-// The sender of a streamed trajectory (trajectory.stream): samples the scenario's trajectory
-// every period and pushes each waypoint in its own period (index k at t = k h), as a host that
-// streams on time would. The controller tracks `ref` (DesiredTrajectory kind kStreamed).
-template <int N>
-struct WaypointSender {
-  WaypointSender(const DesiredTrajectory<double, N>& src, const StreamOptions<double>& o)
-      : ref(o), source(src), period_s(o.sample_period_s) {}
-  StreamedReference<double, N> ref;
-  DesiredTrajectory<double, N> source;
-  double period_s;
-  std::uint32_t next = 0;
-  void send_until(double t_s) {
-    while (static_cast<double>(next) * period_s <= t_s + 1e-9 * period_s) {
-      (void)ref.push(next, source.sample(static_cast<double>(next) * period_s).q_rad);
-      ++next;
-    }
-  }
-  nlohmann::json summary() const {
-    const StreamCounters& c = ref.counters();
-    return {{"period_s", period_s},      {"delay_s", ref.delay_s()},   {"accepted", c.accepted},
-            {"duplicate", c.duplicate},  {"late", c.late},             {"too_early", c.too_early},
-            {"non_finite", c.non_finite}, {"gap_filled", c.gap_filled}, {"held", c.held},
-            {"starved_at_end", ref.starved()}};
-  }
-};
 
 // The direct path: the controller reads the plant state exactly, the plant holds its torque.
 template <class Model, class Controller>
@@ -336,7 +311,8 @@ RunResult simulate_with(const Scenario& sc, const Model& truth, const ProgressFn
     sender = std::make_unique<WaypointSender<N>>(traj, so);
     // Waypoints 0 and 1 are there when the first tick runs (also at boot): the sender is one
     // period ahead at the start, so that the reference starts in motion (streamed_reference.hpp).
-    sender->send_until(so.sample_period_s);
+    // On the firmware path they go out on the bus when the path is built (FirmwarePath).
+    if (sc.path != "firmware") sender->send_until(so.sample_period_s);
     traj.kind = TrajectoryKind::kStreamed;
     traj.stream = &sender->ref;
   }
@@ -347,7 +323,7 @@ RunResult simulate_with(const Scenario& sc, const Model& truth, const ProgressFn
                           describe(c.config_status().error));
     if (sc.path == "firmware") {
       if constexpr (kFirmwarePath<Model>) {
-        FirmwarePath<Model, C> path(sc, truth, c);
+        FirmwarePath<Model, C> path(sc, truth, c, sender.get());
         return run(sc, truth, c, path, progress, sender.get());
       } else {
         throw ScenarioError(sc.name + ": path: serial chains run on the direct path (--path direct); "

@@ -4,6 +4,7 @@
 // -w * 60 ms; the goal is the same tracking error within 10 %.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -48,8 +49,10 @@ TEST(StreamedRun, EveryLawTracksTheStreamedSinusoidAsWellAsTheCompiledOne) {
   }
 }
 
-// Through the firmware loop and the simulated bus: the streamed run tracks as on the direct path
-// (no waypoint held, late or lost), and the reference in the trace is the sinusoid 60 ms late.
+// Through the firmware loop and the simulated bus, the waypoints as frames (binary32
+// positions, fj/protocol/waypoint_frame.hpp): the streamed run tracks as on the direct path (no
+// waypoint held, late, lost or incomplete), and the reference in the trace is the sinusoid
+// 60 ms late to the frames' rounding (measured: largest difference 6.8e-8 rad).
 TEST(StreamedRun, TheFirmwarePathTracksTheStreamedReferenceToo) {
   const RunResult fw = simulate(case1("nonadaptive", true, "firmware"));
   const RunResult direct = simulate(case1("nonadaptive", true, "direct"));
@@ -57,12 +60,22 @@ TEST(StreamedRun, TheFirmwarePathTracksTheStreamedReferenceToo) {
   EXPECT_NEAR(worst_rms(fw), worst_rms(direct), 1e-4);
   EXPECT_EQ(fw.summary["stream"]["held"].get<int>(), 0);
   EXPECT_DOUBLE_EQ(fw.summary["stream"]["delay_s"].get<double>(), 0.06);
+  const auto& st = fw.summary["stream"];
+  EXPECT_TRUE(st["over_bus"].get<bool>());
+  EXPECT_EQ(st["accepted"].get<int>(), 2000);  // 0 .. 19.99 s
+  EXPECT_EQ(st["frames_taken"].get<int>(), 2 * st["accepted"].get<int>());
+  EXPECT_EQ(st["incomplete"].get<int>() + st["stale"].get<int>() + st["repeated"].get<int>(), 0);
+  EXPECT_EQ(st["frames_not_sent"].get<int>(), 0);
+  EXPECT_FALSE(direct.summary["stream"]["over_bus"].get<bool>());
   const auto& tr = fw.trace;
   const std::size_t c_qld = tr.column("qld_1");
-  for (std::size_t r = 1000; r < tr.rows(); r += 997) {
+  double worst = 0;
+  for (std::size_t r = 1000; r < tr.rows(); ++r) {
     const double t = tr.at(r, 0);
-    EXPECT_NEAR(tr.at(r, c_qld), 1.0 - 0.5 * std::sin(t - 0.06), 1e-12) << t;
+    worst = std::max(worst, std::fabs(tr.at(r, c_qld) - (1.0 - 0.5 * std::sin(t - 0.06))));
   }
+  std::printf("firmware path, streamed over the bus: largest |qld_1 - q_ld(t - 60 ms)| %.3g rad\n", worst);
+  EXPECT_LT(worst, 1e-6);
 }
 
 TEST(StreamedRun, BadStreamKeysAreRefusedByName) {

@@ -13,6 +13,7 @@
 // ("firmware" there is its "bridge"), so a lockstep HIL run reproduces this path tick for tick.
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,7 @@
 #include "fj/sim/hardware_rig.hpp"
 #include "fj/sim/scenario.hpp"
 #include "fj/sim/sim_can_bus.hpp"
+#include "fj/sim/waypoint_sender.hpp"
 
 namespace fj::sim {
 
@@ -82,12 +84,26 @@ class FirmwarePath {
   // heartbeat period, 100 ms).
   static constexpr Tick kMaxBootTicks = 5000;
 
-  FirmwarePath(const Scenario& sc, const Model& truth, Controller& ctrl)
+  // `stream`: the scenario's streamed trajectory (the controller tracks stream->ref), or null.
+  // Its waypoints then travel as frames on a "planner" endpoint of the bus, into the loop's
+  // WaypointAssembler; the first two are sent before boot (the loop enables the drives only once
+  // it has a reference).
+  FirmwarePath(const Scenario& sc, const Model& truth, Controller& ctrl,
+               WaypointSender<kN>* stream = nullptr)
       : cfg_(build_firmware_path_config<N>(sc)), bus_(cfg_.bus), endpoint_(bus_.attach("firmware")),
         rig_(bus_, Plant<Model>(truth, build_plant_options<kN>(sc.plant)),
              build_initial_state<kN>(sc.initial), cfg_.rig),
         injector_(bus_.attach("injector")), faults_(sc.faults, sc.period_s),
         drives_(Drives::for_rig(cfg_.rig)), loop_(cfg_.loop, ctrl, drives_, endpoint_) {
+    if (stream != nullptr) {
+      SimCanEndpoint& planner = bus_.attach("planner");
+      bus_.set_receive_enabled(planner, false);
+      assembler_.emplace(stream->ref);
+      loop_.take_waypoints(*assembler_);
+      stream->to_bus(planner, cfg_.loop.bus.waypoint_node_id);
+      stream->assembler = &*assembler_;
+      stream->send_until(stream->period_s);
+    }
     if (const ConfigStatus st = loop_.config_status(); !st.ok())
       throw ScenarioError(sc.name + ": " + st.field + ": " + describe(st.error));
     if (const ConfigStatus& st = rig_.config_status(); !st.ok())
@@ -179,6 +195,7 @@ class FirmwarePath {
   FaultSchedule faults_;
   Drives drives_;
   Loop loop_;
+  std::optional<WaypointAssembler<typename Controller::T, kN>> assembler_;
   Tick k_ = 0;
   Tick boot_ticks_ = 0;
 };

@@ -15,6 +15,7 @@
 #include <variant>
 
 #include "fj/protocol/frame_decoder.hpp"
+#include "fj/protocol/waypoint_frame.hpp"
 
 namespace {
 
@@ -128,6 +129,21 @@ void link_encoders(Writer& w) {
   }
 }
 
+void waypoints(Writer& w) {
+  const std::uint32_t indices[] = {0, 1, 123456, 0xFFFFFFFFu};
+  const float positions[] = {0.0f, 1.2f, -3.1415927f, 1e-7f, 250.5f};
+  for (std::uint8_t j = 0; j < 2; ++j)
+    for (const std::uint32_t k : indices)
+      for (const float q : positions) {
+        const waypoint::Waypoint in{j, k, q};
+        const CanFrame f = waypoint::encode(kLayout.waypoint_node_id, in);
+        const auto d = waypoint::decode(f, kLayout.waypoint_node_id, 2);
+        w.check(d.get() != nullptr && *d.get() == in, "waypoint decode");
+        w.add(f, "Waypoint_J" + std::to_string(j),
+              field("Index", num(std::int64_t{k})) + ", " + field("Position", num(double{q})));
+      }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -141,5 +157,6 @@ int main(int argc, char** argv) {
   heartbeats(w);
   drive_commands(w);
   link_encoders(w);
+  waypoints(w);
   return w.finish();
 }

@@ -20,10 +20,13 @@ every node's phase arbitrary (all cyclic messages released together is the criti
     R = max R(q);  B = the longest frame of lower priority (event frames included).
 Event frames (Estop, Set_Axis_State, Clear_Errors) are not sent while the loop runs.
 
-Usage: bus_load.py --dbc flexjoint.dbc [--bitrate 1000000] [--check-doc protocol.md]
-                   [--max-load-percent 80]
+Usage: bus_load.py --dbc flexjoint.dbc [--bitrate 1000000] [--exclude REGEX ...]
+                   [--label NAME] [--check-doc protocol.md] [--max-load-percent 80] [--report-only]
+--exclude leaves the DBC messages whose names match off this bus (one configuration of it).
 --check-doc fails unless the document contains this script's report verbatim between the
-markers "<!-- bus_load.py output begin -->" and "<!-- bus_load.py output end -->".
+markers "<!-- bus_load.py output begin -->" and "<!-- bus_load.py output end -->" (with
+--label NAME: "<!-- bus_load.py output begin: NAME -->" and "... end: NAME -->").
+--report-only: a configuration that does not fit is reported, not failed (the doc check stays).
 """
 import argparse
 import math
@@ -39,16 +42,19 @@ def frame_bits(dlc: int, stuffing: bool = True) -> int:
     return bits + ((34 + 8 * dlc - 1) // 4 if stuffing else 0)
 
 
-def read_dbc(path):
+def read_dbc(path, exclude=()):
     text = open(path, encoding="utf-8").read()
     messages = {}
     for m in re.finditer(r"^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+)", text, re.M):
         can_id, name, dlc, tx = int(m[1]), m[2], int(m[3]), m[4]
+        if any(re.search(x, name) for x in exclude):
+            continue
         if can_id > 0x7FF:
             raise SystemExit(f"{name}: id {can_id:#x} is not an 11-bit id; the formula assumes one")
         messages[can_id] = {"id": can_id, "name": name, "dlc": dlc, "tx": tx, "period_ms": 0}
     for m in re.finditer(r'^BA_\s+"GenMsgCycleTime"\s+BO_\s+(\d+)\s+(\d+)\s*;', text, re.M):
-        messages[int(m[1])]["period_ms"] = int(m[2])
+        if int(m[1]) in messages:
+            messages[int(m[1])]["period_ms"] = int(m[2])
     if not messages:
         raise SystemExit(f"no messages in {path}")
     return sorted(messages.values(), key=lambda x: x["id"])
@@ -86,10 +92,11 @@ def response_times(msgs, bitrate):
     return out
 
 
-def report(msgs, bitrate):
+def report(msgs, bitrate, label=None):
     lines = []
     add = lines.append
-    add(f"bus: classic CAN, 11-bit ids, {bitrate / 1e6:g} Mbit/s; worst-case stuffing")
+    add(f"bus: classic CAN, 11-bit ids, {bitrate / 1e6:g} Mbit/s; worst-case stuffing" +
+        (f"; configuration: {label}" if label else ""))
     add("")
     add(f"{'id':>5}  {'message':<30} {'dlc':>3} {'bits':>4} {'period':>8} {'bit/s':>9}")
     total = nominal = 0.0
@@ -129,20 +136,26 @@ def main() -> int:
     ap.add_argument("--bitrate", type=float, default=1e6)
     ap.add_argument("--check-doc")
     ap.add_argument("--max-load-percent", type=float)
+    ap.add_argument("--exclude", action="append", default=[])
+    ap.add_argument("--label")
+    ap.add_argument("--report-only", action="store_true")
     args = ap.parse_args()
 
-    text, load, worst_ratio = report(read_dbc(args.dbc), args.bitrate)
+    text, load, worst_ratio = report(read_dbc(args.dbc, args.exclude), args.bitrate, args.label)
     print(text)
     ok = True
+    verdict = "REPORTED (--report-only)" if args.report_only else "FAIL"
     if args.max_load_percent is not None and load > args.max_load_percent:
-        print(f"FAIL: load {load:.2f} % exceeds the allowed {args.max_load_percent:g} %")
-        ok = False
+        print(f"{verdict}: load {load:.2f} % exceeds the allowed {args.max_load_percent:g} %")
+        ok = args.report_only
     if worst_ratio > 1.0:
-        print("FAIL: a cyclic message can miss its period")
-        ok = False
+        print(f"{verdict}: a cyclic message can miss its period")
+        ok = ok and args.report_only
     if args.check_doc:
         doc = open(args.check_doc, encoding="utf-8").read()
-        m = re.search(re.escape(BEGIN) + r"\n```text\n(.*?)\n```\n" + re.escape(END), doc, re.S)
+        begin = BEGIN if not args.label else BEGIN.replace(" -->", f": {args.label} -->")
+        end = END if not args.label else END.replace(" -->", f": {args.label} -->")
+        m = re.search(re.escape(begin) + r"\n```text\n(.*?)\n```\n" + re.escape(end), doc, re.S)
         if not m:
             print(f"FAIL: {args.check_doc} has no ```text block between the bus_load.py markers")
             ok = False

@@ -433,12 +433,14 @@ TEST(FirmwareLoop, TakesAStreamedReferenceFromTheBusAndEnablesOnlyOnceItHasOne) 
   EXPECT_NEAR(s.q_rad(0), static_cast<float>(h.ql[0]), 1e-6);
   EXPECT_NEAR(s.q_rad(1), static_cast<float>(h.ql[1]), 1e-6);
 
-  // A stream node whose ids a drive owns is refused (CANSimple node 1's commands 0x10..0x11).
+  // A stream node whose ids a drive owns is refused: node 0x38's waypoint ids 0x710, 0x711 are
+  // the heartbeats of CANopen nodes 0x10 and 0x11.
   LoopOptions<double, 2> clash = options();
-  clash.bus.waypoint_node_id = clash.bus.drive_node_ids[1];
-  Drives clash_drives(clash.bus.drive_node_ids);
+  clash.bus.waypoint_node_id = 0x38;
+  using Cia = protocol::cia402::Cia402DriveBus<2>;
+  Cia clash_drives({0x10, 0x11}, {protocol::cia402::DriveScaling{}, protocol::cia402::DriveScaling{}});
   Ctrl c2 = Ctrl(Arm::from_physical(TwoLinkPhysicalParams<double>()), traj, TrackingGains<double, 2>(), 1e-3);
-  Loop clash_loop(clash, c2, clash_drives, h.bus);
+  FirmwareLoop<Ctrl, Cia> clash_loop(clash, c2, clash_drives, h.bus);
   ASSERT_TRUE(clash_loop.config_status().ok());
   clash_loop.take_waypoints(waypoints);
   EXPECT_STREQ(clash_loop.config_status().field, "bus.waypoint_node_id (an id of the drives' protocol)");

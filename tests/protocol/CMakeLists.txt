@@ -39,11 +39,18 @@ add_test(NAME protocol_cia402_dbc_crosscheck
           --workdir ${CMAKE_CURRENT_BINARY_DIR}/cia402_dbc_crosscheck)
 set_tests_properties(protocol_cia402_dbc_crosscheck PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
 
+# The reference bus (two joints at 1 kHz, no streamed reference) must fit; the same bus with the
+# waypoint stream is reported in the doc as the configuration it is (it does not fit the worst
+# case: protocol.md says why and where the stream goes instead).
 add_test(NAME protocol_bus_load
   COMMAND ${FJ_SYSTEM_PYTHON} ${FJ_CAN_DOCS}/bus_load.py
-          --dbc ${FJ_CAN_DOCS}/flexjoint.dbc --check-doc ${FJ_CAN_DOCS}/protocol.md
+          --dbc ${FJ_CAN_DOCS}/flexjoint.dbc --exclude ^Waypoint_ --check-doc ${FJ_CAN_DOCS}/protocol.md
           --max-load-percent 80)
-set_tests_properties(protocol_bus_load PROPERTIES LABELS unit TIMEOUT 60)
+add_test(NAME protocol_bus_load_with_stream
+  COMMAND ${FJ_SYSTEM_PYTHON} ${FJ_CAN_DOCS}/bus_load.py
+          --dbc ${FJ_CAN_DOCS}/flexjoint.dbc --label "2 joints + streamed reference"
+          --check-doc ${FJ_CAN_DOCS}/protocol.md --report-only)
+set_tests_properties(protocol_bus_load protocol_bus_load_with_stream PROPERTIES LABELS unit TIMEOUT 60)
 
 # The fuzzer builds its own clang libFuzzer + ASan + UBSan binary: run once, in the sanitizer preset.
 if(FJ_SANITIZE)

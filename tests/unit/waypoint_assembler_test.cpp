@@ -28,8 +28,8 @@ StreamOptions<double> assembler_options() {
 
 // What the loop does with a frame: encode on the host, decode on the target.
 void send_frame(Assembler& a, std::uint8_t joint, std::uint32_t index, double q_rad) {
-  const auto f = protocol::waypoint::encode(0x3F, Waypoint{joint, index, static_cast<float>(q_rad)});
-  const auto d = protocol::waypoint::decode(f, 0x3F, 2);
+  const auto f = protocol::waypoint::encode(protocol::waypoint::kDefaultNodeId, Waypoint{joint, index, static_cast<float>(q_rad)});
+  const auto d = protocol::waypoint::decode(f, protocol::waypoint::kDefaultNodeId, 2);
   ASSERT_NE(d.get(), nullptr);
   a.take(*d.get());
 }

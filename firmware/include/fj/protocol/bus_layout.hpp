@@ -23,7 +23,8 @@ struct BusLayout {
   std::uint8_t waypoint_node_id = waypoint::kDefaultNodeId;
 
   constexpr ConfigStatus validate() const {
-    if (waypoint_node_id > 0x3F) return {ConfigError::kOutOfRange, "bus.waypoint_node_id"};
+    if (waypoint_node_id < link::kFirstNodeId || waypoint_node_id > link::kLastNodeId)
+      return {ConfigError::kOutOfRange, "bus.waypoint_node_id"};  // the flexjoint node range
     for (std::size_t j = 0; j < N; ++j) {
       const ConfigStatus link_status = link_encoders[j].validate();
       if (!link_status.ok()) return link_status;

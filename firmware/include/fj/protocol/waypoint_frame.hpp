@@ -2,11 +2,11 @@
 // The frame a host (a planner) streams the reference in: one joint's position at one waypoint.
 //
 // id  = node_id << 5 | (0x10 + joint), node_id the stream's node (BusLayout::waypoint_node_id,
-//       default 0x3F: ids 0x7F0..0x7F6 for seven joints, the lowest priority on the bus, below
-//       every feedback frame), joint 0..15. DLC 8:
-//   bytes 0-3  index         uint32 LE  waypoint number k: the sender's time k h, h the stream's
-//                                       period (StreamOptions::sample_period_s)
-//   bytes 4-7  position_rad  float32 LE the joint's reference position [rad, or m if prismatic]
+//       in the flexjoint node range 0x20..0x3E, default 0x36: ids 0x6D0..0x6DF), joint 0..15.
+//       The default is chosen so that no drive can read these ids as its own: a CANSimple drive
+//       never has bit 10 set (nodes 0x00..0x1F), node 0x3F is ODrive 0.6's broadcast address
+//       (0x7F6 would reboot every drive), and 0x6D0..0x6DF lie outside every CANopen id the CiA
+//       301 predefined connection set reserves (0x581..0x67F SDO, 0x6E0, 0x701..0x7FF). DLC 8:
 // A waypoint is complete when every joint's frame of the same index has arrived
 // (fj/trajectory/waypoint_assembler.hpp); the order of the joints' frames is free.
 //
@@ -23,7 +23,7 @@
 
 namespace fj::protocol::waypoint {
 
-inline constexpr std::uint8_t kDefaultNodeId = 0x3F;
+inline constexpr std::uint8_t kDefaultNodeId = 0x36;
 inline constexpr std::uint8_t kCmdBase = 0x10;
 inline constexpr std::uint8_t kMaxJoints = 16;
 inline constexpr std::uint8_t kDlc = 8;

@@ -9,6 +9,7 @@
 //   - FrameDecoder counts exactly one outcome per frame, with a reason that has a description;
 //   - the DriveBus of each protocol (CANSimple, CiA 402) answers for a joint it has, stores
 //     feedback only from a frame it accepted as feedback, and only finite values.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -21,6 +22,8 @@
 #include "fj/protocol/frame_decoder.hpp"
 #include "fj/protocol/odrive_drive_bus.hpp"
 #include "fj/protocol/sequence_tracker.hpp"
+#include "fj/protocol/waypoint_frame.hpp"
+#include "fj/trajectory/waypoint_assembler.hpp"
 
 namespace {
 
@@ -186,6 +189,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static cia402::Cia402DriveBus<2> cia402s({1, 2}, {cia402::DriveScaling{}, cia402::DriveScaling{}});
   check_drive_bus(f, odrives);
   check_drive_bus(f, cia402s);
+
+  // A waypoint frame: accepted only when well formed, its position finite and re-encoding to the
+  // same bytes; whatever indices arrive, the reference it feeds stays finite and bounded in time.
+  static fj::StreamedReference<float, 2> ref{fj::StreamOptions<float>{}};
+  static fj::WaypointAssembler<float, 2> assembler{ref};
+  const auto w = waypoint::decode(f, waypoint::kDefaultNodeId, 2);
+  if (const auto* wp = w.get()) {
+    FJ_REQUIRE(is_finite_f32(wp->position_rad) && wp->joint < 2, f);
+    CanFrame known = f;  // flag bits without a meaning are ignored by every decoder
+    known.flags = static_cast<std::uint8_t>(known.flags & fj::hal::kCanFlagMask);
+    FJ_REQUIRE(fj::hal::same_on_wire(waypoint::encode(waypoint::kDefaultNodeId, *wp), known), f);
+    assembler.take(*wp);
+    const auto s = ref.sample(static_cast<float>(wp->index % 4096u) * 1e-3f);
+    FJ_REQUIRE(std::isfinite(s.q_rad(0)) && std::isfinite(s.q_rad(1)) && std::isfinite(s.d4q_rad_s4(0)), f);
+  }
 
   // Pure helpers on arbitrary values: quantisation never returns a value outside its contract,
   // conversions never hit UB (including the float narrowing of absurd values).

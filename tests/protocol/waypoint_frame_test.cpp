@@ -65,6 +65,8 @@ TEST(ProtocolWaypoint, RefusesWhatIsNotAWaypointOfThisStream) {
   for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
                           -std::numeric_limits<float>::infinity()})
     EXPECT_EQ(why(encode(kDefaultNodeId, Waypoint{0, 10, bad})), RejectReason::kNonFinite);
+  EXPECT_EQ(why(encode(kDefaultNodeId, Waypoint{0, 10, 1.0001e4f})), RejectReason::kOutOfRange);
+  EXPECT_NE(decode(encode(kDefaultNodeId, Waypoint{0, 10, -1.0e4f}), kDefaultNodeId, 2).get(), nullptr);
 }
 
 }  // namespace

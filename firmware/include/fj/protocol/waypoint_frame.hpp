@@ -27,6 +27,10 @@ inline constexpr std::uint8_t kDefaultNodeId = 0x36;
 inline constexpr std::uint8_t kCmdBase = 0x10;
 inline constexpr std::uint8_t kMaxJoints = 16;
 inline constexpr std::uint8_t kDlc = 8;
+// |position| beyond this is no joint's reference (1e4 rad is 1600 turns; 1e4 m of travel) and
+// is rejected: it keeps the reference's prefilter and its fourth derivative (h^-4 = 1e8 at 10 ms)
+// finite in float.
+inline constexpr float kMaxAbsPosition = 1.0e4f;
 
 constexpr std::uint32_t can_id(std::uint8_t node_id, std::uint8_t joint) {
   return (static_cast<std::uint32_t>(node_id & 0x3Fu) << 5) | ((kCmdBase + joint) & 0x1Fu);
@@ -57,8 +61,8 @@ constexpr hal::CanFrame encode(std::uint8_t node_id, const Waypoint& w) {
   return f;
 }
 
-// Validates frame kind, id (one of the first `joints` of `node_id`'s stream), DLC and that the
-// position is finite.
+// Validates frame kind, id (one of the first `joints` of `node_id`'s stream), DLC, that the
+// position is finite (kNonFinite) and within kMaxAbsPosition (kOutOfRange).
 constexpr Decoded<Waypoint> decode(const hal::CanFrame& f, std::uint8_t node_id, int joints) {
   RejectReason why{};
   const int j = joint_of(f.id, node_id, joints);
@@ -68,6 +72,8 @@ constexpr Decoded<Waypoint> decode(const hal::CanFrame& f, std::uint8_t node_id,
   w.index = get_u32_le<0>(f.data);
   w.position_rad = get_f32_le<4>(f.data);
   if (!is_finite_f32(w.position_rad)) return Decoded<Waypoint>::reject(RejectReason::kNonFinite);
+  if (!(w.position_rad >= -kMaxAbsPosition && w.position_rad <= kMaxAbsPosition))
+    return Decoded<Waypoint>::reject(RejectReason::kOutOfRange);
   return Decoded<Waypoint>::accept(w);
 }
 

@@ -62,6 +62,9 @@ if(TARGET fj_socketcan)
   target_link_libraries(fj-hil PRIVATE fj_hil CLI11::CLI11 fj_warnings)
   add_executable(fj-replay src/fj_replay_main.cpp)
   target_link_libraries(fj-replay PRIVATE fj_hil CLI11::CLI11 fj_warnings)
+  # A host streaming the reference (waypoint frames from a CSV; docs/can/protocol.md).
+  add_executable(fj-stream src/fj_stream_main.cpp)
+  target_link_libraries(fj-stream PRIVATE fj_hil CLI11::CLI11 fj_warnings)
 endif()
 # Loop jitter on the host, measured as cyclictest does (issue 6, item 2; tools/bench/).
 add_executable(fj-jitter src/fj_jitter_main.cpp)

@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -67,7 +68,8 @@ class IfaceError : public std::runtime_error {
 };
 
 template <class Controller>
-int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
+int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
+        fj::StreamedReference<double, Controller::N>* stream) {
   constexpr std::size_t N = static_cast<std::size_t>(Controller::N);
   auto cfg = fj::sim::build_firmware_path_config<N>(sc);
   if (o.max_missed_ticks >= 0) cfg.loop.max_missed_ticks = static_cast<std::uint32_t>(o.max_missed_ticks);
@@ -82,6 +84,7 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   const int timeout_ms = static_cast<int>(std::llround(o.lockstep_timeout_s * 1000));
 
   std::vector<fj::hal::CanIdFilter> all_filters = controller_filters<N>(cfg.loop.bus, cfg.rig.drive_protocol);
+  if (stream != nullptr) all_filters.push_back(waypoint_filter(cfg.loop.bus));
   if (lockstep) all_filters.push_back(fj::hal::CanIdFilter{kSyncId, 0x7FF, false});
   const std::int64_t origin_ns = monotonic_ns() + 10 * period_ns;
   fj::hal::SocketCanOptions so;
@@ -95,6 +98,12 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
 
   auto drives = fj::sim::AnyDriveBus<N>::for_rig(cfg.rig);
   fj::FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, bus);
+  // A streamed reference comes over the bus: the waypoint frames of the scenario's planner.
+  std::optional<fj::WaypointAssembler<double, Controller::N>> waypoints;
+  if (stream != nullptr) {
+    waypoints.emplace(*stream);
+    loop.take_waypoints(*waypoints);
+  }
   if (!loop.config_status().ok())
     throw fj::sim::ScenarioError(sc.name + ": " + loop.config_status().field + ": " +
                                  describe(loop.config_status().error));
@@ -277,6 +286,16 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   lj["recoveries_requested"] = recoveries_requested;
   lj["interrupted"] = interrupted;
   s["loop"] = lj;
+  if (waypoints) {
+    const fj::StreamCounters& c = stream->counters();
+    const fj::WaypointAssemblyCounters& a = waypoints->counters();
+    s["stream"] = {{"period_s", sc.trajectory.stream_period_s}, {"delay_s", stream->delay_s()},
+                   {"accepted", c.accepted}, {"duplicate", c.duplicate}, {"late", c.late},
+                   {"too_early", c.too_early}, {"non_finite", c.non_finite}, {"gap_filled", c.gap_filled},
+                   {"held", c.held}, {"starved_at_end", stream->starved()}, {"over_bus", true},
+                   {"frames_taken", a.frames}, {"incomplete", a.incomplete}, {"stale", a.stale},
+                   {"repeated", a.repeated}};
+  }
   s["summary_version"] = 1;
   std::ofstream js(o.out_dir + "/summary.json");
   js << s.dump(2) << '\n';
@@ -336,7 +355,7 @@ int main(int argc, char** argv) {
     if (o.duration_s > 0) sc.duration_s = o.duration_s;
     if (o.rate_hz > 0) sc.period_s = 1.0 / o.rate_hz;
     sc.path = "hil-" + o.mode;
-    return with_scenario_controller(sc, [&](const auto&, auto& ctrl) { return run(o, sc, ctrl); });
+    return with_scenario_controller(sc, [&](const auto&, auto& ctrl, auto* stream) { return run(o, sc, ctrl, stream); });
   } catch (const IfaceError& e) {
     std::fprintf(stderr, "fj-controller: %s\n", e.what());
     return 1;

@@ -31,6 +31,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <span>
 #include <string>
@@ -40,6 +41,7 @@
 #include "fj/sim/fault_schedule.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/hardware_rig.hpp"
+#include "fj/sim/waypoint_sender.hpp"
 #include "fj/sim/hil/lockstep.hpp"
 #include "fj/sim/hil/realtime_clock.hpp"
 #include "fj/sim/hil/sample_stats.hpp"
@@ -98,6 +100,18 @@ struct PlantSide {
     if (const auto& st = rig.config_status(); !st.ok())
       throw fj::sim::ScenarioError(sc.name + ": hardware: " + st.field + ": " + fj::describe(st.error));
     sim.set_receive_enabled(injector, false);
+    // A streamed trajectory: the plant's bus carries the planner too, on its own endpoint after
+    // the injector, as in fj-sim's firmware path (FirmwarePath), so the waypoints reach the
+    // controller over the socket at the same ticks.
+    if (sc.trajectory.stream_period_s > 0) {
+      fj::StreamOptions<double> so;
+      so.sample_period_s = sc.trajectory.stream_period_s;
+      so.lookahead_samples = sc.trajectory.stream_lookahead_samples;
+      fj::sim::SimCanEndpoint& planner = sim.attach("planner");
+      sim.set_receive_enabled(planner, false);
+      stream.emplace(fj::sim::build_trajectory<double, kN>(sc.trajectory), so);
+      stream->to_bus(planner, cfg.loop.bus.waypoint_node_id);
+    }
     rig.set_brake(true);
     tr.columns = {"tick", "t"};
     for (const char* base : {"ql", "dql", "qm", "dqm", "tau"})
@@ -165,6 +179,14 @@ struct PlantSide {
     released = true;
     rig.set_brake(false);
   }
+  // The planner's waypoints due by run tick `run_tick` (before boot: the first two, as fj-sim
+  // sends them before its loop's first tick).
+  void stream_until(std::int64_t run_tick, double period_s) {
+    if (stream) stream->send_until(static_cast<double>(run_tick) * period_s);
+  }
+  void stream_first() {
+    if (stream) stream->send_until(stream->period_s);
+  }
   void apply_faults(std::int64_t run_tick, std::uint8_t malformed_node) {
     faults.apply(run_tick, rig, sim, injector, malformed_node);
   }
@@ -174,6 +196,7 @@ struct PlantSide {
   fj::sim::HardwareRig<Model> rig;
   fj::sim::SimCanEndpoint& injector;
   fj::sim::FaultSchedule faults;
+  std::optional<fj::sim::WaypointSender<kN>> stream;
   fj::sim::TraceTable tr;
   std::uint64_t to_can = 0, to_can_busy = 0, to_can_error = 0, from_can = 0, into_sim_busy = 0;
   bool released = false;
@@ -216,6 +239,7 @@ LoopResult run_realtime(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
   const auto end_tick = static_cast<std::int64_t>(std::llround(o.duration_s / sc.period_s));
   std::int64_t k = 0, run_tick = 0;
   fj::hal::CanFrame f;
+  p.stream_first();
   while (!stop_requested() && (o.duration_s <= 0 || k < end_tick)) {
     const std::int64_t deadline_ns = origin_ns + k * period_ns;
     while (!sleep_until_ns(deadline_ns) && !stop_requested()) {
@@ -228,6 +252,7 @@ LoopResult run_realtime(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
       ++r.overruns;
       r.skipped_periods += static_cast<std::uint64_t>(now - k);
     }
+    if (p.released) p.stream_until(run_tick, sc.period_s);
     // CAN -> simulated bus (ready now, delivered during this advance).
     while (sock.receive(f) == fj::hal::IoResult::kOk) p.into_sim(f);
     if (p.released) p.apply_faults(run_tick++, node0);
@@ -284,7 +309,9 @@ LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
   }
   auto into_sim = [&](const fj::hal::CanFrame& f) { p.into_sim(f); };
   std::int64_t release_tick = 0;
+  p.stream_first();
   for (std::uint64_t k = 0; k < max_ticks; ++k) {
+    if (p.released) p.stream_until(static_cast<std::int64_t>(k) - release_tick, sc.period_s);
     const fj::hal::CanFrame sync = encode_sync(k);
     if (!p.to_socket(sock, &sync)) {
       r.lockstep_error = "SYNC(" + std::to_string(k) + ") could not be sent";

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -58,7 +59,8 @@ bool sent_by_host(const fj::hal::CanFrame& f, const fj::protocol::BusLayout<N>& 
 }
 
 template <class Controller>
-int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
+int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
+        fj::StreamedReference<double, Controller::N>* stream) {
   constexpr std::size_t N = static_cast<std::size_t>(Controller::N);
   const auto cfg = fj::sim::build_firmware_path_config<N>(sc);
   const CandumpLog log = read_candump_log(o.log);
@@ -80,6 +82,11 @@ int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl) {
   ReplayBus bus(fed, origin_us);
   auto drives = fj::sim::AnyDriveBus<N>::for_rig(cfg.rig);
   fj::FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, bus);
+  std::optional<fj::WaypointAssembler<double, Controller::N>> waypoints;  // a streamed reference
+  if (stream != nullptr) {
+    waypoints.emplace(*stream);
+    loop.take_waypoints(*waypoints);
+  }
   MeasuredTrace<Controller> trace(ticks + 1);
   bool have_run = false, diverged = false;
   fj::Tick first_run = 0, fault_since = 0;
@@ -162,7 +169,7 @@ int main(int argc, char** argv) {
     fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(o.scenario));
     if (o.rate_hz > 0) sc.period_s = 1.0 / o.rate_hz;
     sc.path = "replay";
-    return with_scenario_controller(sc, [&](const auto&, auto& ctrl) { return run(o, sc, ctrl); });
+    return with_scenario_controller(sc, [&](const auto&, auto& ctrl, auto* stream) { return run(o, sc, ctrl, stream); });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fj-replay: %s\n", e.what());
     return 2;

@@ -251,6 +251,16 @@ def main():
         if states != ["switch on disabled"] * len(states):
             fail("the CiA 402 drives were left in %s" % states)
         print("the CiA 402 drives were left in %s" % states)
+    elif c == "streamed":
+        s = check_lockstep(a, "lockstep/streamed", "streamed", 2, must_stop=False)
+        _, ref = fj_sim(a.fj_sim, a.runs, "streamed", 2, "lockstep-streamed")
+        keys = ("accepted", "held", "late", "duplicate", "too_early", "frames_taken", "incomplete", "stale", "repeated")
+        hil_st, sim_st = s.get("stream", {}), ref.get("stream", {})
+        if not hil_st.get("over_bus") or any(hil_st.get(k) != sim_st.get(k) for k in keys):
+            fail("stream counters differ (HIL %s, fj-sim %s)" % (hil_st, sim_st))
+        if hil_st["accepted"] < 190 or hil_st["held"] != 0:
+            fail("the stream did not arrive whole: %s" % hil_st)
+        print("the waypoints came over vcan0 as over fj-sim's bus: %s" % {k: hil_st[k] for k in keys})
     elif c == "10khz":
         check_lockstep(a, "lockstep/case1-10khz", "case1-10khz", 0.5, must_stop=False)
     elif c == "silence":

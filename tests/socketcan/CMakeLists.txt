@@ -50,4 +50,17 @@ if(NOT FJ_SANITIZE)
             --workdir ${CMAKE_CURRENT_BINARY_DIR}/candump_decode)
   set_tests_properties(socketcan_candump_decode PROPERTIES
     LABELS socketcan TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+  # fj-stream over vcan0, logged by candump and decoded with the DBC (tests/socketcan/stream_test.py).
+  if(TARGET fj-stream)
+    add_test(NAME socketcan_fj_stream
+      COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/stream_test.py
+              --fj-stream $<TARGET_FILE:fj-stream> --with-vcan ${FJ_WITH_VCAN}
+              --capture ${CMAKE_CURRENT_SOURCE_DIR}/candump_capture.sh
+              --decoder ${PROJECT_SOURCE_DIR}/tools/decode_candump.py
+              --dbc ${PROJECT_SOURCE_DIR}/docs/can/flexjoint.dbc
+              --workdir ${CMAKE_CURRENT_BINARY_DIR}/fj_stream)
+    set_tests_properties(socketcan_fj_stream PROPERTIES LABELS socketcan TIMEOUT 180 SKIP_RETURN_CODE 77)
+    fj_tier_needs(socketcan fj-stream)
+  endif()
 endif()

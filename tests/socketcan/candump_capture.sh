@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Inside a machine with IFACE up (toolchain/with-vcan runs it): records `candump -L IFACE` into
-# LOG while sending each SPEC with `cansend`, in order. Exit 77 when candump/cansend or IFACE
-# are missing, 1 when candump never started listening.
+# LOG while sending each SPEC with `cansend`, in order, or while running COMMAND (--exec: its
+# exit status must be 0; its stdout is kept in LOG.out). Exit 77 when candump/cansend or IFACE
+# are missing, 1 when candump never started listening or COMMAND failed.
 #   candump_capture.sh IFACE LOG SPEC...
+#   candump_capture.sh IFACE LOG --exec COMMAND [ARGS...]
 set -uo pipefail
 iface=$1 log=$2
 shift 2
@@ -22,9 +24,15 @@ for _ in $(seq 100); do
   grep -q '7FE#F1E2' "$log" && break
 done
 grep -q '7FE#F1E2' "$log" || { echo "FAIL: candump never logged the marker frame"; exit 1; }
-for spec in "$@"; do
-  cansend "$iface" "$spec" || { echo "FAIL: cansend $iface $spec"; exit 1; }
-done
+if [ "${1:-}" = --exec ]; then
+  shift
+  "$@" > "$log.out" || { echo "FAIL: $* exited $? ($(head -c 400 "$log.out"))"; exit 1; }
+  set --
+else
+  for spec in "$@"; do
+    cansend "$iface" "$spec" || { echo "FAIL: cansend $iface $spec"; exit 1; }
+  done
+fi
 # An end marker (id 0x7FD), polled for as the start marker: once candump has logged it, it has
 # logged every frame before it (one socket, in order).
 for _ in $(seq 100); do
@@ -36,4 +44,4 @@ grep -q '7FD#E1D2' "$log" || { echo "FAIL: candump never logged the end marker f
 kill -INT $dump
 wait $dump 2>/dev/null
 trap - EXIT
-echo "captured $# frames on $iface into $log"
+echo "captured on $iface into $log"

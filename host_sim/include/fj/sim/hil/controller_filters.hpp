@@ -11,6 +11,7 @@
 #include "fj/protocol/bus_layout.hpp"
 #include "fj/protocol/cia402.hpp"
 #include "fj/protocol/link_encoder_frame.hpp"
+#include "fj/protocol/waypoint_frame.hpp"
 #include "fj/sim/drive_protocol.hpp"
 
 namespace fj::sim::hil {
@@ -32,6 +33,13 @@ std::vector<hal::CanIdFilter> controller_filters(const protocol::BusLayout<N>& l
     f.push_back(hal::CanIdFilter{protocol::link::state_can_id(layout.link_encoders[j].node_id), 0x7FF, false});
   }
   return f;
+}
+
+// The waypoint frames of a streamed reference (every joint's id of the layout's stream node:
+// node << 5 | 0x10..0x1F).
+template <std::size_t N>
+hal::CanIdFilter waypoint_filter(const protocol::BusLayout<N>& layout) {
+  return hal::CanIdFilter{protocol::waypoint::can_id(layout.waypoint_node_id, 0), 0x7F0, false};
 }
 
 }  // namespace fj::sim::hil

@@ -1,9 +1,11 @@
 #!/usr/bin/python3
 """Decode a candump log (candump -L format) with the project's DBC and print the signals.
 
-    tools/decode_candump.py [--dbc docs/can/flexjoint.dbc] [--json] [--strict] LOG [LOG ...]
+    tools/decode_candump.py [--dbc docs/can/flexjoint.dbc ...] [--json] [--strict] LOG [LOG ...]
     candump -L vcan0 | tools/decode_candump.py -
 
+--dbc may be given more than once (a bus with CiA 402 drives and link encoders: cia402.dbc and
+flexjoint.dbc); a frame is decoded by the first DBC that has its id.
 One line per frame: time, interface, id, message name and every signal with its physical value
 and unit (enumerated values also by name). Frames the DBC cannot decode are listed with the
 reason: unknown id, DLC different from the message size, remote or error frame. --json prints
@@ -41,8 +43,12 @@ def decode_message(db, msg):
     if msg.is_error_frame:
         out["problem"] = "error frame"
         return out
-    frame = db.frame_by_id(canmatrix.ArbitrationId(msg.arbitration_id,
-                                                   extended=bool(msg.is_extended_id)))
+    frame = None
+    for one in db if isinstance(db, list) else [db]:
+        frame = one.frame_by_id(canmatrix.ArbitrationId(msg.arbitration_id,
+                                                        extended=bool(msg.is_extended_id)))
+        if frame is not None:
+            break
     if frame is None:
         out["problem"] = "unknown id"
         return out
@@ -85,7 +91,7 @@ def format_text(d, db_units):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("logs", nargs="+", help="candump -L log files, or - for stdin")
-    ap.add_argument("--dbc", default=DEFAULT_DBC)
+    ap.add_argument("--dbc", action="append", help="DBC file (repeatable; default docs/can/flexjoint.dbc)")
     ap.add_argument("--json", action="store_true", help="one JSON object per frame")
     ap.add_argument("--strict", action="store_true", help="exit 1 if any frame had a problem")
     args = ap.parse_args(argv)
@@ -98,8 +104,8 @@ def main(argv=None):
         print(f"SKIPPED: {e}; install python3-can and python3-canmatrix (toolchain/setup.sh) "
               f"and run with /usr/bin/python3", file=sys.stderr)
         return SKIP
-    db = load_dbc(args.dbc)
-    units = {(f.name, s.name): s.unit for f in db.frames for s in f.signals}
+    db = [load_dbc(p) for p in (args.dbc or [DEFAULT_DBC])]
+    units = {(f.name, s.name): s.unit for one in db for f in one.frames for s in f.signals}
     problems = 0
     for path in args.logs:
         messages = read_log(sys.stdin if path == "-" else path)

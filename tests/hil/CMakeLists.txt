@@ -50,4 +50,13 @@ add_test(NAME fj_replay_log
           --cia402-dbc ${PROJECT_SOURCE_DIR}/docs/can/cia402.dbc
           --workdir ${CMAKE_CURRENT_BINARY_DIR}/replay)
 set_tests_properties(fj_replay_log PROPERTIES LABELS hil TIMEOUT 120 SKIP_RETURN_CODE 77)
+# A candump of a CiA 402 lockstep run over vcan0, decoded by the DBCs (canmatrix), checked for
+# the protocol's sequence (NMT start, SYNC, the state machine's walk, torques within rating).
+add_test(NAME hil_cia402_candump
+  COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cia402_candump_test.py
+          --fj-hil $<TARGET_FILE:fj-hil> --scenarios ${PROJECT_SOURCE_DIR}/host_sim/scenarios
+          --with-vcan ${FJ_WITH_VCAN} --capture ${PROJECT_SOURCE_DIR}/tests/socketcan/candump_capture.sh
+          --decoder ${PROJECT_SOURCE_DIR}/tools/decode_candump.py --dbc-dir ${PROJECT_SOURCE_DIR}/docs/can
+          --workdir ${CMAKE_CURRENT_BINARY_DIR}/cia402_candump)
+set_tests_properties(hil_cia402_candump PROPERTIES LABELS hil TIMEOUT 300 SKIP_RETURN_CODE 77)
 fj_tier_needs(hil fj-replay)

@@ -5,6 +5,8 @@
 # are missing, 1 when candump never started listening or COMMAND failed.
 #   candump_capture.sh IFACE LOG SPEC...
 #   candump_capture.sh IFACE LOG --exec COMMAND [ARGS...]
+# With --exec, candump gets an 8 MiB receive buffer (raising net.core.rmem_max where allowed) and
+# -d, so a burst from a lockstep run is not lost in a slow guest, and a loss shows in LOG.
 set -uo pipefail
 iface=$1 log=$2
 shift 2
@@ -15,7 +17,12 @@ done
 
 # Line-buffered so the log can be watched; a marker frame (id 0x7FE) is sent until it shows up,
 # which proves candump is listening before the frames under test go out.
-stdbuf -oL candump -L "$iface" >"$log" &
+dump_opts=()
+if [ "${1:-}" = --exec ]; then
+  sysctl -qw net.core.rmem_max=8388608 2>/dev/null || true
+  dump_opts=(-r 8388608)
+fi
+stdbuf -oL candump -L "${dump_opts[@]}" "$iface" >"$log" &
 dump=$!
 trap 'kill $dump 2>/dev/null' EXIT
 for _ in $(seq 100); do

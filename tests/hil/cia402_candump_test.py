@@ -1,0 +1,132 @@
+#!/usr/bin/python3
+"""A CiA 402 run as a bus analyser sees it: fj-hil runs paper-case1-cia402 in lockstep over vcan0
+(in a UML guest when the host has none) while `candump -L` records every frame; the log is decoded
+on the host with docs/can/cia402.dbc and docs/can/flexjoint.dbc (python3-canmatrix, the
+project's decoder tools/decode_candump.py), independently of the C++ codecs. Checked, per drive:
+  - every frame of the drives' protocol decodes with its DBC size (no unknown id but the harness's
+    own lockstep frames, no DLC mismatch);
+  - the firmware is NMT master: an NMT start (command 1) for the node before its first operational
+    heartbeat (state 5), and SYNC producer: one CANopen SYNC (DLC 0) per RPDO1 to each drive;
+  - the statusword walks switch on disabled -> ready to switch on -> switched on -> operation
+    enabled (0x40, 0x21, 0x23, 0x27), the controlword the firmware sends shutdown -> switch on ->
+    enable operation (0x06, 0x07, 0x0F), and the run ends with a disable voltage (0x00) that
+    leaves the drive in switch on disabled (the plant's summary: its answer is not bridged);
+  - the target torque the firmware sends and the torque the drive reports stay within the rated
+    torque (|per mille| <= 1000: the loop's limit through the gear).
+Exit 0: passed; 1: failed; 77: SKIPPED (no canmatrix, no guest), with the reason.
+  cia402_candump_test.py --fj-hil BIN --scenarios DIR --with-vcan W --capture SH --decoder PY
+                         --dbc-dir DIR --workdir DIR
+"""
+import argparse
+import json
+import logging
+import os
+import subprocess
+import sys
+
+SKIP = 77
+IFACE = os.environ.get("FJ_TEST_CAN_IFACE", "vcan0")
+NODES = (1, 2)        # paper-case1-cia402: CANopen nodes from 1
+LOCKSTEP_IDS = (0x7F0,)  # fj-hil's lockstep report (host_sim/include/fj/sim/hil/lockstep.hpp)
+MARKERS = (0x7FE, 0x7FD)  # the capture script's start and end markers
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    for k in ("--fj-hil", "--scenarios", "--with-vcan", "--capture", "--decoder", "--dbc-dir", "--workdir"):
+        ap.add_argument(k, required=True)
+    a = ap.parse_args()
+    logging.getLogger("canmatrix").setLevel(logging.ERROR)
+    try:
+        import can  # noqa: F401
+        import canmatrix  # noqa: F401
+    except ImportError as e:
+        print(f"SKIPPED: {e}; install python3-can and python3-canmatrix and use /usr/bin/python3")
+        return SKIP
+    os.makedirs(a.workdir, exist_ok=True)
+    log = os.path.join(a.workdir, "cia402.log")
+    for p in (log, log + ".out"):
+        if os.path.exists(p):
+            os.remove(p)
+    run_dir = os.path.join(a.workdir, "run")
+    cap = subprocess.run([a.with_vcan, "--iface", IFACE, a.capture, IFACE, log, "--exec", a.fj_hil,
+                          "--scenario", os.path.join(a.scenarios, "paper-case1-cia402.yaml"),
+                          "--duration", "0.3", "--out", run_dir, "--interface", IFACE])
+    if cap.returncode == SKIP:
+        return SKIP
+    if cap.returncode != 0:
+        print(f"FAIL: capture of the fj-hil run exited {cap.returncode}")
+        return 1
+    summary = json.load(open(os.path.join(run_dir, "summary.json")))
+    if summary.get("hil_error") or summary["loop"]["final_state"] != "Run":
+        print(f"FAIL: the run itself failed: {summary.get('hil_error')!r}, loop {summary['loop']['final_state']}")
+        return 1
+    out = subprocess.run([sys.executable, a.decoder, "--dbc", os.path.join(a.dbc_dir, "cia402.dbc"),
+                          "--dbc", os.path.join(a.dbc_dir, "flexjoint.dbc"), "--json", log],
+                         capture_output=True, text=True)
+    if out.returncode != 0:
+        print(f"FAIL: decoder exit {out.returncode}\n{out.stderr}")
+        return 1
+    frames = [json.loads(x) for x in out.stdout.splitlines()]
+    frames = [d for d in frames if d["id"] not in MARKERS]
+    errors = []
+    # fj-hil's lockstep SYNC shares CANopen's id 0x080 but carries the tick (DLC > 0).
+    bus = [d for d in frames if d["id"] not in LOCKSTEP_IDS and not (d["id"] == 0x080 and d["dlc"] > 0)]
+    bad = [d for d in bus if d["problem"] is not None]
+    if bad:
+        errors.append(f"{len(bad)} frames the DBCs do not decode, e.g. {bad[:3]}")
+    by = {}
+    for d in bus:
+        by.setdefault(d["message"], []).append(d)
+    syncs = len(by.get("SYNC", []))
+    for n in NODES:
+        name = f"Drive{n}"
+        rpdo = by.get(f"{name}_RPDO1", [])
+        tpdo1 = by.get(f"{name}_TPDO1", [])
+        hb = by.get(f"{name}_Heartbeat", [])
+        if len(rpdo) != syncs or syncs < 300:
+            errors.append(f"{name}: {len(rpdo)} RPDO1 for {syncs} SYNC (one each per tick, >= 300 ticks)")
+        nmt = [d for d in by.get("NMT", []) if d["signals"]["Node_Id"] == n and d["signals"]["Command"] == 1]
+        first_op = next((d["t"] for d in hb if d["signals"]["NMT_State"] == 5), None)
+        if not nmt or first_op is None or nmt[0]["t"] > first_op:
+            errors.append(f"{name}: NMT start {len(nmt)}x, first operational heartbeat at {first_op}")
+
+        def walk(values):
+            out = []
+            for v in values:
+                if not out or out[-1] != v:
+                    out.append(v)
+            return out
+        status = walk([d["signals"]["Statusword"] & 0x6F for d in tpdo1])
+        control = walk([d["signals"]["Controlword"] for d in rpdo])
+        want_up = [0x40, 0x21, 0x23, 0x27]
+        pos = [status.index(v) if v in status else -1 for v in want_up]
+        if -1 in pos or pos != sorted(pos):
+            errors.append(f"{name}: statusword walk {[hex(v) for v in status]} (want {[hex(v) for v in want_up]} "
+                          f"in order)")
+        # The drive's answer to the parting SYNC stays on the plant's side (it stops bridging at
+        # the controller's BYE): its final state is in the plant's summary.
+        left = summary["plant"]["drives"][NODES.index(n)]["cia402_state"]
+        if left != "switch on disabled":
+            errors.append(f"{name}: left in {left!r}")
+        cpos = [control.index(v) if v in control else -1 for v in (0x06, 0x07, 0x0F)]
+        if -1 in cpos or cpos != sorted(cpos) or control[-1] != 0x00:
+            errors.append(f"{name}: controlword walk {[hex(v) for v in control]} (want 0x6, 0x7, 0xf, ending 0x0)")
+        worst = max([abs(d["signals"]["Target_Torque"]) for d in rpdo] +
+                    [abs(d["signals"]["Torque_Actual"]) for d in tpdo1] + [0])
+        if worst > 1000:
+            errors.append(f"{name}: a torque of {worst} per mille of the rated torque")
+        print(f"{name}: {len(rpdo)} RPDO1, {len(tpdo1)} TPDO1, {len(by.get(f'{name}_TPDO2', []))} TPDO2, "
+              f"{len(hb)} heartbeats; statusword {[hex(v) for v in status]}, controlword "
+              f"{[hex(v) for v in control]}; largest torque {worst} per mille")
+    if errors:
+        for e in errors:
+            print("FAIL:", e)
+        return 1
+    print(f"PASS: a {len(frames)}-frame candump of paper-case1-cia402 over {IFACE} decoded by the DBCs: "
+          f"NMT start, {syncs} SYNC, the CiA 402 state machine up and back down, torques within rating")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -29,6 +29,7 @@
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/any_drive_bus.hpp"
 #include "fj/sim/firmware_path.hpp"
+#include "fj/sim/waypoint_sender.hpp"
 #include "fj/sim/hil/controller_filters.hpp"
 #include "fj/sim/hil/lockstep.hpp"
 #include "fj/sim/hil/measured_trace.hpp"
@@ -287,14 +288,8 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
   lj["interrupted"] = interrupted;
   s["loop"] = lj;
   if (waypoints) {
-    const fj::StreamCounters& c = stream->counters();
-    const fj::WaypointAssemblyCounters& a = waypoints->counters();
-    s["stream"] = {{"period_s", sc.trajectory.stream_period_s}, {"delay_s", stream->delay_s()},
-                   {"accepted", c.accepted}, {"duplicate", c.duplicate}, {"late", c.late},
-                   {"too_early", c.too_early}, {"non_finite", c.non_finite}, {"gap_filled", c.gap_filled},
-                   {"held", c.held}, {"starved_at_end", stream->starved()}, {"over_bus", true},
-                   {"frames_taken", a.frames}, {"incomplete", a.incomplete}, {"stale", a.stale},
-                   {"repeated", a.repeated}};
+    s["stream"] = fj::sim::stream_summary(*stream, sc.trajectory.stream_period_s, &*waypoints);
+    s["stream"]["over_bus"] = true;
   }
   s["summary_version"] = 1;
   std::ofstream js(o.out_dir + "/summary.json");

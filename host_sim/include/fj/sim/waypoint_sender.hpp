@@ -20,6 +20,27 @@
 
 namespace fj::sim {
 
+// The "stream" object of a summary.json: the reference's counters and, when the waypoints came
+// as frames, the assembler's. fj-sim and fj-controller write the same keys (check_hil.py
+// compares them).
+template <int N>
+nlohmann::json stream_summary(const StreamedReference<double, N>& ref, double period_s,
+                              const WaypointAssembler<double, N>* assembler) {
+  const StreamCounters& c = ref.counters();
+  nlohmann::json s = {{"period_s", period_s},      {"delay_s", ref.delay_s()},   {"accepted", c.accepted},
+                      {"duplicate", c.duplicate},  {"late", c.late},             {"too_early", c.too_early},
+                      {"non_finite", c.non_finite}, {"gap_filled", c.gap_filled}, {"held", c.held},
+                      {"starved_at_end", ref.starved()}};
+  if (assembler != nullptr) {
+    const WaypointAssemblyCounters& a = assembler->counters();
+    s["frames_taken"] = a.frames;
+    s["incomplete"] = a.incomplete;
+    s["stale"] = a.stale;
+    s["repeated"] = a.repeated;
+  }
+  return s;
+}
+
 template <int N>
 struct WaypointSender {
   WaypointSender(const DesiredTrajectory<double, N>& src, const StreamOptions<double>& o)
@@ -56,21 +77,9 @@ struct WaypointSender {
   }
 
   nlohmann::json summary() const {
-    const StreamCounters& c = ref.counters();
-    nlohmann::json s = {{"period_s", period_s},      {"delay_s", ref.delay_s()},   {"accepted", c.accepted},
-                        {"duplicate", c.duplicate},  {"late", c.late},             {"too_early", c.too_early},
-                        {"non_finite", c.non_finite}, {"gap_filled", c.gap_filled}, {"held", c.held},
-                        {"starved_at_end", ref.starved()}, {"over_bus", bus != nullptr}};
-    if (bus != nullptr) {
-      s["frames_not_sent"] = frames_not_sent;
-      if (assembler != nullptr) {
-        const WaypointAssemblyCounters& a = assembler->counters();
-        s["frames_taken"] = a.frames;
-        s["incomplete"] = a.incomplete;
-        s["stale"] = a.stale;
-        s["repeated"] = a.repeated;
-      }
-    }
+    nlohmann::json s = stream_summary(ref, period_s, bus != nullptr ? assembler : nullptr);
+    s["over_bus"] = bus != nullptr;
+    if (bus != nullptr) s["frames_not_sent"] = frames_not_sent;
     return s;
   }
 };

@@ -15,9 +15,12 @@ add_executable(fj-chain-header src/fj_chain_header_main.cpp)
 target_link_libraries(fj-chain-header PRIVATE fj_robots CLI11::CLI11 fj_warnings)
 
 # The runner on serial chains: one translation unit per joint count, so they build in parallel.
-# FJ_SERIAL_CHAIN_DOFS picks the counts: all of 1..7 by default; host-asan, whose tests run only
-# the shipped 3- and 7-joint arms, builds those two (each count costs about 45 s of compile).
-set(FJ_SERIAL_CHAIN_DOFS "1;2;3;4;5;6;7" CACHE STRING "Joint counts (1 to 7) that fj-sim runs serial chains for")
+# FJ_SERIAL_CHAIN_DOFS picks the counts fj-sim runs: by default those of the shipped arms (3 and
+# 7 joints). Each further count costs about 40 s of compile (runner_chain_N.cpp at -O2, measured
+# 2026-12-21), so a user adds the count of their arm; fj-sim names this option when a URDF's
+# joint count is not built. fj-dynamics and fj-chain-header instantiate the model for every
+# count 1..7; the unit tests check chains of 1, 2, 3 and 7 joints.
+set(FJ_SERIAL_CHAIN_DOFS "3;7" CACHE STRING "Joint counts (1 to 7) that fj-sim runs serial chains for")
 set(fj_chain_runners "")
 set(FJ_CHAIN_DECLS "")
 set(FJ_CHAIN_CASES "")

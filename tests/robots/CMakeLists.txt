@@ -19,8 +19,9 @@ foreach(t fj_robots_urdf fj_robots_mujoco fj_robots_closed_loop)
   target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 endforeach()
 fj_tier_needs(unit fj-dynamics fj-chain-header)
+string(REPLACE ";" "," fj_built_dofs "${FJ_SERIAL_CHAIN_DOFS}")
 add_test(NAME fj_sim_robots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_sim_robot_test.sh $<TARGET_FILE:fj-sim>
-                                    ${PROJECT_SOURCE_DIR}/host_sim/robots)
+                                    ${PROJECT_SOURCE_DIR}/host_sim/robots ${fj_built_dofs})
 set_tests_properties(fj_sim_robots PROPERTIES LABELS closed_loop)
 fj_tier_needs(closed_loop fj-sim)
 # The 7-joint arm on the firmware path over four CAN buses against one (issue 13, item 4).

@@ -3,11 +3,13 @@
 # track with the laws that have proofs, every controller runs on the 7-joint arm, a scenario
 # rerun from its summary.json (which names the URDF) is bit-identical, `--robot FILE.urdf`
 # replaces the robot, and a robot whose joint count the scenario does not match is refused
-# (exit 2, one line naming the key).
-#   fj_sim_robot_test.sh FJ_SIM ROBOT_DIR
+# (exit 2, one line naming the key). A joint count the build does not instantiate
+# (FJ_SERIAL_CHAIN_DOFS, comma-separated in BUILT_DOFS) is refused with the option to set.
+#   fj_sim_robot_test.sh FJ_SIM ROBOT_DIR BUILT_DOFS
 set -euo pipefail
 sim=$1
 robots=$2
+built_dofs=$3
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
@@ -55,6 +57,28 @@ expect_error "motor_inertia_kgm2: expected 7 numbers, got 2 (one per joint of" \
   --scenario paper-case1 --robot "$robots/lbr_iiwa14.urdf"
 expect_error "expected 3 numbers, got 7" --scenario iiwa14-move --robot "$robots/three_joint_arm.urdf"
 expect_error "no such file" --scenario iiwa14-move --robot /nonexistent.urdf
+# A 2-joint arm (the 3-joint one with its elbow fixed, the scenario's lists cut to 2): it runs
+# where the build instantiates 2 joints, and is refused with the option to set where not.
+sed 's/<joint name="elbow" type="revolute">/<joint name="elbow" type="fixed">/' \
+  "$robots/three_joint_arm.urdf" > "$out/two_joint_arm.urdf"
+/usr/bin/python3 - "$robots/../scenarios/three_joint-move.yaml" "$out/two_joint.yaml" <<'PY'
+import sys, yaml
+sc = yaml.safe_load(open(sys.argv[1]))
+def cut(node):
+    if isinstance(node, dict): return {k: cut(v) for k, v in node.items()}
+    if isinstance(node, list) and len(node) == 3: return node[:2]
+    return node
+sc = cut(sc)
+sc["name"] = "two_joint-move"
+yaml.safe_dump(sc, open(sys.argv[2], "w"))
+PY
+if [[ ",$built_dofs," == *",2,"* ]]; then
+  "$sim" --scenario "$out/two_joint.yaml" --robot "$out/two_joint_arm.urdf" --duration 1 --out "$out/two"
+  check "$out/two/summary.json" "not s['diverged']" "two_joint (built)"
+else
+  expect_error "a serial chain of 2 joints, but this build runs chains of .* -DFJ_SERIAL_CHAIN_DOFS=" \
+    --scenario "$out/two_joint.yaml" --robot "$out/two_joint_arm.urdf" --duration 1
+fi
 # Serial chains run on the firmware path too (the ideal wire here; iiwa14-four-buses and
 # multi_bus_test.py put the 7 joints on serialised buses).
 "$sim" --scenario iiwa14-move --path firmware --duration 1 --out "$out/i-fw"

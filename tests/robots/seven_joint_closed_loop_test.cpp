@@ -20,7 +20,7 @@ namespace {
 using Iiwa = SerialChain<double, 7>;
 
 Iiwa iiwa() {
-  Iiwa c = sim::make_chain<7>(sim::load_urdf_chain(std::string(FJ_ROBOT_DIR) + "/lbr_iiwa14.urdf"));
+  Iiwa c = sim::make_chain<7>(sim::load_urdf_chain(std::string(FJ_ROBOT_DIR "/lbr_iiwa14.urdf")));
   // Joint stiffness of the order of the iiwa's harmonic drives [N m/rad]; rotor inertia reflected
   // through a 1:100 gear [kg m^2]. Test values, not KUKA data.
   c.stiffness_Nm_per_rad << 5000, 5000, 3000, 3000, 1500, 1000, 1000;

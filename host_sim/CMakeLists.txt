@@ -35,6 +35,9 @@ foreach(n ${FJ_SERIAL_CHAIN_DOFS})
   string(APPEND FJ_CHAIN_CASES "    case ${n}:\n      return simulate_chain_${n}(sc, progress);\n")
 endforeach()
 string(REPLACE ";" ", " FJ_SERIAL_CHAIN_DOFS_TEXT "${FJ_SERIAL_CHAIN_DOFS}")
+if(FJ_SERIAL_CHAIN_DOFS_TEXT STREQUAL "")
+  set(FJ_SERIAL_CHAIN_DOFS_TEXT "none")
+endif()
 configure_file(src/runner_chain_dispatch.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/runner_chain_dispatch.cpp @ONLY)
 add_library(fj_sim STATIC src/scenario.cpp src/scenario_model.cpp src/runner.cpp)
 target_include_directories(fj_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -76,3 +79,11 @@ target_link_libraries(fj-jitter PRIVATE fj_sim CLI11::CLI11 fj_warnings)
 target_sources(fj_sim PRIVATE src/sweep.cpp)
 add_executable(fj-sweep src/fj_sweep_main.cpp)
 target_link_libraries(fj-sweep PRIVATE fj_sim CLI11::CLI11 fj_warnings)
+
+# Every command-line tool: the host-release build preset builds these and the targets of the
+# tiers that preset tests (CMakePresets.json), not the unit tests, which host-asan runs.
+set(fj_tools fj-dynamics fj-chain-header fj-sim fj-jitter fj-sweep)
+if(TARGET fj-controller)
+  list(APPEND fj_tools fj-controller fj-plant fj-hil fj-replay fj-stream)
+endif()
+add_custom_target(fj_tools DEPENDS ${fj_tools})

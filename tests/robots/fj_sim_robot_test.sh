@@ -76,7 +76,7 @@ if [[ ",$built_dofs," == *",2,"* ]]; then
   "$sim" --scenario "$out/two_joint.yaml" --robot "$out/two_joint_arm.urdf" --duration 1 --out "$out/two"
   check "$out/two/summary.json" "not s['diverged']" "two_joint (built)"
 else
-  expect_error "a serial chain of 2 joints, but this build runs chains of .* -DFJ_SERIAL_CHAIN_DOFS=" \
+  expect_error "a serial chain of 2 joints, but this build.s fj-sim runs chains of these joint counts only: ${built_dofs//,/, } .* -DFJ_SERIAL_CHAIN_DOFS=" \
     --scenario "$out/two_joint.yaml" --robot "$out/two_joint_arm.urdf" --duration 1
 fi
 # Serial chains run on the firmware path too (the ideal wire here; iiwa14-four-buses and

@@ -38,34 +38,33 @@ set_tests_properties(socketcan_vcan socketcan_multi_bus PROPERTIES LABELS socket
 # What follows runs no binary of this build's flags (the branch test: with-vcan's direct branch,
 # shown with one test case; the candump test: can-utils and the DBC), so a sanitizer build,
 # which runs fj_socketcan_test above, leaves them to the other presets.
-if(NOT FJ_SANITIZE)
-  add_test(NAME socketcan_vcan_host_branch
-    COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vm-run --vcan vcan0 --
-            ${CMAKE_CURRENT_SOURCE_DIR}/host_branch_test.sh ${FJ_WITH_VCAN}
-            $<TARGET_FILE:fj_socketcan_test> --gtest_brief=1
-            --gtest_filter=SocketCanVcan.FrameSentOnOneSocketArrivesOnTheOtherWithAKernelTimestamp)
-  set_tests_properties(socketcan_vcan_host_branch PROPERTIES LABELS socketcan TIMEOUT 180)
+# Every socketcan test runs in host-asan, the preset of this tier (make test).
+add_test(NAME socketcan_vcan_host_branch
+  COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vm-run --vcan vcan0 --
+          ${CMAKE_CURRENT_SOURCE_DIR}/host_branch_test.sh ${FJ_WITH_VCAN}
+          $<TARGET_FILE:fj_socketcan_test> --gtest_brief=1
+          --gtest_filter=SocketCanVcan.FrameSentOnOneSocketArrivesOnTheOtherWithAKernelTimestamp)
+set_tests_properties(socketcan_vcan_host_branch PROPERTIES LABELS socketcan TIMEOUT 180)
 
-  add_test(NAME socketcan_candump_decode
-    COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/candump_decode_test.py
-            --with-vcan ${FJ_WITH_VCAN}
+add_test(NAME socketcan_candump_decode
+  COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/candump_decode_test.py
+          --with-vcan ${FJ_WITH_VCAN}
+          --capture ${CMAKE_CURRENT_SOURCE_DIR}/candump_capture.sh
+          --decoder ${PROJECT_SOURCE_DIR}/tools/decode_candump.py
+          --dbc ${PROJECT_SOURCE_DIR}/docs/can/flexjoint.dbc
+          --workdir ${CMAKE_CURRENT_BINARY_DIR}/candump_decode)
+set_tests_properties(socketcan_candump_decode PROPERTIES
+  LABELS socketcan TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# fj-stream over vcan0, logged by candump and decoded with the DBC (tests/socketcan/stream_test.py).
+if(TARGET fj-stream)
+  add_test(NAME socketcan_fj_stream
+    COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/stream_test.py
+            --fj-stream $<TARGET_FILE:fj-stream> --with-vcan ${FJ_WITH_VCAN}
             --capture ${CMAKE_CURRENT_SOURCE_DIR}/candump_capture.sh
             --decoder ${PROJECT_SOURCE_DIR}/tools/decode_candump.py
             --dbc ${PROJECT_SOURCE_DIR}/docs/can/flexjoint.dbc
-            --workdir ${CMAKE_CURRENT_BINARY_DIR}/candump_decode)
-  set_tests_properties(socketcan_candump_decode PROPERTIES
-    LABELS socketcan TIMEOUT 120 SKIP_RETURN_CODE 77)
-
-  # fj-stream over vcan0, logged by candump and decoded with the DBC (tests/socketcan/stream_test.py).
-  if(TARGET fj-stream)
-    add_test(NAME socketcan_fj_stream
-      COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/stream_test.py
-              --fj-stream $<TARGET_FILE:fj-stream> --with-vcan ${FJ_WITH_VCAN}
-              --capture ${CMAKE_CURRENT_SOURCE_DIR}/candump_capture.sh
-              --decoder ${PROJECT_SOURCE_DIR}/tools/decode_candump.py
-              --dbc ${PROJECT_SOURCE_DIR}/docs/can/flexjoint.dbc
-              --workdir ${CMAKE_CURRENT_BINARY_DIR}/fj_stream)
-    set_tests_properties(socketcan_fj_stream PROPERTIES LABELS socketcan TIMEOUT 180 SKIP_RETURN_CODE 77)
-    fj_tier_needs(socketcan fj-stream)
-  endif()
+            --workdir ${CMAKE_CURRENT_BINARY_DIR}/fj_stream)
+  set_tests_properties(socketcan_fj_stream PROPERTIES LABELS socketcan TIMEOUT 180 SKIP_RETURN_CODE 77)
+  fj_tier_needs(socketcan fj-stream)
 endif()

@@ -35,10 +35,9 @@ add_test(NAME socketcan_multi_bus
           --gtest_filter=SocketCanMultiBus.*)
 set_tests_properties(socketcan_vcan socketcan_multi_bus PROPERTIES LABELS socketcan TIMEOUT 120 SKIP_RETURN_CODE 77)
 
-# What follows runs no binary of this build's flags (the branch test: with-vcan's direct branch,
-# shown with one test case; the candump test: can-utils and the DBC), so a sanitizer build,
-# which runs fj_socketcan_test above, leaves them to the other presets.
-# Every socketcan test runs in host-asan, the preset of this tier (make test).
+# with-vcan's direct branch (shown with one test case), candump decoded with the DBC, and
+# fj-stream on the bus. They run in every build, host-asan included: make test runs this tier
+# there only.
 add_test(NAME socketcan_vcan_host_branch
   COMMAND ${PROJECT_SOURCE_DIR}/toolchain/vm-run --vcan vcan0 --
           ${CMAKE_CURRENT_SOURCE_DIR}/host_branch_test.sh ${FJ_WITH_VCAN}

@@ -18,8 +18,10 @@ target_link_libraries(fj-chain-header PRIVATE fj_robots CLI11::CLI11 fj_warnings
 # FJ_SERIAL_CHAIN_DOFS picks the counts fj-sim runs: by default those of the shipped arms (3 and
 # 7 joints). Each further count costs about 40 s of compile (runner_chain_N.cpp at -O2, measured
 # 2026-12-21), so a user adds the count of their arm; fj-sim names this option when a URDF's
-# joint count is not built. fj-dynamics and fj-chain-header instantiate the model for every
-# count 1..7; the unit tests check chains of 1, 2, 3 and 7 joints.
+# joint count is not built. host-asan sets it empty (CMakePresets.json): the runner template is
+# sanitized there on the one- and two-link arms, the chain model by the unit tests, and the chain
+# runners, 150 s of its compile, are left to host-release. fj-dynamics and fj-chain-header
+# instantiate the model for every count 1..7; the unit tests check chains of 1, 2, 3 and 7 joints.
 set(FJ_SERIAL_CHAIN_DOFS "3;7" CACHE STRING "Joint counts (1 to 7) that fj-sim runs serial chains for")
 set(fj_chain_runners "")
 set(FJ_CHAIN_DECLS "")

@@ -7,16 +7,26 @@ target_compile_definitions(fj_lossy_bus PRIVATE
 target_compile_definitions(fj_comparison PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
 
-# Every shipped scenario runs 1 s through fj-sim and writes its summary.
+# Every shipped scenario runs 1 s through fj-sim and writes its summary. The two-link and
+# one-link ones are unit tests (host-asan runs them under the sanitizers); those on a serial arm
+# from a URDF are closed_loop tests, run in host-release, because host-asan builds fj-sim with no
+# serial-chain runner (CMakePresets.json: they were 150 s of its compile). Where this build's
+# fj-sim lacks the arm's joint count, the test says SKIPPED and why.
 file(GLOB fj_shipped_scenarios CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host_sim/scenarios/*.yaml)
 foreach(file ${fj_shipped_scenarios})
   get_filename_component(name ${file} NAME_WE)
+  file(STRINGS ${file} chain_model REGEX "^  type: serial_chain")
+  set(label unit)
+  if(chain_model)
+    set(label closed_loop)
+  endif()
   add_test(NAME fj_sim_scenario_${name}
            COMMAND ${CMAKE_COMMAND} -DFJ_SIM=$<TARGET_FILE:fj-sim> -DSCENARIO=${file}
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scenario_runs/${name}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_scenario.cmake)
-  set_tests_properties(fj_sim_scenario_${name} PROPERTIES LABELS unit)
+  set_tests_properties(fj_sim_scenario_${name} PROPERTIES LABELS ${label} SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endforeach()
+fj_tier_needs(closed_loop fj-sim)
 
 add_test(NAME fj_sweep_sharding
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_sharding_test.sh $<TARGET_FILE:fj-sweep>)

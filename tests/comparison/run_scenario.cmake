@@ -1,5 +1,7 @@
 # One shipped scenario through fj-sim for 1 s (ctest fj_sim_scenario_<name>):
 #   cmake -DFJ_SIM=... -DSCENARIO=FILE -DOUT=DIR -P run_scenario.cmake
+# A scenario on a serial arm whose joint count this build's fj-sim does not run (its refusal,
+# FJ_SERIAL_CHAIN_DOFS) prints SKIPPED and the reason (the test's SKIP_REGULAR_EXPRESSION).
 # Checks: exit 0; summary.json with the controller's type; the run covers 1 s unless it
 # diverged, and only rigid_ct may diverge (it is unstable on the frictionless plant,
 # derivation_baselines.md section 2.2); the k fields are numbers for the paper's laws and null
@@ -8,6 +10,10 @@
 file(REMOVE_RECURSE ${OUT})
 execute_process(COMMAND ${FJ_SIM} --scenario ${SCENARIO} --duration 1 --out ${OUT}
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(rc EQUAL 2 AND err MATCHES "this build's fj-sim runs chains of these joint counts only")
+  message(STATUS "SKIPPED: ${err}")
+  return()
+endif()
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "fj-sim exit ${rc}: ${err}")
 endif()

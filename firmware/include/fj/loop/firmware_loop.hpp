@@ -24,6 +24,7 @@
 #include "fj/hal/can_bus.hpp"
 #include "fj/hal/drive.hpp"
 #include "fj/hal/fault.hpp"
+#include "fj/math/as_real.hpp"
 #include "fj/loop/joint_feedback.hpp"
 #include "fj/loop/loop_options.hpp"
 #include "fj/loop/loop_stats.hpp"
@@ -154,7 +155,7 @@ class FirmwareLoop {
   const JointFeedback<T, N>& feedback() const { return feedback_; }
   const JointMeasurement<T, kN>& last_measurement() const { return last_y_; }
   const Vec<T, kN>& last_torque_Nm() const { return last_tau_Nm_; }
-  T run_time_s(Tick now) const { return static_cast<T>(now - run_start_) * opt_.period_s; }
+  T run_time_s(Tick now) const { return as_real<T>(now - run_start_) * opt_.period_s; }
   Tick run_start_tick() const { return run_start_; }
   const Controller& controller() const { return controller_; }
 
@@ -229,7 +230,7 @@ class FirmwareLoop {
     if (age == 0) return s.value.position_rad;
     ++stats_.bridged_samples;
     if (age > stats_.max_bridged_age_ticks) stats_.max_bridged_age_ticks = static_cast<std::uint32_t>(age);
-    return s.value.position_rad + static_cast<T>(age) * opt_.period_s * s.value.velocity_rad_s;
+    return s.value.position_rad + as_real<T>(age) * opt_.period_s * s.value.velocity_rad_s;
   }
 
   void run_controller(Tick now) {

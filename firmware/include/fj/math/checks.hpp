@@ -10,12 +10,18 @@
 
 namespace fj {
 
+// Every coefficient finite. Branch-free, as it runs on every tick: x * 0 is (signed) zero for a
+// finite x and NaN for an infinite or NaN one, so the sum of those products is zero iff every
+// coefficient is finite (IEEE 754 arithmetic; the project never builds with -ffast-math, which
+// would fold x * 0 to 0). One multiply-add per coefficient, where a std::isfinite test and
+// branch each cost about five instructions on the Cortex-M4F.
 template <class Derived>
 constexpr bool all_finite(const Eigen::MatrixBase<Derived>& m) {
+  using T = typename Derived::Scalar;
+  T zero_if_finite(0);
   for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j)
-      if (!std::isfinite(m(i, j))) return false;
-  return true;
+    for (Eigen::Index j = 0; j < m.cols(); ++j) zero_if_finite += m(i, j) * T(0);
+  return zero_if_finite == T(0);
 }
 
 // Symmetric (to a relative 1e-6) and positive definite (Cholesky succeeds).

@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "fj/math/sin_cos.hpp"
+
 namespace fj {
 
 template <class T, int N>
@@ -103,10 +105,9 @@ struct Jet {
 // Taylor coefficients is s_k = (1/k) sum_{j=1..k} j u_j c_{k-j}, c_k = -(1/k) sum j u_j s_{k-j}.
 template <class T, int N>
 constexpr void sincos(const Jet<T, N>& u, Jet<T, N>& s, Jet<T, N>& co) {
-  using std::cos;
-  using std::sin;
-  s.c[0] = sin(u.c[0]);
-  co.c[0] = cos(u.c[0]);
+  const SinCos<T> v = sin_cos(u.c[0]);
+  s.c[0] = v.sin;
+  co.c[0] = v.cos;
   for (std::size_t k = 1; k <= N; ++k) {
     T ss = T(0);
     T cc = T(0);
@@ -118,6 +119,13 @@ constexpr void sincos(const Jet<T, N>& u, Jet<T, N>& s, Jet<T, N>& co) {
     s.c[k] = ss / T(static_cast<int>(k));
     co.c[k] = cc / T(static_cast<int>(k));
   }
+}
+
+template <class T, int N>
+constexpr SinCos<Jet<T, N>> sin_cos(const Jet<T, N>& u) {
+  SinCos<Jet<T, N>> v;
+  sincos(u, v.sin, v.cos);
+  return v;
 }
 
 template <class T, int N>

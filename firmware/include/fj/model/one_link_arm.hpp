@@ -8,6 +8,7 @@
 
 #include "fj/config_status.hpp"
 #include "fj/math/checks.hpp"
+#include "fj/math/sin_cos.hpp"
 #include "fj/math/types.hpp"
 
 namespace fj {
@@ -56,21 +57,18 @@ struct OneLinkArm {
   Matrix inertia(const Vector&) const { return Matrix::Constant(theta(0)); }
   Matrix coriolis(const Vector&, const Vector&) const { return Matrix::Zero(); }
   Vector gravity(const Vector& q) const {
-    using std::cos;
-    return Vector::Constant(theta(1) * cos(q(0)));
+    return Vector::Constant(theta(1) * sin_cos(q(0)).cos);
   }
   T potential_energy_J(const Vector& q) const {
-    using std::sin;
-    return theta(1) * sin(q(0));
+    return theta(1) * sin_cos(q(0)).sin;
   }
 
   template <class S>
   static Mat<S, 1, 2> regressor(const Vec<S, 1>& q, const Vec<S, 1>&, const Vec<S, 1>&,
                                 const Vec<S, 1>& a) {
-    using std::cos;
     Mat<S, 1, 2> y;
     y(0, 0) = a(0);
-    y(0, 1) = cos(q(0));
+    y(0, 1) = sin_cos(q(0)).cos;
     return y;
   }
 };

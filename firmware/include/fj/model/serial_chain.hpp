@@ -33,6 +33,7 @@
 
 #include "fj/config_status.hpp"
 #include "fj/math/checks.hpp"
+#include "fj/math/sin_cos.hpp"
 #include "fj/model/spatial.hpp"
 
 namespace fj {
@@ -106,15 +107,14 @@ struct SerialChain {
   // (a constant times a jet is half a jet product).
   template <class S>
   spatial::Transform<S> joint_transform(int i, const S& qi) const {
-    using std::cos;
-    using std::sin;
     const ChainJoint<T>& j = joints[static_cast<std::size_t>(i)];
     const spatial::Vec3<T>& u = j.axis;
     spatial::Transform<S> x;
     for (int r = 0; r < 3; ++r) x.p(r) = S(j.origin_p_m(r));
     if (j.kind == JointKind::kRevolute) {
-      const S c = cos(qi);
-      const S s = sin(qi);
+      const SinCos<S> sc = sin_cos(qi);
+      const S& c = sc.cos;
+      const S& s = sc.sin;
       const S one_c = T(1) - c;
       spatial::Mat3<S> rot;
       // Rodrigues: c 1 + s u~ + (1 - c) u u^T.

@@ -17,6 +17,7 @@
 
 #include "fj/config_status.hpp"
 #include "fj/math/checks.hpp"
+#include "fj/math/sin_cos.hpp"
 #include "fj/math/types.hpp"
 
 namespace fj {
@@ -73,8 +74,7 @@ struct TwoLinkPlanarArm {
   }
 
   Matrix inertia(const Vector& q) const {
-    using std::cos;
-    const T c2 = cos(q(1));
+    const T c2 = sin_cos(q(1)).cos;
     Matrix m;
     m << theta(0) + T(2) * theta(1) * c2, theta(2) + theta(1) * c2, theta(2) + theta(1) * c2,
         theta(2);
@@ -82,22 +82,19 @@ struct TwoLinkPlanarArm {
   }
 
   Matrix coriolis(const Vector& q, const Vector& dq) const {
-    using std::sin;
-    const T h = theta(1) * sin(q(1));
+    const T h = theta(1) * sin_cos(q(1)).sin;
     Matrix c;
     c << -h * dq(1), -h * (dq(0) + dq(1)), h * dq(0), T(0);
     return c;
   }
 
   Vector gravity(const Vector& q) const {
-    using std::cos;
-    const T c12 = cos(q(0) + q(1));
-    return Vector(theta(3) * cos(q(0)) + theta(4) * c12, theta(4) * c12);
+    const T c12 = sin_cos(T(q(0) + q(1))).cos;
+    return Vector(theta(3) * sin_cos(q(0)).cos + theta(4) * c12, theta(4) * c12);
   }
 
   T potential_energy_J(const Vector& q) const {
-    using std::sin;
-    return theta(3) * sin(q(0)) + theta(4) * sin(q(0) + q(1));
+    return theta(3) * sin_cos(q(0)).sin + theta(4) * sin_cos(T(q(0) + q(1))).sin;
   }
 
   // Y(q, dq, v, a) with M(q) a + C(q, dq) v + G(q) = Y theta. Templated on the scalar so that it
@@ -105,12 +102,11 @@ struct TwoLinkPlanarArm {
   template <class S>
   static Mat<S, 2, 5> regressor(const Vec<S, 2>& q, const Vec<S, 2>& dq, const Vec<S, 2>& v,
                                 const Vec<S, 2>& a) {
-    using std::cos;
-    using std::sin;
-    const S c1 = cos(q(0));
-    const S c2 = cos(q(1));
-    const S s2 = sin(q(1));
-    const S c12 = cos(q(0) + q(1));
+    const S c1 = sin_cos(q(0)).cos;
+    const SinCos<S> sc2 = sin_cos(q(1));
+    const S& c2 = sc2.cos;
+    const S& s2 = sc2.sin;
+    const S c12 = sin_cos(S(q(0) + q(1))).cos;
     const S zero(0);
     const S two(2);
     Mat<S, 2, 5> y;

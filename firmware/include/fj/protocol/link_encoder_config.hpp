@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "fj/config_status.hpp"
+#include "fj/math/as_real.hpp"
 
 namespace fj::protocol::link {
 
@@ -54,7 +55,7 @@ struct LinkEncoderConfig {
   constexpr T position_rad(std::int64_t counts) const {
     const auto from_zero = static_cast<std::int64_t>(counts) - zero_offset_counts;
     const T rad =
-        static_cast<T>(from_zero) * (T(2) * std::numbers::pi_v<T>) / static_cast<T>(counts_per_rev);
+        as_real<T>(from_zero) * (T(2) * std::numbers::pi_v<T>) / static_cast<T>(counts_per_rev);
     return inverted ? -rad : rad;
   }
 

@@ -2,9 +2,11 @@
 // q_i(t) = offset_i + amplitude_i sin(frequency_i t + phase_i), all derivatives bounded.
 // The paper's Section 5 trajectory is offset = [1, 1.2], amplitude = [-0.5, -0.4], frequency 1.
 #include <cmath>
+#include <limits>
 
 #include "fj/config_status.hpp"
 #include "fj/math/checks.hpp"
+#include "fj/math/sin_cos.hpp"
 #include "fj/trajectory/trajectory_sample.hpp"
 
 namespace fj {
@@ -24,14 +26,21 @@ struct Sinusoid {
   }
 
   TrajectorySample<T, N> sample(T t_s) const {
-    using std::cos;
-    using std::sin;
     TrajectorySample<T, N> d;
+    // Joints that share frequency and phase (the paper's two) share one sin_cos: the same
+    // argument, so the same values, bit for bit.
+    SinCos<T> sc{T(0), T(1)};
+    T arg_of_sc = std::numeric_limits<T>::quiet_NaN();
     for (int i = 0; i < N; ++i) {
       const T w = frequency_rad_s(i);
       const T a = amplitude_rad(i);
-      const T s = sin(w * t_s + phase_rad(i));
-      const T c = cos(w * t_s + phase_rad(i));
+      const T arg = w * t_s + phase_rad(i);
+      if (!(arg == arg_of_sc)) {
+        sc = sin_cos(arg);
+        arg_of_sc = arg;
+      }
+      const T s = sc.sin;
+      const T c = sc.cos;
       d.q_rad(i) = offset_rad(i) + a * s;
       d.dq_rad_s(i) = a * w * c;
       d.ddq_rad_s2(i) = -a * w * w * s;

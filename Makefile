@@ -1,5 +1,5 @@
 # Thin wrapper: the README's two commands. Every target first installs what is missing.
-# host-debug stays a preset for developers; make test runs its assertions in host-asan (-O1, no NDEBUG).
+# host-debug stays a preset for developers; make test runs its assertions in host-asan (-Og, no NDEBUG).
 PRESETS ?= host-release host-asan
 # Cross builds for the emulated MCUs; their pil tests compare against host-release's fj-sim,
 # so they run after the host presets.

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # `make test`: configure, build and test every preset of PRESETS and TARGET_PRESETS, in order,
-# with ctest -j JOBS. The first preset's ctest runs in the background from the moment that
-# preset is built, while the next presets build: its longest part, the `hil` tier, is lockstep
-# runs in an emulated guest that keep about one core busy. Its output is shown, in one piece, at
-# the end. Each preset's build and test time goes to build/test-times.txt. Exit status: non-zero
+# with ctest -j JOBS. Each host preset's ctest runs in the background from the moment that
+# preset is built, while the next presets build: host-release's longest part, the `hil` tier, is
+# lockstep runs in an emulated guest that keep about one core busy; host-asan's runs beside the
+# cortex builds. Their output is shown, in one piece, at the end. (Running the cortex builds
+# beside the host-asan build as well made make test slower: 1045 s against 864 s, hil_runs
+# 637 s against 304 s, README.) Each preset's build and test time goes to build/test-times.txt. Exit status: non-zero
 # if any build or test failed.
 #   tools/run_tests.sh "PRESETS" "TARGET_PRESETS" JOBS
 set -uo pipefail
@@ -13,14 +15,16 @@ mkdir -p build
 times=build/test-times.txt
 : > "$times"
 status=0
-bg_pid=""
-bg_preset=""
-bg_log=build/test-background.log
+bg_pids=()
+bg_presets=()
 t_start=$(date +%s)
 
 note() { echo "$*" | tee -a "$times"; }
 
+n_host=${#presets[@]}
+i=0
 for p in "${presets[@]}" "${target_presets[@]}"; do
+  i=$((i + 1))
   echo "== preset $p"
   t0=$(date +%s)
   if ! { cmake --preset "$p" && cmake --build --preset "$p" -j "$jobs"; }; then
@@ -29,12 +33,13 @@ for p in "${presets[@]}" "${target_presets[@]}"; do
     continue
   fi
   t1=$(date +%s)
-  if [ -z "$bg_pid" ]; then
+  if [ "$i" -le "$n_host" ]; then
+    bg_log=build/test-background-$p.log
     ( t=$(date +%s); ctest --preset "$p" -j "$jobs" --output-on-failure > "$bg_log" 2>&1; rc=$?
       echo "preset $p: ctest $(( $(date +%s) - t )) s (in the background), exit $rc" >> "$bg_log"
       exit $rc ) &
-    bg_pid=$!
-    bg_preset=$p
+    bg_pids+=($!)
+    bg_presets+=("$p")
     note "preset $p: configure+build $((t1 - t0)) s, ctest in the background"
     continue
   fi
@@ -43,13 +48,14 @@ for p in "${presets[@]}" "${target_presets[@]}"; do
   note "preset $p: configure+build $((t1 - t0)) s, ctest $((t2 - t1)) s"
 done
 
-if [ -n "$bg_pid" ]; then
-  wait "$bg_pid"; bg_rc=$?
-  echo "== ctest of preset $bg_preset (ran in the background)"
+for k in "${!bg_pids[@]}"; do
+  wait "${bg_pids[$k]}"; bg_rc=$?
+  bg_log=build/test-background-${bg_presets[$k]}.log
+  echo "== ctest of preset ${bg_presets[$k]} (ran in the background)"
   cat "$bg_log"
   tail -n 1 "$bg_log" >> "$times"
   [ "$bg_rc" = 0 ] || status=1
-fi
+done
 note "make test: $(( $(date +%s) - t_start )) s in all, exit $status"
 echo "== times"; cat "$times"
 exit $status

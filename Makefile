@@ -14,9 +14,10 @@ SIM := build/host-release/host_sim/fj-sim
 setup:
 	bash toolchain/setup.sh
 
+# The host-release build preset builds what its tiers test (make test); every tool on top.
 build: setup
 	cmake --preset host-release
-	cmake --build --preset host-release -j $(JOBS)
+	cmake --build --preset host-release -j $(JOBS) --target fj_tools
 
 demo: build
 	@mkdir -p $(DEMO_DIR)

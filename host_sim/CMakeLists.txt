@@ -8,6 +8,21 @@ find_package(urdfdom REQUIRED)
 add_library(fj_robots STATIC src/robots/urdf_chain.cpp)
 target_include_directories(fj_robots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fj_robots PUBLIC fj_core urdfdom::urdfdom_model PRIVATE fj_warnings)
+# The joint counts fj-dynamics (and fj-sim's static motor positions) take a URDF of: every one
+# by default. host-asan keeps 3 and 7, the shipped arms its tests load (CMakePresets.json): each
+# count is about 5 s of its compile. Another count then fails with a message naming this option.
+set(FJ_URDF_TOOL_DOFS "1;2;3;4;5;6;7" CACHE STRING "Joint counts (1 to 7) fj-dynamics reads URDFs of")
+set(fj_urdf_dofs_mask 0)
+foreach(n ${FJ_URDF_TOOL_DOFS})
+  if(NOT n MATCHES "^[1-7]$")
+    message(FATAL_ERROR "FJ_URDF_TOOL_DOFS: '${n}' is not a joint count of 1 to 7")
+  endif()
+  math(EXPR fj_urdf_dofs_mask "${fj_urdf_dofs_mask} | (1 << ${n})")
+endforeach()
+if(fj_urdf_dofs_mask EQUAL 0)
+  message(FATAL_ERROR "FJ_URDF_TOOL_DOFS: name at least one joint count of 1 to 7")
+endif()
+target_compile_definitions(fj_robots PUBLIC FJ_WITH_CHAIN_DOFS_MASK=${fj_urdf_dofs_mask})
 add_executable(fj-dynamics src/fj_dynamics_main.cpp)
 target_link_libraries(fj-dynamics PRIVATE fj_robots CLI11::CLI11 nlohmann_json::nlohmann_json fj_warnings)
 # The fixed-size model of a URDF as a header of constants, for target images (firmware/include/fj/robots/).
@@ -84,8 +99,10 @@ target_sources(fj_sim PRIVATE src/sweep.cpp)
 add_executable(fj-sweep src/fj_sweep_main.cpp)
 target_link_libraries(fj-sweep PRIVATE fj_sim CLI11::CLI11 fj_warnings)
 
-# Every command-line tool: the host-release build preset builds these and the targets of the
-# tiers that preset tests (CMakePresets.json), not the unit tests, which host-asan runs.
+# Every command-line tool (`make build`, `make demo`). The host-release build preset, which make
+# test uses, builds the targets of the tiers that preset tests and fj-jitter (which no test
+# runs, so that make test compiles it); fj-dynamics, fj-chain-header and fj-stream it leaves to
+# host-asan, which builds and tests them (CMakePresets.json; 47 s of compile at -O2).
 set(fj_tools fj-dynamics fj-chain-header fj-sim fj-jitter fj-sweep)
 if(TARGET fj-controller)
   list(APPEND fj_tools fj-controller fj-plant fj-hil fj-replay fj-stream)

@@ -166,11 +166,12 @@ endif()
 # 167,440, a 1194 Hz limit; M4F three_joint adaptive 41,480, 2025 Hz). -icount counts are
 # deterministic, so the verdict does not depend on the machine. robot:joints:law (law 0
 # adaptive, 1 passivity_based). The adaptive law's 10 N parameters make its frames large: stack
-# limits are set wide here and measured by check_stack.py, not budgeted yet.
+# limits are set wide here and measured by check_stack.py, not budgeted yet. The 7-joint arm on
+# the M7 (double), the 3-joint one on the M4F (float); each image is 25-40 s of compile.
 if(core STREQUAL "cortex-m4f")
   set(chain_images three_joint_arm:3:0 three_joint_arm:3:1)
 else()
-  set(chain_images lbr_iiwa14:7:0 lbr_iiwa14:7:1 three_joint_arm:3:0)
+  set(chain_images lbr_iiwa14:7:0 lbr_iiwa14:7:1)
 endif()
 foreach(spec ${chain_images})
   string(REPLACE ":" ";" parts ${spec})

@@ -128,6 +128,40 @@ TEST(FjDynamics, ExitsTwoOnBadInputAndZeroOnGoodInput) {
   EXPECT_EQ(run("--robot /nonexistent.urdf --q 0 --dq 0"), 2);
 }
 
+// Every joint count 1..7: fj-dynamics reads a chain of that many revolute joints when the
+// build has the count (FJ_URDF_TOOL_DOFS), and otherwise exits 2 naming the option. Run in a
+// build that has them all (host-release), this checks each count; in host-asan (3 and 7), the
+// refusal too.
+std::string run_stderr(const std::string& args) {
+  const std::string err = (std::filesystem::temp_directory_path() / "fj_urdf_test" / "stderr.txt").string();
+  const int rc = std::system((std::string(FJ_DYNAMICS_BIN) + " " + args + " >/dev/null 2>" + err).c_str());
+  std::ifstream in(err);
+  std::stringstream text;
+  text << in.rdbuf();
+  return std::to_string(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1) + ":" + text.str();
+}
+
+TEST(FjDynamics, ReadsEveryBuiltJointCountAndRefusesTheOthersByName) {
+  for (int n = 1; n <= 7; ++n) {
+    std::string body = link("base", 1.0);
+    std::string q, prev = "base";
+    for (int i = 1; i <= n; ++i) {
+      const std::string l = "l" + std::to_string(i);
+      body += link(l, 1.0, "0.1 0 0") + joint("j" + std::to_string(i), "revolute", prev, l, "0.2 0 0", "0 1 0");
+      q += (i > 1 ? "," : "") + std::string("0.1");
+      prev = l;
+    }
+    const std::string path = write_urdf("count" + std::to_string(n), body);
+    const std::string out = run_stderr("--robot " + path + " --q " + q + " --dq " + q);
+    if ((FJ_WITH_CHAIN_DOFS_MASK >> n) & 1) {
+      EXPECT_EQ(out, "0:") << n << " joints";
+    } else {
+      EXPECT_EQ(out.rfind("2:", 0), 0u) << n << " joints: " << out;
+      EXPECT_NE(out.find("FJ_URDF_TOOL_DOFS"), std::string::npos) << out;
+    }
+  }
+}
+
 // The committed target headers (firmware/include/fj/robots/) hold exactly the URDFs' numbers,
 // and regenerating them with fj-chain-header gives the same bytes.
 template <int N>

@@ -6,6 +6,10 @@ The frames' payloads are written here by hand from docs/can/protocol.md (little-
 single), independently of the C++ encoders and of the DBC. Only the capture needs CAN: it runs
 through toolchain/with-vcan (candump_capture.sh, in a UML guest when the host has no vcan0);
 the decoding runs on the host.
+--phase capture makes only the capture (into WORKDIR, with its start and end times), --phase
+check only decodes and checks a capture made before: make test captures in the one guest boot
+that the socketcan tier shares (guest_batch.sh) and checks on the host. The default, all, does
+both.
 Exit 0: all values match; 1: a mismatch; 77: cannot run here (reason printed with SKIPPED).
 """
 import argparse
@@ -46,28 +50,43 @@ def main():
     ap.add_argument("--decoder", required=True)
     ap.add_argument("--dbc", required=True)
     ap.add_argument("--workdir", required=True)
+    ap.add_argument("--phase", choices=("all", "capture", "check"), default="all")
     args = ap.parse_args()
+    os.makedirs(args.workdir, exist_ok=True)
+    log_path = os.path.join(args.workdir, "candump.log")
+    times_path = os.path.join(args.workdir, "capture_times.json")
+    if args.phase != "check":
+        for p in (log_path, times_path):
+            if os.path.exists(p):
+                os.remove(p)
+        # Only the capture needs CAN (in the guest when the host has none); decoding runs here.
+        t_start = time.time()
+        cap = subprocess.run([args.with_vcan, "--iface", IFACE, args.capture, IFACE, log_path]
+                             + [spec for spec, _, _, _ in CASES])
+        t_end = time.time()
+        if cap.returncode == SKIP:
+            return SKIP
+        if cap.returncode != 0:
+            print(f"FAIL: capture exit {cap.returncode}")
+            return 1
+        with open(times_path, "w") as f:
+            json.dump({"t_start": t_start, "t_end": t_end}, f)
+        if args.phase == "capture":
+            print(f"captured {len(CASES)} frames into {log_path}")
+            return 0
+    if not os.path.exists(times_path):
+        print(f"FAIL: no capture in {args.workdir} (run --phase capture first)")
+        return 1
+    with open(times_path) as f:
+        times = json.load(f)
+    t_start, t_end = times["t_start"], times["t_end"]
+
     logging.getLogger("canmatrix").setLevel(logging.ERROR)  # its import-time format warnings
     try:
         import can  # noqa: F401
         import canmatrix  # noqa: F401
     except ImportError as e:
         return skip(f"{e}; install python3-can and python3-canmatrix and use /usr/bin/python3")
-
-    os.makedirs(args.workdir, exist_ok=True)
-    log_path = os.path.join(args.workdir, "candump.log")
-    if os.path.exists(log_path):
-        os.remove(log_path)
-    # Only the capture needs CAN (in the guest when the host has none); decoding runs here.
-    t_start = time.time()
-    cap = subprocess.run([args.with_vcan, "--iface", IFACE, args.capture, IFACE, log_path]
-                         + [spec for spec, _, _, _ in CASES])
-    t_end = time.time()
-    if cap.returncode == SKIP:
-        return SKIP
-    if cap.returncode != 0:
-        print(f"FAIL: capture exit {cap.returncode}")
-        return 1
 
     out = subprocess.run([sys.executable, args.decoder, "--dbc", args.dbc, "--json", log_path],
                          capture_output=True, text=True)

@@ -5,8 +5,12 @@ records the bus; the log decoded on the host with docs/can/flexjoint.dbc (canmat
 exactly the CSV: joint by joint, index by index (from --start-index), each position the CSV's
 value rounded to binary32. Bad CSVs are refused with exit 2 and the file and line, before any
 interface is opened.
+--phase capture writes the CSV and makes only the capture (into DIR), --phase check only checks
+them (and the bad CSVs): make test captures in the one guest boot that the socketcan tier
+shares (guest_batch.sh) and checks on the host. The default, all, does both.
 Exit 0: passed; 1: failed; 77: cannot run here (SKIPPED, with the reason).
   stream_test.py --fj-stream BIN --with-vcan W --capture SH --decoder PY --dbc DBC --workdir DIR
+                 [--phase all|capture|check]
 """
 import argparse
 import csv
@@ -32,7 +36,34 @@ def main():
     ap = argparse.ArgumentParser()
     for k in ("--fj-stream", "--with-vcan", "--capture", "--decoder", "--dbc", "--workdir"):
         ap.add_argument(k, required=True)
+    ap.add_argument("--phase", choices=("all", "capture", "check"), default="all")
     a = ap.parse_args()
+    os.makedirs(a.workdir, exist_ok=True)
+    errors = []
+    way = os.path.join(a.workdir, "waypoints.csv")
+    log = os.path.join(a.workdir, "stream.log")
+    if a.phase != "check":
+        for p in (way, log, log + ".out"):
+            if os.path.exists(p):
+                os.remove(p)
+        r = subprocess.run([a.fj_stream, "--scenario", "paper-case1-streamed", "--write-csv", way,
+                            "--duration", str(ROWS * 0.01)], capture_output=True, text=True)
+        if r.returncode != 0:
+            print(f"FAIL: --write-csv exit {r.returncode}: {r.stderr.strip()}")
+            return 1
+        cap = subprocess.run([a.with_vcan, "--iface", IFACE, a.capture, IFACE, log, "--exec", a.fj_stream,
+                              "--csv", way, "--interface", IFACE, "--start-index", str(START)])
+        if cap.returncode == SKIP:
+            return SKIP
+        if cap.returncode != 0:
+            print(f"FAIL: capture exit {cap.returncode}")
+            return 1
+        if a.phase == "capture":
+            print(f"captured the stream of {way} into {log}")
+            return 0
+    if not os.path.exists(log + ".out"):
+        print(f"FAIL: no capture in {a.workdir} (run --phase capture first)")
+        return 1
     logging.getLogger("canmatrix").setLevel(logging.ERROR)
     try:
         import can  # noqa: F401
@@ -40,15 +71,6 @@ def main():
     except ImportError as e:
         print(f"SKIPPED: {e}; install python3-can and python3-canmatrix and use /usr/bin/python3")
         return SKIP
-    os.makedirs(a.workdir, exist_ok=True)
-    errors = []
-
-    way = os.path.join(a.workdir, "waypoints.csv")
-    r = subprocess.run([a.fj_stream, "--scenario", "paper-case1-streamed", "--write-csv", way,
-                        "--duration", str(ROWS * 0.01)], capture_output=True, text=True)
-    if r.returncode != 0:
-        print(f"FAIL: --write-csv exit {r.returncode}: {r.stderr.strip()}")
-        return 1
     with open(way) as f:
         rows = list(csv.DictReader(f))
     if len(rows) != ROWS or list(rows[0]) != ["t", "q_1", "q_2"]:
@@ -67,17 +89,6 @@ def main():
         if r.returncode != 2 or want not in r.stderr:
             errors.append(f"{tag}: exit {r.returncode}, stderr {r.stderr.strip()!r} (want 2 and {want!r})")
 
-    log = os.path.join(a.workdir, "stream.log")
-    for p in (log, log + ".out"):
-        if os.path.exists(p):
-            os.remove(p)
-    cap = subprocess.run([a.with_vcan, "--iface", IFACE, a.capture, IFACE, log, "--exec", a.fj_stream,
-                          "--csv", way, "--interface", IFACE, "--start-index", str(START)])
-    if cap.returncode == SKIP:
-        return SKIP
-    if cap.returncode != 0:
-        print(f"FAIL: capture exit {cap.returncode}")
-        return 1
     report = json.loads(open(log + ".out").read())
     if report["frames_sent"] != 2 * ROWS or report["frames_refused"] != 0 or abs(report["period_s"] - 0.01) > 1e-12:
         errors.append(f"fj-stream reported {report}")

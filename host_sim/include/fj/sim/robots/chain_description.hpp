@@ -10,8 +10,10 @@
 // a floating or planar joint, two moving joints below one link, a moving link without mass,
 // more than 7 moving joints) throw std::runtime_error with the offending element named.
 #include <array>
+#include <bit>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "fj/model/serial_chain.hpp"
@@ -48,21 +50,40 @@ SerialChain<double, N> make_chain(const ChainDescription& d) {
   return c;
 }
 
-// f(chain) with chain a SerialChain<double, N> for N = d.dof().
+// The joint counts with_chain instantiates, as a bit mask (bit n: n joints). Every count 1..7
+// by default; a build may narrow it (CMake's FJ_URDF_TOOL_DOFS; host-asan keeps 3 and 7, the
+// shipped arms its tests load, since each count costs about 5 s of compile in fj-dynamics).
+#ifndef FJ_WITH_CHAIN_DOFS_MASK
+#define FJ_WITH_CHAIN_DOFS_MASK 0xFE
+#endif
+
+namespace detail {
+template <int N, class R, class F>
+R with_chain_from(const ChainDescription& d, F& f) {
+  if constexpr (N > 7) {
+    throw std::runtime_error(d.source + ": " + std::to_string(d.dof()) +
+                             " moving joints; flexjoint's serial chains have 1 to 7");
+  } else {
+    if constexpr (((FJ_WITH_CHAIN_DOFS_MASK >> N) & 1) != 0) {
+      if (d.dof() == N) return f(make_chain<N>(d));
+    } else if (d.dof() == N) {
+      throw std::runtime_error(d.source + ": " + std::to_string(N) +
+                               " moving joints: this build's tools have no chains of that count "
+                               "(CMake option FJ_URDF_TOOL_DOFS)");
+    }
+    return with_chain_from<N + 1, R>(d, f);
+  }
+}
+}  // namespace detail
+
+// f(chain) with chain a SerialChain<double, N> for N = d.dof() (f returns the same type for
+// every N); throws std::runtime_error for a count outside 1..7 or one this build leaves out.
 template <class F>
 decltype(auto) with_chain(const ChainDescription& d, F&& f) {
-  switch (d.dof()) {
-    case 1: return f(make_chain<1>(d));
-    case 2: return f(make_chain<2>(d));
-    case 3: return f(make_chain<3>(d));
-    case 4: return f(make_chain<4>(d));
-    case 5: return f(make_chain<5>(d));
-    case 6: return f(make_chain<6>(d));
-    case 7: return f(make_chain<7>(d));
-    default:
-      throw std::runtime_error(d.source + ": " + std::to_string(d.dof()) +
-                               " moving joints; flexjoint's serial chains have 1 to 7");
-  }
+  constexpr unsigned kMask = (FJ_WITH_CHAIN_DOFS_MASK) & 0xFEu;
+  static_assert(kMask != 0, "FJ_WITH_CHAIN_DOFS_MASK names no joint count of 1..7");
+  using R = std::invoke_result_t<F&, SerialChain<double, std::countr_zero(kMask)>>;
+  return detail::with_chain_from<1, R>(d, f);
 }
 
 }  // namespace fj::sim

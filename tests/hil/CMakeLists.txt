@@ -23,10 +23,17 @@ set(FJ_WITH_VCAN ${PROJECT_SOURCE_DIR}/toolchain/with-vcan)
 set(FJ_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with python3-can and python3-canmatrix")
 set(fj_hil_runs ${CMAKE_CURRENT_BINARY_DIR}/runs)
 
+# The CiA 402 candump (hil_cia402_candump, below) is captured in the same guest boot.
+set(fj_cia402_candump_args --fj-hil $<TARGET_FILE:fj-hil> --scenarios ${PROJECT_SOURCE_DIR}/host_sim/scenarios
+    --with-vcan ${FJ_WITH_VCAN} --capture ${PROJECT_SOURCE_DIR}/tests/socketcan/candump_capture.sh
+    --decoder ${PROJECT_SOURCE_DIR}/tools/decode_candump.py --dbc-dir ${PROJECT_SOURCE_DIR}/docs/can
+    --workdir ${CMAKE_CURRENT_BINARY_DIR}/cia402_candump)
 add_test(NAME hil_runs
   COMMAND ${FJ_WITH_VCAN} --
           ${CMAKE_CURRENT_SOURCE_DIR}/hil_runs.sh $<TARGET_FILE_DIR:fj-hil>
-          ${PROJECT_SOURCE_DIR}/host_sim/scenarios ${fj_hil_runs})
+          ${PROJECT_SOURCE_DIR}/host_sim/scenarios ${fj_hil_runs}
+          ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cia402_candump_test.py ${fj_cia402_candump_args}
+          --phase capture)
 fj_tier_needs(hil fj-hil fj-plant fj-controller fj-sim)
 # TIMEOUT guards against a hang only (every lockstep wait has its own 2 s limit): measured 420 s
 # idle and 844 s beside the host-asan build on 2 cores, so it has ample room.
@@ -50,13 +57,12 @@ add_test(NAME fj_replay_log
           --cia402-dbc ${PROJECT_SOURCE_DIR}/docs/can/cia402.dbc
           --workdir ${CMAKE_CURRENT_BINARY_DIR}/replay)
 set_tests_properties(fj_replay_log PROPERTIES LABELS hil TIMEOUT 120 SKIP_RETURN_CODE 77)
-# A candump of a CiA 402 lockstep run over vcan0, decoded by the DBCs (canmatrix), checked for
-# the protocol's sequence (NMT start, SYNC, the state machine's walk, torques within rating).
+# A candump of a CiA 402 lockstep run over vcan0 (captured in hil_runs' boot), decoded by the
+# DBCs (canmatrix) on the host, checked for the protocol's sequence (NMT start, SYNC, the state
+# machine's walk, torques within rating).
 add_test(NAME hil_cia402_candump
-  COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cia402_candump_test.py
-          --fj-hil $<TARGET_FILE:fj-hil> --scenarios ${PROJECT_SOURCE_DIR}/host_sim/scenarios
-          --with-vcan ${FJ_WITH_VCAN} --capture ${PROJECT_SOURCE_DIR}/tests/socketcan/candump_capture.sh
-          --decoder ${PROJECT_SOURCE_DIR}/tools/decode_candump.py --dbc-dir ${PROJECT_SOURCE_DIR}/docs/can
-          --workdir ${CMAKE_CURRENT_BINARY_DIR}/cia402_candump)
-set_tests_properties(hil_cia402_candump PROPERTIES LABELS hil TIMEOUT 300 SKIP_RETURN_CODE 77)
+  COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cia402_candump_test.py ${fj_cia402_candump_args}
+          --phase check)
+set_tests_properties(hil_cia402_candump PROPERTIES LABELS hil TIMEOUT 300 SKIP_RETURN_CODE 77
+                     FIXTURES_REQUIRED fj_hil_runs)
 fj_tier_needs(hil fj-replay)

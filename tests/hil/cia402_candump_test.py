@@ -13,9 +13,12 @@ project's decoder tools/decode_candump.py), independently of the C++ codecs. Che
     leaves the drive in switch on disabled (the plant's summary: its answer is not bridged);
   - the target torque the firmware sends and the torque the drive reports stay within the rated
     torque (|per mille| <= 1000: the loop's limit through the gear).
+--phase capture makes only the run and its capture (into WORKDIR), --phase check only checks
+them: make test captures in the hil tier's one guest boot (hil_runs.sh) and checks on the host.
+The default, all, does both.
 Exit 0: passed; 1: failed; 77: SKIPPED (no canmatrix, no guest), with the reason.
   cia402_candump_test.py --fj-hil BIN --scenarios DIR --with-vcan W --capture SH --decoder PY
-                         --dbc-dir DIR --workdir DIR
+                         --dbc-dir DIR --workdir DIR [--phase all|capture|check]
 """
 import argparse
 import json
@@ -35,7 +38,39 @@ def main():
     ap = argparse.ArgumentParser()
     for k in ("--fj-hil", "--scenarios", "--with-vcan", "--capture", "--decoder", "--dbc-dir", "--workdir"):
         ap.add_argument(k, required=True)
+    ap.add_argument("--phase", choices=("all", "capture", "check"), default="all")
     a = ap.parse_args()
+    os.makedirs(a.workdir, exist_ok=True)
+    log = os.path.join(a.workdir, "cia402.log")
+    run_dir = os.path.join(a.workdir, "run")
+    done = os.path.join(a.workdir, "captured")
+    skipped = os.path.join(a.workdir, "skipped")
+    if a.phase != "check":
+        for p in (log, log + ".out", done, skipped):
+            if os.path.exists(p):
+                os.remove(p)
+        cap = subprocess.run([a.with_vcan, "--iface", IFACE, a.capture, IFACE, log, "--exec", a.fj_hil,
+                              "--scenario", os.path.join(a.scenarios, "paper-case1-cia402.yaml"),
+                              "--duration", "0.3", "--out", run_dir, "--interface", IFACE],
+                             capture_output=True, text=True)
+        sys.stdout.write(cap.stdout)
+        sys.stdout.write(cap.stderr)
+        if cap.returncode == SKIP:
+            open(skipped, "w").write(cap.stdout + cap.stderr)
+            return SKIP
+        if cap.returncode != 0:
+            print(f"FAIL: capture of the fj-hil run exited {cap.returncode}")
+            return 1
+        open(done, "w").write("ok\n")
+        if a.phase == "capture":
+            print(f"captured the fj-hil run into {log}")
+            return 0
+    if os.path.exists(skipped):
+        print(open(skipped).read().strip())
+        return SKIP
+    if not os.path.exists(done):
+        print(f"FAIL: no capture in {a.workdir} (run --phase capture first; hil_runs' extra.log has its output)")
+        return 1
     logging.getLogger("canmatrix").setLevel(logging.ERROR)
     try:
         import can  # noqa: F401
@@ -43,20 +78,6 @@ def main():
     except ImportError as e:
         print(f"SKIPPED: {e}; install python3-can and python3-canmatrix and use /usr/bin/python3")
         return SKIP
-    os.makedirs(a.workdir, exist_ok=True)
-    log = os.path.join(a.workdir, "cia402.log")
-    for p in (log, log + ".out"):
-        if os.path.exists(p):
-            os.remove(p)
-    run_dir = os.path.join(a.workdir, "run")
-    cap = subprocess.run([a.with_vcan, "--iface", IFACE, a.capture, IFACE, log, "--exec", a.fj_hil,
-                          "--scenario", os.path.join(a.scenarios, "paper-case1-cia402.yaml"),
-                          "--duration", "0.3", "--out", run_dir, "--interface", IFACE])
-    if cap.returncode == SKIP:
-        return SKIP
-    if cap.returncode != 0:
-        print(f"FAIL: capture of the fj-hil run exited {cap.returncode}")
-        return 1
     summary = json.load(open(os.path.join(run_dir, "summary.json")))
     if summary.get("hil_error") or summary["loop"]["final_state"] != "Run":
         print(f"FAIL: the run itself failed: {summary.get('hil_error')!r}, loop {summary['loop']['final_state']}")

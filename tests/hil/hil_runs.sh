@@ -18,9 +18,13 @@
 # Every scenario file used is written to OUT/scenarios/ so the checks (check_hil.py, on the
 # host afterwards) run fj-sim's firmware path on exactly the same file. This script fails only
 # when a run could not be made (fj-hil failed or wrote nothing).
-#   hil_runs.sh BIN_DIR SCENARIO_DIR OUT
+# COMMAND, when given, runs last in the same boot (the CiA 402 candump capture: a guest boot
+# is 20-30 s of emulated CPU on a busy machine); its output goes to OUT/extra.log, and its
+# verdict to the test that checks what it made (not to this script's exit status).
+#   hil_runs.sh BIN_DIR SCENARIO_DIR OUT [COMMAND ARGS...]
 set -uo pipefail
 bin=$1; scen_dir=$2; out=$3
+shift 3
 rm -rf "$out"; mkdir -p "$out/scenarios" "$out/lockstep" "$out/realtime"
 if [ "${FJ_IN_UML:-0}" = 1 ]; then echo "guest ${FJ_GUEST:-uml}" > "$out/where"; else echo host > "$out/where"; fi
 py=/usr/bin/python3
@@ -102,4 +106,10 @@ hil realtime/clean rt --mode realtime --duration 5 "${rt_extra[@]}"
 # The silence ends the run (--exit-on-stop), however far the plant's time lags the wall clock.
 hil realtime/silence rt-silence --mode realtime --duration 60 --controller-option=--exit-on-stop \
     --plant-option=--silence-at=1 --plant-option=--silence-for=3 "${rt_extra[@]}"
+if [ $# -gt 0 ]; then
+  "$@" > "$out/extra.log" 2>&1 < /dev/null
+  rc=$?
+  echo "extra: $* exit $rc"
+  [ $rc = 0 ] || echo "extra: exit $rc ($(head -c 400 "$out/extra.log"))"
+fi
 exit $status

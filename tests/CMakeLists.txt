@@ -44,3 +44,20 @@ foreach(label ${fj_tier_labels})
   list(REMOVE_DUPLICATES targets)
   add_custom_target(fj_tier_${label} DEPENDS ${targets})
 endforeach()
+
+# One target per host preset that make test builds (CMakePresets.json): `cmake --build` given
+# several targets builds them one after another with the Makefile generator, each down to its
+# last single-threaded compile and link. host-release's four left one core idle for about
+# 100 s of a 270 s build (vmstat during make test, 2026-12-21).
+# fj_preset_targets(NAME TARGET...): NAME builds those of TARGET... that exist.
+function(fj_preset_targets name)
+  set(deps "")
+  foreach(t ${ARGN})
+    if(TARGET ${t})
+      list(APPEND deps ${t})
+    endif()
+  endforeach()
+  add_custom_target(${name} DEPENDS ${deps})
+endfunction()
+fj_preset_targets(fj_preset_host_release fj-jitter fj_tier_closed_loop fj_tier_hil fj_tier_cluster)
+fj_preset_targets(fj_preset_host_asan fj_tier_unit fj_tier_socketcan)

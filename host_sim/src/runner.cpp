@@ -11,7 +11,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "runner_impl.hpp"
+#include "runner_models.hpp"
 
 namespace fj::sim {
 
@@ -28,9 +28,8 @@ ModelRunner g_serial_chain_runner = nullptr;  // set once at start-up by enable_
 void register_serial_chain_runner(ModelRunner runner) { g_serial_chain_runner = runner; }
 
 RunResult simulate(const Scenario& sc, const ProgressFn& progress) {
-  if (sc.model.type == "two_link_planar_arm")
-    return detail::simulate_with(sc, build_model<TwoLinkPlanarArm<double>>(sc.model), progress);
-  if (sc.model.type == "one_link_arm") return detail::simulate_with(sc, build_model<OneLinkArm<double>>(sc.model), progress);
+  if (sc.model.type == "two_link_planar_arm") return detail::simulate_two_link(sc, progress);
+  if (sc.model.type == "one_link_arm") return detail::simulate_one_link(sc, progress);
   if (sc.model.type == "serial_chain") {
     if (g_serial_chain_runner == nullptr)
       throw ScenarioError(sc.name + ": model.type: this tool runs no serial chains (fj-sim does)");

@@ -1,8 +1,8 @@
 #pragma once
 // The closed-loop run behind fj::sim::simulate, templated on the model: the trace's probes per
 // law, the streamed-waypoint sender, the direct path and the run loop. Private to
-// host_sim/src/runner*.cpp; each model is instantiated in its own translation unit (runner.cpp:
-// the hand-written arms; runner_chain_N.cpp: the serial chains of N joints).
+// host_sim/src/runner*.cpp; each model is instantiated in its own translation unit
+// (runner_two_link.cpp, runner_one_link.cpp; runner_chain_N.cpp: the serial chains of N joints).
 #include <algorithm>
 #include <cmath>
 #include <limits>

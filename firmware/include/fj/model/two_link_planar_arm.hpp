@@ -14,9 +14,11 @@
 // C = a2 s2 [[-dq2, -(dq1 + dq2)], [dq1, 0]]  (the Christoffel choice: M' - 2C is skew),
 // G = [a4 c1 + a5 c12, a5 c12],  U = a4 s1 + a5 s12 (so G = dU/dq).
 #include <cmath>
+#include <type_traits>
 
 #include "fj/config_status.hpp"
 #include "fj/math/checks.hpp"
+#include "fj/math/jet.hpp"
 #include "fj/math/sin_cos.hpp"
 #include "fj/math/types.hpp"
 
@@ -89,8 +91,9 @@ struct TwoLinkPlanarArm {
   }
 
   Vector gravity(const Vector& q) const {
-    const T c12 = sin_cos(T(q(0) + q(1))).cos;
-    return Vector(theta(3) * sin_cos(q(0)).cos + theta(4) * c12, theta(4) * c12);
+    const SinCos<T> sc1 = sin_cos(q(0));
+    const T c12 = cos_q12(sc1, q(0), q(1));
+    return Vector(theta(3) * sc1.cos + theta(4) * c12, theta(4) * c12);
   }
 
   T potential_energy_J(const Vector& q) const {
@@ -102,11 +105,12 @@ struct TwoLinkPlanarArm {
   template <class S>
   static Mat<S, 2, 5> regressor(const Vec<S, 2>& q, const Vec<S, 2>& dq, const Vec<S, 2>& v,
                                 const Vec<S, 2>& a) {
-    const S c1 = sin_cos(q(0)).cos;
+    const SinCos<S> sc1 = sin_cos(q(0));
+    const S& c1 = sc1.cos;
     const SinCos<S> sc2 = sin_cos(q(1));
     const S& c2 = sc2.cos;
     const S& s2 = sc2.sin;
-    const S c12 = sin_cos(S(q(0) + q(1))).cos;
+    const S c12 = cos_q12(sc1, q(0), q(1));
     const S zero(0);
     const S two(2);
     Mat<S, 2, 5> y;
@@ -121,6 +125,23 @@ struct TwoLinkPlanarArm {
     y(1, 3) = zero;
     y(1, 4) = c12;
     return y;
+  }
+
+ private:
+  // cos(q1 + q2), given q1's sin and cos. On float (the M4F's controller) from the angle-sum
+  // identity and q2's pair, which the callers compute anyway and the compiler merges: one
+  // sin/cos pair less, the same absolute error (a few ulp of 1); measured on the M4F adaptive
+  // tick, 93 instructions less in the law's evaluate. On jets the identity's two jet products
+  // cost more than the jet's sin/cos (the regressor on jets: 415 -> 448), and double keeps cos
+  // at q1 + q2 so that host results stay bit for bit what they were: both evaluate it directly.
+  template <class S>
+  static S cos_q12(const SinCos<S>& sc1, const S& q1, const S& q2) {
+    if constexpr (std::is_same_v<S, float>) {
+      const SinCos<S> sc2 = sin_cos(q2);
+      return sc1.cos * sc2.cos - sc1.sin * sc2.sin;
+    } else {
+      return sin_cos(S(q1 + q2)).cos;
+    }
   }
 };
 

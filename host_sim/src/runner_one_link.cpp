@@ -1,0 +1,11 @@
+// The closed-loop run on the one-link arm (runner_models.hpp).
+#include "runner_impl.hpp"
+#include "runner_models.hpp"
+
+namespace fj::sim::detail {
+
+RunResult simulate_one_link(const Scenario& sc, const ProgressFn& progress) {
+  return simulate_with(sc, build_model<OneLinkArm<double>>(sc.model), progress);
+}
+
+}  // namespace fj::sim::detail

@@ -55,16 +55,19 @@ def main():
     os.makedirs(args.workdir, exist_ok=True)
     log_path = os.path.join(args.workdir, "candump.log")
     times_path = os.path.join(args.workdir, "capture_times.json")
+    skipped = os.path.join(args.workdir, "skipped")
     if args.phase != "check":
-        for p in (log_path, times_path):
+        for p in (log_path, times_path, skipped):
             if os.path.exists(p):
                 os.remove(p)
         # Only the capture needs CAN (in the guest when the host has none); decoding runs here.
         t_start = time.time()
         cap = subprocess.run([args.with_vcan, "--iface", IFACE, args.capture, IFACE, log_path]
-                             + [spec for spec, _, _, _ in CASES])
+                             + [spec for spec, _, _, _ in CASES], capture_output=True, text=True)
         t_end = time.time()
+        sys.stdout.write(cap.stdout + cap.stderr)
         if cap.returncode == SKIP:
+            open(skipped, "w").write(cap.stdout + cap.stderr)
             return SKIP
         if cap.returncode != 0:
             print(f"FAIL: capture exit {cap.returncode}")
@@ -74,6 +77,9 @@ def main():
         if args.phase == "capture":
             print(f"captured {len(CASES)} frames into {log_path}")
             return 0
+    if os.path.exists(skipped):
+        print(open(skipped).read().strip())
+        return SKIP
     if not os.path.exists(times_path):
         print(f"FAIL: no capture in {args.workdir} (run --phase capture first)")
         return 1

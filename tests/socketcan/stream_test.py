@@ -42,8 +42,9 @@ def main():
     errors = []
     way = os.path.join(a.workdir, "waypoints.csv")
     log = os.path.join(a.workdir, "stream.log")
+    skipped = os.path.join(a.workdir, "skipped")
     if a.phase != "check":
-        for p in (way, log, log + ".out"):
+        for p in (way, log, log + ".out", skipped):
             if os.path.exists(p):
                 os.remove(p)
         r = subprocess.run([a.fj_stream, "--scenario", "paper-case1-streamed", "--write-csv", way,
@@ -52,8 +53,11 @@ def main():
             print(f"FAIL: --write-csv exit {r.returncode}: {r.stderr.strip()}")
             return 1
         cap = subprocess.run([a.with_vcan, "--iface", IFACE, a.capture, IFACE, log, "--exec", a.fj_stream,
-                              "--csv", way, "--interface", IFACE, "--start-index", str(START)])
+                              "--csv", way, "--interface", IFACE, "--start-index", str(START)],
+                             capture_output=True, text=True)
+        sys.stdout.write(cap.stdout + cap.stderr)
         if cap.returncode == SKIP:
+            open(skipped, "w").write(cap.stdout + cap.stderr)
             return SKIP
         if cap.returncode != 0:
             print(f"FAIL: capture exit {cap.returncode}")
@@ -61,6 +65,9 @@ def main():
         if a.phase == "capture":
             print(f"captured the stream of {way} into {log}")
             return 0
+    if os.path.exists(skipped):
+        print(open(skipped).read().strip())
+        return SKIP
     if not os.path.exists(log + ".out"):
         print(f"FAIL: no capture in {a.workdir} (run --phase capture first)")
         return 1

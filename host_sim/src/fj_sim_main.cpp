@@ -1,7 +1,8 @@
 // fj-sim: runs one scenario in closed loop and writes DIR/trace.csv and DIR/summary.json.
 //   fj-sim --scenario NAME|FILE [--duration S] [--out DIR] [--path direct|firmware]
 //          [--controller nonadaptive|adaptive|rigid_ct|motor_pd|singular_perturbation|
-//                        feedback_linearization|passivity_based|torque_feedback]
+//                        feedback_linearization|passivity_based|torque_feedback|
+//                        adaptive_passivity]
 //          [--robot FILE.urdf]
 // A progress bar goes to stderr when it is a terminal; otherwise the tool is quiet. Bad options
 // or files give one line on stderr and exit status 2; a diverged run still writes its files

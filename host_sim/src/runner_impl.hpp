@@ -117,6 +117,12 @@ template <class Model>
 struct Probe<TorqueFeedbackController<Model>> : BaselineProbe<TorqueFeedbackController<Model>> {
   static const auto& q_md(const TorqueFeedbackController<Model>& c) { return c.last().q_md; }
 };
+// Adaptive passivity: qmd is its motor reference; its V needs the true model, so the trace's
+// V stays NaN (tests/baselines/adaptive_passivity_test.cpp evaluates it).
+template <class Model>
+struct Probe<AdaptivePassivityController<Model>> : BaselineProbe<AdaptivePassivityController<Model>> {
+  static const auto& q_md(const AdaptivePassivityController<Model>& c) { return c.last().q_md; }
+};
 template <class Model>
 struct Probe<MotorPdGravityController<Model>> : BaselineProbe<MotorPdGravityController<Model>> {
   static const auto& q_md(const MotorPdGravityController<Model>& c) { return c.last().qm_star_rad; }
@@ -348,6 +354,11 @@ RunResult simulate_with(const Scenario& sc, const Model& truth, const ProgressFn
   if (type == "passivity_based") {
     PassivityBasedController<Model> c(model, traj, build_passivity_based_gains<double, N>(sc.controller),
                                       sc.period_s);
+    return go(c);
+  }
+  if (type == "adaptive_passivity") {
+    AdaptivePassivityController<Model> c(model, traj, build_adaptive_passivity_gains(sc.controller, model),
+                                         sc.period_s);
     return go(c);
   }
   if (type == "torque_feedback") {

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "fj/control/adaptive_passivity_controller.hpp"
 #include "fj/control/computed_torque_gains.hpp"
 #include "fj/control/feedback_linearization_gains.hpp"
 #include "fj/control/motor_pd_gravity_controller.hpp"
@@ -60,6 +61,10 @@ std::vector<std::string> controller_keys(const std::string& type) {
     return {"Lambda_per_s", "Kv_link_Nms_per_rad", "Kv_motor_Nms_per_rad", "model_scale"};
   if (type == "torque_feedback")
     return {"inertia_ratio", "Kp_Nm_per_rad", "Kd_Nms_per_rad", "offset_gain_per_s", "link_damping_s",
+            "model_scale"};
+  if (type == "adaptive_passivity")  // K and J from the (scaled) model; theta from theta_hat0
+    return {"lead_corner_rad_s", "spring_share", "cross_position_per_s", "cross_lead", "adaptation_gain",
+            "estimate_filter_rad_s", "motor_bandwidth_rad_s", "theta_hat0", "theta_min", "theta_max",
             "model_scale"};
   return {};
 }
@@ -120,6 +125,24 @@ ControllerSpec parse_controller(const Reader& r, const YAML::Node& ctl, int dof,
     estimate("theta_hat0", p, c.theta_hat0, c.theta_hat0_from_model);
     estimate("J_hat0", dof, c.J_hat0, c.J_hat0_from_model);
     estimate("K_hat0", dof, c.K_hat0, c.K_hat0_from_model);
+  }
+  if (c.type == "adaptive_passivity") {
+    const AdaptivePassivityGains<double, 1, 1> d;
+    c.lead_corner_rad_s = vector_or(r, ctl, "lead_corner_rad_s", dof, d.lead_corner_rad_s(0));
+    c.spring_share = vector_or(r, ctl, "spring_share", dof, d.spring_share(0));
+    c.motor_bandwidth_rad_s = vector_or(r, ctl, "motor_bandwidth_rad_s", dof, d.motor_bandwidth_rad_s(0));
+    c.cross_position_per_s = r.number(ctl, "controller", "cross_position_per_s", d.cross_position_per_s);
+    c.cross_lead = r.number(ctl, "controller", "cross_lead", d.cross_lead);
+    c.estimate_filter_rad_s = r.number(ctl, "controller", "estimate_filter_rad_s", d.estimate_filter_rad_s);
+    c.adaptation_gain = r.vector(ctl, "controller", "adaptation_gain", p, false);  // empty: per model
+    // theta_hat0: a list, `model` (the controller model's theta), or absent (0: no knowledge).
+    const YAML::Node n = ctl["theta_hat0"];
+    c.theta_hat0_from_model = n && n.IsScalar() && n.as<std::string>() == "model";
+    if (!c.theta_hat0_from_model) c.theta_hat0 = vector_or(r, ctl, "theta_hat0", p, 0.0);
+    c.theta_min = r.vector(ctl, "controller", "theta_min", p, false);
+    c.theta_max = r.vector(ctl, "controller", "theta_max", p, false);
+    if (c.theta_min.empty() != c.theta_max.empty())
+      r.fail("controller.theta_min", "theta_min and theta_max go together (the projection's box)");
   }
   const bool units_differ = declared != c.type && (declared == "motor_pd" || c.type == "motor_pd");
   const YAML::Node gains_src = units_differ ? YAML::Node(YAML::NodeType::Map) : ctl;  // Kp, Kd
@@ -459,6 +482,16 @@ nlohmann::json to_json(const Scenario& s) {
     ctl.update({{"inertia_ratio", c.inertia_ratio}, {"Kp_Nm_per_rad", c.Kp_Nm_per_rad},
                 {"Kd_Nms_per_rad", c.Kd_Nms_per_rad}, {"offset_gain_per_s", c.offset_gain_per_s},
                 {"link_damping_s", c.link_damping_s}});
+  if (c.type == "adaptive_passivity") {
+    ctl.update({{"lead_corner_rad_s", c.lead_corner_rad_s}, {"spring_share", c.spring_share},
+                {"cross_position_per_s", c.cross_position_per_s}, {"cross_lead", c.cross_lead},
+                {"estimate_filter_rad_s", c.estimate_filter_rad_s},
+                {"motor_bandwidth_rad_s", c.motor_bandwidth_rad_s},
+                {"theta_hat0", c.theta_hat0_from_model ? json("model") : json(c.theta_hat0)}});
+    // Absent when empty (the model's default Gamma; no projection box), as in the file.
+    if (!c.adaptation_gain.empty()) ctl["adaptation_gain"] = c.adaptation_gain;
+    if (!c.theta_min.empty()) ctl.update({{"theta_min", c.theta_min}, {"theta_max", c.theta_max}});
+  }
   if (!c.theta_scale.empty())
     ctl["model_scale"] = {{"theta_scale", c.theta_scale}, {"J_scale", c.J_scale}, {"K_scale", c.K_scale}};
   if (c.type == "adaptive") {

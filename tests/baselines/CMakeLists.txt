@@ -8,6 +8,7 @@ fj_add_test(fj_baselines closed_loop SOURCES
   singular_perturbation_test.cpp
   passivity_based_test.cpp
   torque_feedback_test.cpp
+  adaptive_passivity_test.cpp
   rigid_computed_torque_test.cpp
   float_double_agreement_test.cpp
   LIBS fj_sim)

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "alloc_trap.hpp"
+#include "fj/control/adaptive_passivity_controller.hpp"
 #include "fj/control/feedback_linearization_controller.hpp"
 #include "fj/control/motor_pd_gravity_controller.hpp"
 #include "fj/control/passivity_based_controller.hpp"
@@ -35,6 +36,7 @@ static_assert(all_satisfy_the_loop_concept<SingularPerturbationController>());
 static_assert(all_satisfy_the_loop_concept<FeedbackLinearizationController>());
 static_assert(all_satisfy_the_loop_concept<PassivityBasedController>());
 static_assert(all_satisfy_the_loop_concept<TorqueFeedbackController>());
+static_assert(all_satisfy_the_loop_concept<AdaptivePassivityController>());
 
 template <class T>
 TwoLinkPlanarArm<T> arm2() {
@@ -156,8 +158,35 @@ void check_invalid_gains() {
     g.inertia_ratio.setOnes();  // allowed: no torque loop, a motor PD on the same reference
     EXPECT_TRUE(TorqueFeedbackController<Arm>(arm, d, g, T(1e-3)).config_status().ok());
   }
+  {
+    using G = AdaptivePassivityGains<T, 2, Arm::kParams>;
+    using C = AdaptivePassivityController<Arm>;
+    G g;
+    g.spring_share(1) = T(1);  // all of the spring into the lead: no stiffness left
+    expect_rejected(C(arm, d, g, T(1e-3)), ConfigError::kOutOfRange, "gains.spring_share");
+    g = {};
+    g.cross_lead = T(1);  // the lead's energy would not bound its cross term
+    expect_rejected(C(arm, d, g, T(1e-3)), ConfigError::kOutOfRange, "gains.cross_lead");
+    g = {};
+    g.cross_position_per_s = T(9);  // eps_v b = 8 < eps_c: e' undamped in V'
+    expect_rejected(C(arm, d, g, T(1e-3)), ConfigError::kOutOfRange, "gains.cross_position_per_s");
+    g = {};
+    g.adaptation_gain(3) = T(-1);
+    expect_rejected(C(arm, d, g, T(1e-3)), ConfigError::kOutOfRange, "gains.adaptation_gain");
+    g = {};
+    g.estimate_filter_rad_s = std::numeric_limits<T>::infinity();
+    expect_rejected(C(arm, d, g, T(1e-3)), ConfigError::kNonFinite, "gains.estimate_filter_rad_s");
+    g = {};
+    g.theta_max.setZero();
+    g.theta_hat0(0) = T(1);  // outside the projection's box
+    expect_rejected(C(arm, d, g, T(1e-3)), ConfigError::kOutOfRange, "gains.theta_min");
+    g = {};
+    g.theta_hat0(2) = std::numeric_limits<T>::quiet_NaN();
+    expect_rejected(C(arm, d, g, T(1e-3)), ConfigError::kNonFinite, "gains.theta_hat0");
+  }
   EXPECT_TRUE(PassivityBasedController<Arm>(arm, d, {}, T(1e-3)).config_status().ok());
   EXPECT_TRUE(TorqueFeedbackController<Arm>(arm, d, {}, T(1e-3)).config_status().ok());
+  EXPECT_TRUE(AdaptivePassivityController<Arm>(arm, d, {}, T(1e-3)).config_status().ok());
   EXPECT_TRUE(RigidComputedTorqueController<Arm>(arm, d, {}, T(1e-3)).config_status().ok());
   EXPECT_TRUE(MotorPdGravityController<Arm>(arm, d, {}, T(1e-3)).config_status().ok());
   EXPECT_TRUE(SingularPerturbationController<Arm>(arm, d, {}, T(1e-3)).config_status().ok());
@@ -202,6 +231,7 @@ void check_non_finite(const Arm& arm, const DesiredTrajectory<typename Arm::Scal
   expect_non_finite_rejected(FeedbackLinearizationController<Arm>(arm, d, {}, T(1e-3)));
   expect_non_finite_rejected(PassivityBasedController<Arm>(arm, d, {}, T(1e-3)));
   expect_non_finite_rejected(TorqueFeedbackController<Arm>(arm, d, {}, T(1e-3)));
+  expect_non_finite_rejected(AdaptivePassivityController<Arm>(arm, d, {}, T(1e-3)));
 }
 
 template <class T>
@@ -242,6 +272,7 @@ void check_no_heap(const Arm& arm, const DesiredTrajectory<typename Arm::Scalar,
             0u);
   EXPECT_EQ(allocations_in_steps(PassivityBasedController<Arm>(arm, d, {}, T(1e-3)), 300), 0u);
   EXPECT_EQ(allocations_in_steps(TorqueFeedbackController<Arm>(arm, d, {}, T(1e-3)), 300), 0u);
+  EXPECT_EQ(allocations_in_steps(AdaptivePassivityController<Arm>(arm, d, {}, T(1e-3)), 300), 0u);
 }
 
 TEST(BaselineNoHeap, StepNeverAllocatesOnEitherModelInEitherScalar) {

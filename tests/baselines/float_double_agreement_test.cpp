@@ -10,6 +10,7 @@
 
 #include <cstdio>
 
+#include "fj/control/adaptive_passivity_controller.hpp"
 #include "fj/control/feedback_linearization_controller.hpp"
 #include "fj/control/motor_pd_gravity_controller.hpp"
 #include "fj/control/passivity_based_controller.hpp"
@@ -51,6 +52,7 @@ TEST(FloatAndDouble, AgreeOnAShortRunForEveryBaseline) {
             5e-5);
   EXPECT_LT(max_link_difference<PassivityBasedController>("passivity-based", 1.0), 1e-6);
   EXPECT_LT(max_link_difference<TorqueFeedbackController>("torque feedback", 1.0), 1e-6);
+  EXPECT_LT(max_link_difference<AdaptivePassivityController>("adaptive passivity", 1.0), 1e-6);
 }
 
 }  // namespace

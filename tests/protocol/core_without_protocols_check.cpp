@@ -3,6 +3,7 @@
 // only from a composition root). Every core header is included; a header that pulled in
 // odrive_cansimple.hpp or cia402.hpp would fail here with "No such file".
 #include "fj/control/adaptive_controller.hpp"
+#include "fj/control/adaptive_passivity_controller.hpp"
 #include "fj/control/feedback_linearization_controller.hpp"
 #include "fj/control/motor_pd_gravity_controller.hpp"
 #include "fj/control/nonadaptive_controller.hpp"

@@ -85,6 +85,13 @@ struct ControllerSpec {
   // torque_feedback; per joint, defaults TorqueFeedbackGains'.
   std::vector<double> inertia_ratio, Kp_Nm_per_rad, Kd_Nms_per_rad;
   std::vector<double> offset_gain_per_s, link_damping_s;  // its options; default 0 (off)
+  // adaptive_passivity (docs/derivation_adaptive_passivity.md); missing keys take
+  // AdaptivePassivityGains' defaults; its estimates start at theta_hat0 (above; default 0).
+  // adaptation_gain empty: the model's default (adaptive_passivity_default_gamma). theta_min,
+  // theta_max empty: no bound (given, both finite, theta_min <= theta_hat0 <= theta_max).
+  std::vector<double> lead_corner_rad_s, spring_share, motor_bandwidth_rad_s;
+  double cross_position_per_s = 0, cross_lead = 0, estimate_filter_rad_s = 0;
+  std::vector<double> adaptation_gain, theta_min, theta_max;
   // Parameter mismatch (controller.model_scale): the controller's model is the truth with
   // theta_i, J_j, K_j multiplied by these factors; the plant keeps the truth. Empty: 1 each.
   // Used by every law that takes a model (nonadaptive and the four baselines); the adaptive law
@@ -97,7 +104,8 @@ struct ControllerSpec {
 inline const std::vector<std::string>& controller_types() {
   static const std::vector<std::string> v{"nonadaptive", "adaptive", "rigid_ct", "motor_pd",
                                           "singular_perturbation", "feedback_linearization",
-                                          "passivity_based", "torque_feedback"};
+                                          "passivity_based", "torque_feedback",
+                                          "adaptive_passivity"};
   return v;
 }
 

@@ -2,8 +2,9 @@
 // 5 % frame loss (every frame, both directions), exact parameters, random encoder resolution and
 // latency, with the loop's default limits (stale_after_s 10 ms, heartbeat_timeout_s 0.75 s) -
 // and the same trials with the former limits in ticks (3 ticks, 250 ticks at 1 kHz), which the
-// loss did stop. Measured: none of the 72 trials stopped; with the former limits 26 did (20 by
-// a lost heartbeat, fault 300; 6 by stale feedback, fault 200). feedback_linearization and rigid_ct are left out: they diverge by themselves
+// loss did stop. Measured: none of the 84 trials stopped; with the former limits 34 did (27 by
+// a lost heartbeat, fault 300; 7 by stale feedback, fault 200). feedback_linearization and
+// rigid_ct are left out: they diverge by themselves
 // (docs/comparison.md), and a diverging arm's link speed leaves the wire's range, which also
 // ends a run as feedback_stale, loss or not.
 #include <gtest/gtest.h>
@@ -21,7 +22,7 @@ SweepConfig lossy_sweep() {
   SweepConfig cfg;
   cfg.controllers.clear();
   for (const char* c : {"nonadaptive", "adaptive", "motor_pd", "singular_perturbation",
-                        "passivity_based", "torque_feedback"})
+                        "passivity_based", "torque_feedback", "adaptive_passivity"})
     cfg.controllers.emplace_back(c);
   cfg.mismatch_levels = {0.0};
   cfg.drop_probability_choices = {0.05};
@@ -47,7 +48,7 @@ std::map<std::string, int> failures(const SweepConfig& cfg, Adjust adjust) {
 
 TEST(LossyBus, FivePercentFrameLossStopsNoControllerWithTheDefaultLimits) {
   const SweepConfig cfg = lossy_sweep();
-  ASSERT_EQ(make_trials(cfg).size(), 72u);
+  ASSERT_EQ(make_trials(cfg).size(), 84u);
   const auto now = failures(cfg, [](Scenario&) {});
   const auto before = failures(cfg, [](Scenario& s) {
     s.hardware.stale_after_s = 3 * s.period_s;

@@ -282,7 +282,8 @@ def advice(rows, cs, levels, goal=""):
         f"- **Recommendation.** On an arm whose parameters are known only to within ±{hi * 100:.0f} %: "
         f"`torque_feedback` (no failure in its {tf_trials} trials, at every mismatch level and "
         "hardware draw). On an identified arm: `passivity_based`, the most accurate, and the only "
-        "tracking law here whose convergence proof holds. The paper's laws are neither.")
+        "tracking law here whose convergence proof is global. With the link parameters unknown but "
+        "K and J measured: `adaptive_passivity`. The paper's laws are none of these.")
     t.append(
         f"- **Never use rigid computed torque on an elastic arm.** It failed {fr('rigid_ct', 'paper', lo):.0f} % "
         f"and {fr('rigid_ct', 'p2p', lo):.0f} % of the trials even with the exact model (paper and "
@@ -300,8 +301,12 @@ def advice(rows, cs, levels, goal=""):
           "passivity-based is within 10 % of the most accurate on the exact point-to-point move")
     claim(all(fr("torque_feedback", tj, lv) == 0 for tj in ("paper", "p2p") for lv in levels),
           "torque feedback fails no trial at any mismatch level")
-    claim(rms("torque_feedback", "p2p", hi) < min(rms(c, "p2p", hi) for c in CONTROLLERS if c != "torque_feedback"),
-          "torque feedback is the most accurate on the point-to-point move at the highest mismatch")
+    no_fail_hi = [c for c in CONTROLLERS if c != "torque_feedback" and fr(c, "p2p", hi) == 0]
+    claim(rms("torque_feedback", "p2p", hi) < min(rms(c, "p2p", hi) for c in no_fail_hi),
+          "torque feedback is the most accurate on the point-to-point move at the highest mismatch "
+          "among the laws that fail no trial there")
+    claim(0 < fr("adaptive_passivity", "p2p", hi) < 5,
+          "adaptive passivity fails a few point-to-point trials at the highest mismatch")
     claim(fr("feedback_linearization", "paper", mid) > 50 and fr("feedback_linearization", "p2p", mid) > 50,
           "feedback linearisation fails most trials at the middle mismatch level")
     claim(all(fr("singular_perturbation", tj, hi) < fr("nonadaptive", tj, hi) for tj in ("paper", "p2p")),
@@ -315,7 +320,24 @@ def advice(rows, cs, levels, goal=""):
         f"(the paper's nonadaptive law) and {fmt(rms('torque_feedback', 'paper', lo))} / "
         f"{fmt(rms('torque_feedback', 'p2p', lo))} rad (torque feedback, whose links are damped only "
         "through the motor: it is slow to absorb the initial 0.1 rad). It is the only tracking law "
-        "here whose convergence proof holds (`derivation_passivity.md`).")
+        "here whose convergence proof is global (`derivation_passivity.md`).")
+    ap_failed = [r for r in rows if r["controller"] == "adaptive_passivity" and r["failed"]
+                 and r["mismatch_level"] == hi]
+    claim(len(ap_failed) > 0, "adaptive passivity fails some trial at the highest mismatch")
+    t.append(
+        f"- **Unknown link parameters, K and J known: adaptive passivity.** Started at the model's "
+        f"θ it tracks at {fmt(rms('adaptive_passivity', 'paper', lo))} / "
+        f"{fmt(rms('adaptive_passivity', 'p2p', lo))} rad (paper / move, exact K and J) in these 5 s "
+        "trials; from no knowledge of θ it needs about a minute (6.7e-5 rad on paper-case2 after "
+        "60 s, `derivation_adaptive_passivity.md`), and its proof is local. The sweep scales its K "
+        f"and J too, which it assumes exact: at ±{hi * 100:.0f} % it fails "
+        f"{fr('adaptive_passivity', 'paper', hi):.0f} % / {fr('adaptive_passivity', 'p2p', hi):.0f} % "
+        f"with median rms {fmt(rms('adaptive_passivity', 'paper', hi))} / "
+        f"{fmt(rms('adaptive_passivity', 'p2p', hi))} rad. Its {len(ap_failed)} failures there stopped "
+        f"with link errors of {fmt(min(r['max_abs_error_all_rad'] for r in ap_failed))}–"
+        f"{fmt(max(r['max_abs_error_all_rad'] for r in ap_failed))} rad, each with a spring "
+        f"{100 * min(max(abs(k - 1) for k in r['K_scale']) for r in ap_failed):.0f} % or more off "
+        "in the law's model: arms that stopped tracking.")
     t.append(
         f"- **Uncertain parameters: torque feedback.** It failed no trial at any mismatch level, and at "
         f"±{hi * 100:.0f} % its median rms is {fmt(rms('torque_feedback', 'paper', hi))} / "

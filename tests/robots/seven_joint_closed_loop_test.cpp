@@ -9,6 +9,7 @@
 
 #include "closed_loop_run.hpp"
 #include "fj/control/adaptive_controller.hpp"
+#include "fj/control/adaptive_passivity_controller.hpp"
 #include "fj/control/nonadaptive_controller.hpp"
 #include "fj/control/passivity_based_controller.hpp"
 #include "fj/control/torque_feedback_controller.hpp"
@@ -83,6 +84,21 @@ TEST(SevenJointIiwa, TorqueFeedbackTracksTheMove) {
   const auto r = run(c, "torque_feedback");
   EXPECT_LT(r.max_error_rad, 1e-4);
   EXPECT_LT(r.final_error_rad, 1e-4);
+}
+
+// The adaptive law with K and J known, from no knowledge of theta (theta^ = 0, all 70
+// parameters adapted) and the chain default Gamma (0.3 per parameter); its other gains are the
+// two-link arm's defaults. Not a tracking-accuracy result: it checks that the chain default
+// adapts without diverging on a 70-parameter arm (at 2 per parameter it diverges within 0.5 s).
+TEST(SevenJointIiwa, AdaptivePassivityTracksTheMoveFromNoKnowledge) {
+  AdaptivePassivityGains<double, 7, Iiwa::kParams> g;
+  g.adaptation_gain = adaptive_passivity_default_gamma<Iiwa>();
+  AdaptivePassivityController<Iiwa> c(iiwa(), workspace_move(), g, 1e-3);
+  ASSERT_TRUE(c.config_status().ok()) << c.config_status().field;
+  // Measured: rms 1.6e-2 rad, max 2.1e-2 rad, 5.4e-3 rad after 1 s at rest, |tau| <= 64 N m.
+  const auto r = run(c, "adaptive_passivity");
+  EXPECT_LT(r.max_error_rad, 5e-2);
+  EXPECT_LT(r.final_error_rad, 1e-2);
 }
 
 TEST(SevenJointIiwa, PaperNonadaptiveLawRuns) {

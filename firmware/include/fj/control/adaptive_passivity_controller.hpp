@@ -17,13 +17,14 @@
 // q_md'' needs theta'', which would need q_l''; so q_md uses theta_f, theta^ through a
 // critically damped second-order filter at a rad/s (theta_f'' = a^2 (theta^ - theta_f) -
 // 2 a theta_f'), whose derivatives are states.
-// What it guarantees (the derivation): along the closed loop
-//   V = e''M e'/2 + e'(K - K_x) e/2 + lead'(K_x / b^2) lead/2 + eps_c e'M e' - eps_v lead'M e'
-//       + e' mu lead + theta~'Gamma^-1 theta~/2 + (filter and motor terms)
-// the theta~ terms cancel exactly; the rest of V' is a quadratic form whose sign depends on the
-// gains and the arm. Where it is negative definite (checked along a trajectory by
-// tests/baselines/adaptive_passivity_test.cpp), the tracking error converges to zero from initial
-// conditions near the trajectory (a local result; the region is not estimated).
+// What it guarantees (the derivation): along the closed loop, with de = e' and ^T a transpose,
+//   V = de^T M de / 2 + e^T (K - K_x) e / 2 + lead^T (K_x / b^2) lead / 2 + eps_c e^T M de
+//       - eps_v lead^T M de + e^T mu lead + theta~^T Gamma^-1 theta~ / 2 + (filter and motor terms)
+// has its theta~ terms cancel exactly; the rest of V' is a quadratic form whose sign depends on
+// the gains and the arm. Where it is negative definite (checked along the paper's trajectory by
+// tests/baselines/adaptive_passivity_test.cpp; it fails there at twice the default Gamma), the
+// tracking error converges to zero from initial conditions near the reference (a local result;
+// the region is not estimated).
 //
 // Discrete time: every state advances over one period with the tick's inputs held: the two
 // filters by their exact zero-order-hold solutions, theta^ by explicit Euler, then clamped to
@@ -36,7 +37,6 @@
 #include "fj/config_status.hpp"
 #include "fj/control/model_based_law.hpp"
 #include "fj/control/regressor_products.hpp"
-#include "fj/control/k_state.hpp"
 #include "fj/control/measurement.hpp"
 #include "fj/math/checks.hpp"
 #include "fj/model/flexible_joint_model.hpp"
@@ -56,7 +56,7 @@ struct AdaptivePassivityGains {
   T cross_lead = T(0.5);                                       // eps_v in (0, 1), eps_v b > eps_c
   // Gamma, per parameter (diagonal), in theta's units squared per (N m rad); 0 freezes a
   // parameter. The scenario builder uses adaptive_passivity_default_gamma<Model> (below).
-  Vec<T, P> adaptation_gain = Vec<T, P>::Constant(T(2));
+  Vec<T, P> adaptation_gain = Vec<T, P>::Constant(T(0.3));
   T estimate_filter_rad_s = T(400);                            // a > 0
   Vec<T, N> motor_bandwidth_rad_s = Vec<T, N>::Constant(T(60));  // w > 0
   Vec<T, P> theta_hat0 = Vec<T, P>::Zero();
@@ -91,12 +91,14 @@ struct AdaptivePassivityGains {
 // The default Gamma for a model (Gamma's units are theta's, so it depends on the model's
 // parametrisation). The two-link arm's, from a random search on paper-case2 (60 s from theta^ = 0)
 // among the gains the certificate accepts (docs/derivation_adaptive_passivity.md, "Gains"):
-// [1.6, 4, 2.4] for its inertial a1..a3, 12 for its gravity a4, a5. Any other model (not tuned):
-// 2 per parameter, 12 for gravity columns.
+// [1.6, 4, 2.4] for its inertial a1..a3, 12 for its gravity a4, a5. Any other model: 0.3 per
+// parameter (12 for gravity columns), not tuned: on the 7-joint iiwa's move from theta^ = 0 it
+// tracks to 9.7e-3 rad (worst link, 5 s) where 2 per parameter diverges within 0.5 s
+// (docs/robots.md).
 template <FlexibleJointModel Model>
 Vec<typename Model::Scalar, Model::kParams> adaptive_passivity_default_gamma() {
   using T = typename Model::Scalar;
-  Vec<T, Model::kParams> g = Vec<T, Model::kParams>::Constant(T(2));
+  Vec<T, Model::kParams> g = Vec<T, Model::kParams>::Constant(T(0.3));
   if constexpr (HasGravityColumns<Model>)
     for (const int c : Model::kGravityParams) g(c) = T(12);
   if constexpr (std::is_same_v<Model, TwoLinkPlanarArm<T>>) g.template head<3>() << T(1.6), T(4), T(2.4);

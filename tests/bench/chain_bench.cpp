@@ -73,6 +73,21 @@ void BM_ArmPassivityStep(benchmark::State& state) {
   }
 }
 
+// adaptive_passivity from the true parameters, default gains (the chain default Gamma).
+template <class Model>
+void BM_ArmAdaptivePassivityStep(benchmark::State& state) {
+  constexpr int N = Model::kDof;
+  if constexpr (std::is_same_v<Model, TwoLinkPlanarArm<double>>) {
+    const Model m = arm<Model>();
+    AdaptivePassivityGains<double, N, Model::kParams> g;
+    g.adaptation_gain = adaptive_passivity_default_gamma<Model>();
+    g.theta_hat0 = m.theta;
+    run_steps(state, AdaptivePassivityController<Model>(m, paper_trajectory<double>(), g, kPeriod_s));
+  } else {
+    run_steps(state, test::make_chain_adaptive_passivity<double, N>(kPeriod_s));
+  }
+}
+
 BENCHMARK(BM_ArmNonadaptiveStep<TwoLinkPlanarArm<double>>);
 BENCHMARK(BM_ArmNonadaptiveStep<Chain<2>>);
 BENCHMARK(BM_ArmAdaptiveStep<TwoLinkPlanarArm<double>>);
@@ -83,6 +98,10 @@ BENCHMARK(BM_ArmPassivityStep<TwoLinkPlanarArm<double>>);
 BENCHMARK(BM_ArmPassivityStep<Chain<2>>);
 BENCHMARK(BM_ArmPassivityStep<Chain<3>>);
 BENCHMARK(BM_ArmPassivityStep<Chain<7>>);
+BENCHMARK(BM_ArmAdaptivePassivityStep<TwoLinkPlanarArm<double>>);
+BENCHMARK(BM_ArmAdaptivePassivityStep<Chain<2>>);
+BENCHMARK(BM_ArmAdaptivePassivityStep<Chain<3>>);
+BENCHMARK(BM_ArmAdaptivePassivityStep<Chain<7>>);
 
 }  // namespace
 }  // namespace fj::bench

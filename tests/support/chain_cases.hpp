@@ -5,9 +5,11 @@
 //          tests/unit/serial_chain_test.cpp), on the paper's sinusoid;
 //   N = 3: three_joint_arm, N = 7: lbr_iiwa14 (the generated headers of fj/robots/), with the
 //          elastic part and the C4 move of the host scenarios three_joint-move / iiwa14-move.
-// The laws: the paper's adaptive law started from the true parameters, and passivity_based with
-// docs/robots.md's gain rule (all three rates 20 rad/s).
+// The laws: the paper's adaptive law started from the true parameters, passivity_based with
+// docs/robots.md's gain rule (all three rates 20 rad/s), and adaptive_passivity started from the
+// true parameters with the chain default adaptation gain.
 #include "fj/control/adaptive_controller.hpp"
+#include "fj/control/adaptive_passivity_controller.hpp"
 #include "fj/control/nonadaptive_controller.hpp"
 #include "fj/control/passivity_based_controller.hpp"
 #include "fj/model/serial_chain.hpp"
@@ -100,6 +102,16 @@ PassivityBasedController<SerialChain<T, N>> make_chain_passivity(T period_s) {
     g.Kv_motor_Nms_per_rad = T(20) * a.motor_inertia_kgm2;
   }
   return PassivityBasedController<Arm>(a, arm_move<T, N>(), g, period_s);
+}
+
+template <class T, int N>
+AdaptivePassivityController<SerialChain<T, N>> make_chain_adaptive_passivity(T period_s) {
+  using Arm = SerialChain<T, N>;
+  const Arm a = elastic_arm<T, N>();
+  AdaptivePassivityGains<T, N, Arm::kParams> g;
+  g.adaptation_gain = adaptive_passivity_default_gamma<Arm>();
+  g.theta_hat0 = a.theta;
+  return AdaptivePassivityController<Arm>(a, arm_move<T, N>(), g, period_s);
 }
 
 }  // namespace fj::test

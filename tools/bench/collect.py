@@ -144,7 +144,8 @@ def markdown(r):
               ("plant RK4 step", "BM_PlantRk4Step<{}>", "TwoLinkPlanarArm<double>", "SerialChain<double, {}>"),
               ("nonadaptive step", "BM_ArmNonadaptiveStep<{}>", "TwoLinkPlanarArm<double>", "Chain<{}>"),
               ("adaptive step", "BM_ArmAdaptiveStep<{}>", "TwoLinkPlanarArm<double>", "Chain<{}>"),
-              ("passivity_based step", "BM_ArmPassivityStep<{}>", "TwoLinkPlanarArm<double>", "Chain<{}>")]
+              ("passivity_based step", "BM_ArmPassivityStep<{}>", "TwoLinkPlanarArm<double>", "Chain<{}>"),
+              ("adaptive_passivity step", "BM_ArmAdaptivePassivityStep<{}>", "TwoLinkPlanarArm<double>", "Chain<{}>")]
     if any(pat.format(hand) in by_name for _, pat, hand, _ in series):
         def cpu(name):
             m = by_name.get(name)

@@ -3,7 +3,8 @@
 // parses nothing. Selected at build time:
 //   FJ_CHAIN_DOF    3 (three_joint_arm) | 7 (lbr_iiwa14); the arms, their elastic part and their
 //                   move are tests/support/chain_cases.hpp's
-//   FJ_CHAIN_LAW    0 adaptive (the paper's, 10 N parameters adapted) | 1 passivity_based
+//   FJ_CHAIN_LAW    0 adaptive (the paper's, 10 N parameters adapted) | 1 passivity_based |
+//                   2 adaptive_passivity (the arm's link parameters adapted, K and J known)
 //   FJ_PIL_SCALAR   float (M4F) | double (M7)
 // The law steps in the SysTick interrupt (at 50 Hz, see kCountsPerPeriod) on a measurement
 // near the reference (so that every tick does a tracking tick's work); SysTick is read around
@@ -35,10 +36,14 @@ constexpr std::uint32_t kCountsPerPeriod = fj::board::systick_counts_per_period(
 using Law = fj::AdaptiveController<Arm>;
 Law make_law() { return fj::test::make_chain_adaptive<T, N>(T(kPeriod_s)); }
 constexpr const char* kLawName = "adaptive";
-#else
+#elif FJ_CHAIN_LAW == 1
 using Law = fj::PassivityBasedController<Arm>;
 Law make_law() { return fj::test::make_chain_passivity<T, N>(T(kPeriod_s)); }
 constexpr const char* kLawName = "passivity_based";
+#else
+using Law = fj::AdaptivePassivityController<Arm>;
+Law make_law() { return fj::test::make_chain_adaptive_passivity<T, N>(T(kPeriod_s)); }
+constexpr const char* kLawName = "adaptive_passivity";
 #endif
 
 Law g_law = make_law();

@@ -165,9 +165,9 @@ endif()
 # FJ_BENCH_CLOCK_HZ with 50 % headroom (measured 2026-12-15, worst ticks: M7 iiwa14 adaptive
 # 167,440, a 1194 Hz limit; M4F three_joint adaptive 41,480, 2025 Hz). -icount counts are
 # deterministic, so the verdict does not depend on the machine. robot:joints:law (law 0
-# adaptive, 1 passivity_based, 2 adaptive_passivity). The 7-joint arm on the M7 (double), the 3-joint one on the M4F
-# (float); each image is 25-40 s of compile. Flash, RAM and tick stack are budgeted
-# (budgets.json). The main-stack reservation holds the start-up's worst path (the static
+# adaptive, 1 passivity_based, 2 adaptive_passivity). The 7-joint arm on the M7 (double), the
+# 3-joint one on the M4F (float); each image is 10-30 s of compile (2026-12-24). Flash, RAM
+# and tick stack are budgeted (budgets.json). The main-stack reservation holds the start-up's worst path (the static
 # constructors build the adaptive law's 10 N x 10 N gain matrix by value and check it positive
 # definite on a packed triangle: 6.9 KB on the M4F, 64.5 KB on the M7, measured by
 # check_stack.py) plus the tick's (4.2 KB and 16 KB).

@@ -167,10 +167,10 @@ endif()
 # deterministic, so the verdict does not depend on the machine. robot:joints:law (law 0
 # adaptive, 1 passivity_based, 2 adaptive_passivity). The 7-joint arm on the M7 (double), the
 # 3-joint one on the M4F (float); each image is 10-30 s of compile (2026-12-24). Flash, RAM
-# and tick stack are budgeted (budgets.json). The main-stack reservation holds the start-up's worst path (the static
-# constructors build the adaptive law's 10 N x 10 N gain matrix by value and check it positive
-# definite on a packed triangle: 6.9 KB on the M4F, 64.5 KB on the M7, measured by
-# check_stack.py) plus the tick's (4.2 KB and 16 KB).
+# and tick stack are budgeted (budgets.json). The main-stack reservation holds the start-up's
+# worst path (the static constructors build the adaptive law's 10 N x 10 N gain matrix by value
+# and check it positive definite on a packed triangle: 6.9 KB on the M4F, 64.5 KB on the M7,
+# measured by check_stack.py) plus the tick's (4.2 KB and 16 KB).
 if(core STREQUAL "cortex-m4f")
   set(chain_images three_joint_arm:3:0 three_joint_arm:3:1 three_joint_arm:3:2)
   set(chain_main_stack_bytes 16384)

@@ -59,7 +59,7 @@ if(FJ_SERIAL_CHAIN_DOFS_TEXT STREQUAL "")
 endif()
 configure_file(src/runner_chain_dispatch.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/runner_chain_dispatch.cpp @ONLY)
 add_library(fj_sim STATIC src/scenario.cpp src/scenario_model.cpp src/runner.cpp src/runner_two_link.cpp
-                          src/runner_one_link.cpp)
+                          src/runner_two_link_float.cpp src/runner_one_link.cpp)
 target_include_directories(fj_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fj_sim PUBLIC fj_core fj_odrive fj_cia402 fj_robots yaml-cpp nlohmann_json::nlohmann_json PRIVATE fj_warnings)

@@ -46,6 +46,9 @@ hardware:
   link_encoder_counts_per_rev: [1048576, 1048576]
   bus_bitrate_bps: 0
   bus_latency_us: 0
+  # The law starts knowing no stiffness (K_hat0 = 0), so the loop cannot derive its deflection
+  # limit from the law: paper-case1's, from the true springs (2 * 50 / K + G_max / K).
+  max_deflection_rad: [1.1, 1.3]
 initial_state:              # paper-case1's: links at rest 0.1 rad off q_ld(0), springs holding gravity
   ql_rad: [1.1, 1.1]
   dql_rad_s: [0, 0]

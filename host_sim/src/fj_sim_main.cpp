@@ -3,7 +3,8 @@
 //          [--controller nonadaptive|adaptive|rigid_ct|motor_pd|singular_perturbation|
 //                        feedback_linearization|passivity_based|torque_feedback|
 //                        adaptive_passivity]
-//          [--robot FILE.urdf]
+//          [--robot FILE.urdf] [--scalar double|float] [--trace-every K]
+// Writes DIR/windows.csv too: rms and max |e_l| per joint over each consecutive 5 s, every tick.
 // A progress bar goes to stderr when it is a terminal; otherwise the tool is quiet. Bad options
 // or files give one line on stderr and exit status 2; a diverged run still writes its files
 // and exits 0 (divergence is a result, recorded in summary.json).
@@ -59,6 +60,15 @@ int main(int argc, char** argv) {
   app.add_option("--robot", robot,
                  "URDF of a serial arm (docs/robots.md): replaces the scenario's robot; the "
                  "scenario's per-joint values must name as many joints");
+  std::string scalar = "double";
+  app.add_option("--scalar", scalar,
+                 "the controller's and the firmware loop's scalar: float runs them as on the "
+                 "Cortex-M4F (the plant stays double; the two-link arm, every law but the paper's)")
+      ->check(CLI::IsMember({"double", "float"}));
+  std::size_t trace_every = 1;
+  app.add_option("--trace-every", trace_every,
+                 "keep every K-th tick in trace.csv (long runs); windows.csv counts every tick")
+      ->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -72,6 +82,8 @@ int main(int argc, char** argv) {
     fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(scenario_arg), controller, robot);
     if (duration_s > 0) sc.duration_s = duration_s;
     if (!path.empty()) sc.path = path;
+    sc.scalar = scalar;
+    sc.trace_every = trace_every;
     std::filesystem::create_directories(out_dir);
 
     const bool tty = isatty(STDERR_FILENO) != 0;
@@ -80,6 +92,7 @@ int main(int argc, char** argv) {
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     fj::sim::write_trace_csv(r.trace, out_dir + "/trace.csv");
+    fj::sim::write_trace_csv(r.windows, out_dir + "/windows.csv");
     nlohmann::json summary = r.summary;
     summary["summary_version"] = 1;
     summary["wall_time_s"] = wall_s;

@@ -130,6 +130,48 @@ struct Probe<MotorPdGravityController<Model>> : BaselineProbe<MotorPdGravityCont
 
 constexpr double kErrorWindow_s = kTrackingWindow_s;
 
+// rms and max |e_l| per joint over consecutive windows of kTrackingWindow_s, every tick.
+template <int N>
+class WindowMetrics {
+ public:
+  explicit WindowMetrics(double period_s)
+      : per_window_(std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(kTrackingWindow_s / period_s)))),
+        period_s_(period_s) {}
+  void add(std::size_t tick, const Vec<double, N>& e) {
+    if (n_ == per_window_) flush();
+    if (n_ == 0) start_ = tick;
+    sum_sq_ += e.cwiseAbs2();
+    max_ = max_.cwiseMax(e.cwiseAbs());
+    ++n_;
+  }
+  TraceTable table() {
+    flush();
+    TraceTable t = std::move(t_);
+    t.columns = {"t_start"};
+    append(t.columns, indexed("rms_el", N));
+    append(t.columns, indexed("max_abs_el", N));
+    return t;
+  }
+
+ private:
+  void flush() {
+    if (n_ == 0) return;
+    t_.data.push_back(static_cast<double>(start_) * period_s_);
+    for (int j = 0; j < N; ++j) t_.data.push_back(std::sqrt(sum_sq_(j) / static_cast<double>(n_)));
+    for (int j = 0; j < N; ++j) t_.data.push_back(max_(j));
+    sum_sq_.setZero();
+    max_.setZero();
+    n_ = 0;
+  }
+  std::size_t per_window_;
+  double period_s_;
+  std::size_t n_ = 0;
+  std::size_t start_ = 0;
+  Vec<double, N> sum_sq_ = Vec<double, N>::Zero();
+  Vec<double, N> max_ = Vec<double, N>::Zero();
+  TraceTable t_;
+};
+
 // The direct path: the controller reads the plant state exactly, the plant holds its torque.
 template <class Model, class Controller>
 class DirectPath {
@@ -138,18 +180,24 @@ class DirectPath {
   bool stepped_before_first_row() const { return false; }
   DirectPath(const Scenario& sc, const Model& truth)
       : plant_(truth, build_plant_options<N>(sc.plant)), x_(build_initial_state<N>(sc.initial)),
-        h_(sc.period_s / sc.plant_substeps), substeps_(sc.plant_substeps) {}
+        h_(sc.period_s / sc.plant_substeps), substeps_(sc.plant_substeps),
+        period_ns_(whole_period_ns(sc.period_s)) {}
 
   const PlantState<double, N>& state() const { return x_; }
   const Plant<Model>& plant() const { return plant_; }
 
   // Tick i's control at time t. Returns an empty string, or why the run must stop.
-  std::string control(Controller& ctrl, std::size_t, double t, Vec<double, N>& tau_Nm) {
-    const JointMeasurement<double, N> y{x_.ql_rad, x_.dql_rad_s, x_.qm_rad, x_.dqm_rad_s};
-    const auto cmd = ctrl.step(y, t);
+  // The controller's time is exact (tick i), as the firmware loop's; seconds where the period
+  // is not a whole number of nanoseconds.
+  std::string control(Controller& ctrl, std::size_t i, double t, Vec<double, N>& tau_Nm) {
+    using S = typename Controller::T;
+    const JointMeasurement<S, N> y{x_.ql_rad.template cast<S>(), x_.dql_rad_s.template cast<S>(),
+                                   x_.qm_rad.template cast<S>(), x_.dqm_rad_s.template cast<S>()};
+    const RunTime<S> at = period_ns_ != 0 ? RunTime<S>::of_ticks(i, period_ns_) : RunTime<S>(static_cast<S>(t));
+    const auto cmd = ctrl.step(y, at);
     if (cmd.fault != StepFault::kNone)
       return std::string("controller fault at t=") + std::to_string(t) + ": " + describe(cmd.fault);
-    tau_Nm = cmd.tau_Nm;
+    tau_Nm = cmd.tau_Nm.template cast<double>();
     return {};
   }
 
@@ -164,6 +212,7 @@ class DirectPath {
   PlantState<double, N> x_;
   double h_;
   int substeps_;
+  std::uint32_t period_ns_;
 };
 
 template <class Model, class Controller, class Path>
@@ -186,7 +235,9 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
 
   const double T = sc.period_s;
   const auto ticks = static_cast<std::size_t>(std::llround(sc.duration_s / T));
-  out.trace.data.reserve(ticks * cols.size());
+  const std::size_t keep_every = std::max<std::size_t>(1, sc.trace_every);
+  out.trace.data.reserve((ticks / keep_every + 1) * cols.size());
+  WindowMetrics<N> windows(T);
 
   bool diverged = false;
   std::string reason;
@@ -214,6 +265,7 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       break;
     }
     const auto& ev = ctrl.last();
+    const Vec<double, N> q_ld = ev.desired.q_rad.template cast<double>();
     row.clear();
     row.push_back(t);
     push(row, ev.desired.q_rad);
@@ -234,7 +286,7 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       } else {
         v = lyapunov_v1(truth, x.ql_rad, ev.s_l, ev.s_m, k_before);
       }
-      push(row, x.ql_rad - ev.desired.q_rad);
+      push(row, x.ql_rad - q_ld);
       row.push_back(ev.tau_l);
       row.push_back(v);
       row.push_back(claimed_rate(ctrl.gains().K_l, ctrl.gains().K_m, ev.s_l,
@@ -243,13 +295,14 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       push(row, Probe<Controller>::s_l(ctrl));
       push(row, Probe<Controller>::s_m(ctrl));
       row.push_back(kNoMeaning);  // k
-      push(row, x.ql_rad - ev.desired.q_rad);
+      push(row, x.ql_rad - q_ld);
       row.push_back(kNoMeaning);  // tau_l
       row.push_back(Probe<Controller>::V(ctrl));
       row.push_back(Probe<Controller>::Vdot_claimed(ctrl));
     }
     row.push_back(plant.energy_J(x));
-    out.trace.data.insert(out.trace.data.end(), row.begin(), row.end());
+    if (i % keep_every == 0) out.trace.data.insert(out.trace.data.end(), row.begin(), row.end());
+    windows.add(i, x.ql_rad - q_ld);
 
     path.advance(tau);
     if (!path.state().finite()) {
@@ -257,7 +310,7 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       reason = "plant state not finite at t=" + std::to_string(t + T);
       break;
     }
-    const double err = (path.state().ql_rad - ctrl.last().desired.q_rad).cwiseAbs().maxCoeff();
+    const double err = (path.state().ql_rad - ctrl.last().desired.q_rad.template cast<double>()).cwiseAbs().maxCoeff();
     if (err > sc.divergence_threshold_rad) {
       diverged = true;
       reason = "link error above divergence_threshold_rad at t=" + std::to_string(t + T);
@@ -266,6 +319,7 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
     if (progress && i % progress_every == 0) progress(static_cast<double>(i) / static_cast<double>(ticks));
   }
   if (progress) progress(1.0);
+  out.windows = windows.table();
 
   const TraceTable& tr = out.trace;
   const std::size_t rows = tr.rows();
@@ -279,7 +333,9 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       {"controller", sc.controller.type},
       {"duration_s", sc.duration_s},
       {"simulated_s", static_cast<double>(rows) * T},
-      {"ticks", rows},
+      {"ticks", rows * keep_every},
+      {"scalar", sc.scalar},
+      {"trace_every", keep_every},
       {"error_window_s", kErrorWindow_s},
       {"rms_error_rad", rms},
       {"max_abs_error_rad", maxe},
@@ -299,24 +355,43 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   return out;
 }
 
-// Runs the scenario on `truth` (the plant's model), on the direct or the firmware path.
-template <class Model>
-RunResult simulate_with(const Scenario& sc, const Model& truth, const ProgressFn& progress) {
+// A model in the controller's scalar S (the truth's own for double).
+template <class S, class Model>
+struct InScalar {
+  using type = Model;
+  static const Model& of(const Model& m) { return m; }
+};
+template <template <class> class ModelT>
+struct InScalar<float, ModelT<double>> {
+  using type = ModelT<float>;
+  static ModelT<float> of(const ModelT<double>& m) { return cast_model<ModelT, float>(m); }
+};
+
+// Runs the scenario on `truth` (the plant's model), on the direct or the firmware path, with the
+// controller (and the loop) in the scalar S.
+template <class S, class Model>
+RunResult simulate_in(const Scenario& sc, const Model& truth, const ProgressFn& progress) {
   constexpr int N = Model::kDof;
   constexpr int P = Model::kParams;
-  auto traj = build_trajectory<double, N>(sc.trajectory);
+  using CModel = typename InScalar<S, Model>::type;
+  constexpr bool kDouble = std::is_same_v<S, double>;
+  auto traj = build_trajectory<S, N>(sc.trajectory);
   std::unique_ptr<WaypointSender<N>> sender;
   if (sc.trajectory.stream_period_s > 0) {
-    StreamOptions<double> so;
-    so.sample_period_s = sc.trajectory.stream_period_s;
-    so.lookahead_samples = sc.trajectory.stream_lookahead_samples;
-    sender = std::make_unique<WaypointSender<N>>(traj, so);
-    // Waypoints 0 and 1 are there when the first tick runs (also at boot): the sender is one
-    // period ahead at the start, so that the reference starts in motion (streamed_reference.hpp).
-    // On the firmware path they go out on the bus when the path is built (FirmwarePath).
-    if (sc.path != "firmware") sender->send_until(so.sample_period_s);
-    traj.kind = TrajectoryKind::kStreamed;
-    traj.stream = &sender->ref;
+    if constexpr (kDouble) {
+      StreamOptions<double> so;
+      so.sample_period_s = sc.trajectory.stream_period_s;
+      so.lookahead_samples = sc.trajectory.stream_lookahead_samples;
+      sender = std::make_unique<WaypointSender<N>>(traj, so);
+      // Waypoints 0 and 1 are there when the first tick runs (also at boot): the sender is one
+      // period ahead at the start, so that the reference starts in motion (streamed_reference.hpp).
+      // On the firmware path they go out on the bus when the path is built (FirmwarePath).
+      if (sc.path != "firmware") sender->send_until(so.sample_period_s);
+      traj.kind = TrajectoryKind::kStreamed;
+      traj.stream = &sender->ref;
+    } else {
+      throw ScenarioError(sc.name + ": --scalar float: a streamed trajectory runs in double only");
+    }
   }
   auto go = [&](auto& c) {
     using C = std::remove_reference_t<decltype(c)>;
@@ -330,49 +405,66 @@ RunResult simulate_with(const Scenario& sc, const Model& truth, const ProgressFn
     DirectPath<Model, C> path(sc, truth);
     return run(sc, truth, c, path, progress, sender.get());
   };
-  if (sc.controller.type == "adaptive") {
-    AdaptiveController<Model> c(truth, traj, build_tracking_gains<double, N>(sc.controller), build_adaptation_gains<double, N, P>(sc.controller),
-                                build_initial_estimates<double, N, P>(sc.controller, truth), sc.period_s);
-    return go(c);
-  }
-  const Model model = build_controller_model(truth, sc.controller);  // controller.model_scale
   const std::string& type = sc.controller.type;
+  const S period = static_cast<S>(sc.period_s);
+  if constexpr (kDouble) {
+    if (type == "adaptive") {
+      AdaptiveController<Model> c(truth, traj, build_tracking_gains<double, N>(sc.controller), build_adaptation_gains<double, N, P>(sc.controller),
+                                  build_initial_estimates<double, N, P>(sc.controller, truth), sc.period_s);
+      return go(c);
+    }
+    if (type == "nonadaptive") {
+      const Model model = build_controller_model(truth, sc.controller);
+      NonadaptiveController<Model> c(model, traj, build_tracking_gains<double, N>(sc.controller), sc.period_s);
+      return go(c);
+    }
+  } else {
+    if (type == "adaptive" || type == "nonadaptive")
+      throw ScenarioError(sc.name + ": --scalar float: the paper's laws run in double only in fj-sim (the PIL images run them in float)");
+  }
+  const Model model_d = build_controller_model(truth, sc.controller);  // controller.model_scale
+  const CModel model = InScalar<S, Model>::of(model_d);
   if (type == "rigid_ct") {
-    RigidComputedTorqueController<Model> c(model, traj, build_computed_torque_gains<double, N>(sc.controller),
-                                           sc.period_s);
+    RigidComputedTorqueController<CModel> c(model, traj, build_computed_torque_gains<S, N>(sc.controller), period);
     return go(c);
   }
   if (type == "motor_pd") {
-    MotorPdGravityController<Model> c(model, traj, build_motor_pd_gains<double, N>(sc.controller), sc.period_s);
+    MotorPdGravityController<CModel> c(model, traj, build_motor_pd_gains<S, N>(sc.controller), period);
     return go(c);
   }
   if (type == "singular_perturbation") {
-    SingularPerturbationController<Model> c(
-        model, traj, build_singular_perturbation_gains<double, N>(sc.controller), sc.period_s);
+    SingularPerturbationController<CModel> c(
+        model, traj, build_singular_perturbation_gains<S, N>(sc.controller), period);
     return go(c);
   }
   if (type == "passivity_based") {
-    PassivityBasedController<Model> c(model, traj, build_passivity_based_gains<double, N>(sc.controller),
-                                      sc.period_s);
+    PassivityBasedController<CModel> c(model, traj, build_passivity_based_gains<S, N>(sc.controller), period);
     return go(c);
   }
   if (type == "adaptive_passivity") {
-    AdaptivePassivityController<Model> c(model, traj, build_adaptive_passivity_gains(sc.controller, model),
-                                         sc.period_s);
+    AdaptivePassivityController<CModel> c(model, traj, build_adaptive_passivity_gains<S>(sc.controller, model_d),
+                                          period);
     return go(c);
   }
   if (type == "torque_feedback") {
-    TorqueFeedbackController<Model> c(model, traj, build_torque_feedback_gains<double, N>(sc.controller),
-                                      sc.period_s);
+    TorqueFeedbackController<CModel> c(model, traj, build_torque_feedback_gains<S, N>(sc.controller), period);
     return go(c);
   }
   if (type == "feedback_linearization") {
-    FeedbackLinearizationController<Model> c(
-        model, traj, build_feedback_linearization_gains<double, N>(sc.controller), sc.period_s);
+    FeedbackLinearizationController<CModel> c(
+        model, traj, build_feedback_linearization_gains<S, N>(sc.controller), period);
     return go(c);
   }
-  NonadaptiveController<Model> c(model, traj, build_tracking_gains<double, N>(sc.controller), sc.period_s);
-  return go(c);
+  throw ScenarioError(sc.name + ": controller.type: unknown law '" + type + "'");
+}
+
+// The run in double (every model); --scalar float is refused here (the models whose translation
+// unit instantiates simulate_in<float>: runner_two_link_float.cpp).
+template <class Model>
+RunResult simulate_with(const Scenario& sc, const Model& truth, const ProgressFn& progress) {
+  if (sc.scalar != "double")
+    throw ScenarioError(sc.name + ": --scalar " + sc.scalar + ": runs on the two-link arm only");
+  return simulate_in<double>(sc, truth, progress);
 }
 
 }  // namespace fj::sim::detail

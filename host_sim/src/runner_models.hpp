@@ -7,6 +7,7 @@
 namespace fj::sim::detail {
 
 RunResult simulate_two_link(const Scenario& sc, const ProgressFn& progress);
+RunResult simulate_two_link_float(const Scenario& sc, const ProgressFn& progress);
 RunResult simulate_one_link(const Scenario& sc, const ProgressFn& progress);
 
 }  // namespace fj::sim::detail

@@ -5,6 +5,7 @@
 namespace fj::sim::detail {
 
 RunResult simulate_two_link(const Scenario& sc, const ProgressFn& progress) {
+  if (sc.scalar == "float") return simulate_two_link_float(sc, progress);
   return simulate_with(sc, build_model<TwoLinkPlanarArm<double>>(sc.model), progress);
 }
 

@@ -336,7 +336,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     h.loop_torque_limit_Nm = r.vector(hw, hp, "loop_torque_limit_Nm", dof, false);
     h.max_deflection_rad = r.vector(hw, hp, "max_deflection_rad", dof, false);
     for (double v : h.max_deflection_rad)
-      if (!(v > 0)) r.fail("hardware.max_deflection_rad", "must be > 0 (omit the key to turn the check off)");
+      if (!(v > 0)) r.fail("hardware.max_deflection_rad", "must be > 0 (omit the key for the limit derived from the torque limit and the stiffness; .inf turns the check off)");
     h.max_start_offset_rad = r.vector(hw, hp, "max_start_offset_rad", dof, false);
     for (double v : h.max_start_offset_rad)
       if (!(v > 0)) r.fail("hardware.max_start_offset_rad", "must be > 0 (a value beyond the joints' travel, e.g. 1e3, turns the check off)");

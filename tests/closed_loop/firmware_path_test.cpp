@@ -40,9 +40,12 @@ double max_column_difference(const TraceTable& a, const TraceTable& b, const cha
 // steps, torque as float32. Measured on paper-case1 and -case2 over 5 s: max |e_l| difference
 // 2.4e-6 and 1.9e-6 rad (the size of the link quantum), and the same number of k = 0 events.
 // Bound: 2e-5 rad, ten times that, and far below the 0.05 rad the errors themselves reach.
+// The loop's torque slew limit (which the direct path has not) is set to its loosest here, just
+// below one torque limit per tick: the paper's cases start saturated.
 TEST(FirmwarePath, WithIdealSensorsMatchesTheDirectPath) {
   for (const char* name : {"paper-case1", "paper-case2"}) {
     Scenario s = scenario(name, 5.0);
+    s.hardware.loop_torque_slew_Nm_per_s = 0.999 * 50.0 / s.period_s;
     s.path = "direct";
     const RunResult direct = simulate(s);
     s.path = "firmware";

@@ -198,9 +198,12 @@ TEST(ProtocolFrameDecoder, EveryClassOfMalformedFrameIsRejectedWithItsReasonAndC
     expected.count_rejected(m.reason);
     EXPECT_EQ(dec.counters(), expected) << m.what;  // exactly one counter moved, by one
   }
-  for (std::size_t r = 0; r < kRejectReasonCount; ++r)
+  // kImplausible is the loop's check of decoded values (tests/loop), not a frame's.
+  for (std::size_t r = 0; r < kRejectReasonCount; ++r) {
+    if (static_cast<RejectReason>(r) == RejectReason::kImplausible) continue;
     EXPECT_GT(expected.rejected[r], 0u)
         << "no test frame for reason " << describe(static_cast<RejectReason>(r));
+  }
   EXPECT_EQ(dec.counters().accepted, 0u);
   dec.reset_counters();
   EXPECT_EQ(dec.counters(), RejectCounters{});

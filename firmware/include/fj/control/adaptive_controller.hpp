@@ -73,8 +73,8 @@ class AdaptiveController {
   ConfigStatus config_status() const { return config_; }
   const DesiredTrajectory<T, N>& trajectory() const { return trajectory_; }
   /// Context: the firmware loop at a run start (LoopOptions::start_blend_s).
-  void blend_start(const Vec<T, N>& q_l_rad, T t0_s, T duration_s) {
-    trajectory_.blend_from(q_l_rad, t0_s, duration_s);
+  void blend_start(const Vec<T, N>& q_l_rad, const RunTime<T>& t0, T duration_s) {
+    trajectory_.blend_from(q_l_rad, t0, duration_s);
   }
 
   // Back to the configured initial estimates and k0; the firmware loop calls this when a run
@@ -88,10 +88,12 @@ class AdaptiveController {
   }
 
   const Estimates& estimates() const { return est_; }
+  // Its initial stiffness estimate (the law adapts K; the loop sizes its limits once).
+  Vec<T, N> nominal_stiffness_Nm_per_rad() const { return initial_.K_hat; }
 
-  Evaluation evaluate(const Measurement& y, T t_s) const {
+  Evaluation evaluate(const Measurement& y, const RunTime<T>& t) const {
     Evaluation e;
-    e.desired = trajectory_.sample(t_s);
+    e.desired = trajectory_.sample(t);
     const auto& d = e.desired;
     // Products with W_d and W_l only (fj/control/regressor_products.hpp): O(N) on a serial chain.
     const DesiredRegressorAt<Model> w(structure_, d);
@@ -132,17 +134,17 @@ class AdaptiveController {
     return e;
   }
 
-  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
+  TorqueCommand<T, N> step(const Measurement& y, const RunTime<T>& t) {
     TorqueCommand<T, N> cmd;
     if (!config_.ok()) {
       cmd.fault = StepFault::kInvalidConfig;
       return cmd;
     }
-    if (!y.finite() || !std::isfinite(t_s)) {
+    if (!y.finite() || !t.finite()) {
       cmd.fault = StepFault::kNonFiniteMeasurement;
       return cmd;
     }
-    const Evaluation e = evaluate(y, t_s);
+    const Evaluation e = evaluate(y, t);
     if (!all_finite(e.tau_Nm) || !all_finite(e.dtheta_hat) || !all_finite(e.dJ_hat) ||
         !all_finite(e.dK_hat) || !std::isfinite(e.k_energy_rate)) {
       cmd.fault = StepFault::kNonFiniteCommand;

@@ -168,13 +168,13 @@ class AdaptivePassivityController
   }
 
   // The law at its current states.
-  Evaluation evaluate(const Measurement& y, T t_s) const { return evaluate_at(y, t_s, state_); }
+  Evaluation evaluate(const Measurement& y, const RunTime<T>& t) const { return evaluate_at(y, t, state_); }
 
   // The law at given states (a continuous-time run integrates: x' = lead, theta^' = dtheta_hat
   // (inside the box), theta_f' = dtheta_f, dtheta_f' = ddtheta_f).
-  Evaluation evaluate_at(const Measurement& y, T t_s, const State& s) const {
+  Evaluation evaluate_at(const Measurement& y, const RunTime<T>& t, const State& s) const {
     Evaluation ev;
-    ev.desired = trajectory_.sample(t_s);
+    ev.desired = trajectory_.sample(t);
     const auto& d = ev.desired;
     const Vec<T, N>& K = model_.stiffness_Nm_per_rad;
     const Vec<T, N>& J = model_.motor_inertia_kgm2;
@@ -215,16 +215,16 @@ class AdaptivePassivityController
 
   // The law's step (checked_step's contract; a non-finite rate of a state counts as a non-finite
   // command); on success its states advance over one period.
-  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
-    if (!primed_ && config_.ok() && y.finite() && std::isfinite(t_s))
-      state_.link_filter_rad = y.ql_rad - trajectory_.sample(t_s).q_rad;
-    const auto law = [this](const Measurement& m, T t) {
-      Evaluation ev = evaluate(m, t);
+  TorqueCommand<T, N> step(const Measurement& y, const RunTime<T>& t) {
+    if (!primed_ && config_.ok() && y.finite() && t.finite())
+      state_.link_filter_rad = y.ql_rad - trajectory_.sample(t).q_rad;
+    const auto law = [this](const Measurement& m, const RunTime<T>& at) {
+      Evaluation ev = evaluate(m, at);
       if (!all_finite(ev.dtheta_hat) || !all_finite(ev.ddtheta_f))
         ev.tau_Nm(0) = std::numeric_limits<T>::quiet_NaN();
       return ev;
     };
-    const TorqueCommand<T, N> cmd = checked_step(config_, y, t_s, law, last_);
+    const TorqueCommand<T, N> cmd = checked_step(config_, y, t, law, last_);
     if (cmd.fault != StepFault::kNone) return cmd;
     primed_ = true;
     advance(last_);

@@ -13,6 +13,7 @@
 #include "fj/control/measurement.hpp"
 #include "fj/math/checks.hpp"
 #include "fj/model/flexible_joint_model.hpp"
+#include "fj/trajectory/run_time.hpp"
 
 namespace fj {
 
@@ -27,18 +28,18 @@ ConfigStatus check_model(const Model& model) {
 // `evaluate(y, t)` returns an evaluation with a `tau_Nm` member; on success it is stored in
 // `last` and its torque commanded.
 template <class T, int N, class Evaluate, class Evaluation>
-TorqueCommand<T, N> checked_step(const ConfigStatus& config, const JointMeasurement<T, N>& y, T t_s,
+TorqueCommand<T, N> checked_step(const ConfigStatus& config, const JointMeasurement<T, N>& y, const RunTime<T>& t,
                                  const Evaluate& evaluate, Evaluation& last) {
   TorqueCommand<T, N> cmd;
   if (!config.ok()) {
     cmd.fault = StepFault::kInvalidConfig;
     return cmd;
   }
-  if (!y.finite() || !std::isfinite(t_s)) {
+  if (!y.finite() || !t.finite()) {
     cmd.fault = StepFault::kNonFiniteMeasurement;
     return cmd;
   }
-  const Evaluation e = evaluate(y, t_s);
+  const Evaluation e = evaluate(y, t);
   if (!all_finite(e.tau_Nm)) {
     cmd.fault = StepFault::kNonFiniteCommand;
     return cmd;

@@ -53,9 +53,9 @@ class FeedbackLinearizationController
                                   const Gains& gains, T period_s)
       : Base(model, trajectory, gains, period_s) {}
 
-  Evaluation evaluate(const Measurement& y, T t_s) const {
+  Evaluation evaluate(const Measurement& y, const RunTime<T>& t) const {
     Evaluation e;
-    e.desired = trajectory_.sample(t_s);
+    e.desired = trajectory_.sample(t);
     const auto& d = e.desired;
     e.link = link_motion(model_, y);
     e.e_l = y.ql_rad - d.q_rad;

@@ -5,7 +5,7 @@
 // configuration check they make once, the step contract of checked_step, and the accessors the
 // firmware loop and the runner read. A law derives from
 //   ModelBasedLaw<Law, Model, Gains, Evaluation>
-// and supplies `Evaluation evaluate(const Measurement&, T t_s) const`; step() calls it.
+// and supplies `Evaluation evaluate(const Measurement&, const RunTime<T>& t) const`; step() calls it.
 // The paper's laws keep classes of their own: their k (and the adaptive law's estimates) make
 // step() and restart() different.
 #include "fj/config_status.hpp"
@@ -31,21 +31,22 @@ class ModelBasedLaw {
   // No state but the last evaluation, which restart forgets.
   void restart() { last_ = {}; }
 
-  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
+  TorqueCommand<T, N> step(const Measurement& y, const RunTime<T>& t) {
     const Law& law = static_cast<const Law&>(*this);
     return checked_step(
-        config_, y, t_s, [&law](const Measurement& m, T t) { return law.evaluate(m, t); }, last_);
+        config_, y, t, [&law](const Measurement& m, const RunTime<T>& at) { return law.evaluate(m, at); }, last_);
   }
 
   const Evaluation& last() const { return last_; }
   // No k state: the default status, for the firmware loop's telemetry.
   const KStatus<T>& k_status() const { return k_status_; }
   const Model& model() const { return model_; }
+  Vec<T, N> nominal_stiffness_Nm_per_rad() const { return model_.stiffness_Nm_per_rad; }
   const Gains& gains() const { return gains_; }
   const DesiredTrajectory<T, N>& trajectory() const { return trajectory_; }
   /// Context: the firmware loop at a run start (LoopOptions::start_blend_s).
-  void blend_start(const Vec<T, N>& q_l_rad, T t0_s, T duration_s) {
-    trajectory_.blend_from(q_l_rad, t0_s, duration_s);
+  void blend_start(const Vec<T, N>& q_l_rad, const RunTime<T>& t0, T duration_s) {
+    trajectory_.blend_from(q_l_rad, t0, duration_s);
   }
   T period_s() const { return period_s_; }
 

@@ -92,9 +92,9 @@ class MotorPdGravityController
     }
   }
 
-  Evaluation evaluate(const Measurement& y, T t_s) const {
+  Evaluation evaluate(const Measurement& y, const RunTime<T>& t) const {
     Evaluation e;
-    e.desired = trajectory_.sample(t_s);
+    e.desired = trajectory_.sample(t);
     e.gravity_Nm = model_.gravity(e.desired.q_rad);
     e.qm_star_rad = e.desired.q_rad + e.gravity_Nm.cwiseQuotient(model_.stiffness_Nm_per_rad);
     e.tau_Nm = -gains_.Kp * (y.qm_rad - e.qm_star_rad) - gains_.Kd * y.dqm_rad_s + e.gravity_Nm;

@@ -58,8 +58,8 @@ class NonadaptiveController {
   ConfigStatus config_status() const { return config_; }
   const DesiredTrajectory<T, N>& trajectory() const { return trajectory_; }
   /// Context: the firmware loop at a run start (LoopOptions::start_blend_s).
-  void blend_start(const Vec<T, N>& q_l_rad, T t0_s, T duration_s) {
-    trajectory_.blend_from(q_l_rad, t0_s, duration_s);
+  void blend_start(const Vec<T, N>& q_l_rad, const RunTime<T>& t0, T duration_s) {
+    trajectory_.blend_from(q_l_rad, t0, duration_s);
   }
   // Back to the configured initial state (k = gains.k0); the firmware loop calls this when a
   // run starts.
@@ -70,9 +70,9 @@ class NonadaptiveController {
   }
 
   // The law at (measurement, t) with the current k; no state changes.
-  Evaluation evaluate(const Measurement& y, T t_s) const {
+  Evaluation evaluate(const Measurement& y, const RunTime<T>& t) const {
     Evaluation e;
-    e.desired = trajectory_.sample(t_s);
+    e.desired = trajectory_.sample(t);
     const auto& d = e.desired;
     const DesiredProducts<T, N> w = DesiredRegressorAt<Model>(model_, d).times(model_.theta);
     const Vec<T, N> k_inv = model_.stiffness_Nm_per_rad.cwiseInverse();
@@ -105,17 +105,17 @@ class NonadaptiveController {
 
   // One control tick: evaluate, then advance k by one period. A rejected input or a non-finite
   // result commands zero torque and leaves every state untouched.
-  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
+  TorqueCommand<T, N> step(const Measurement& y, const RunTime<T>& t) {
     TorqueCommand<T, N> cmd;
     if (!config_.ok()) {
       cmd.fault = StepFault::kInvalidConfig;
       return cmd;
     }
-    if (!y.finite() || !std::isfinite(t_s)) {
+    if (!y.finite() || !t.finite()) {
       cmd.fault = StepFault::kNonFiniteMeasurement;
       return cmd;
     }
-    const Evaluation e = evaluate(y, t_s);
+    const Evaluation e = evaluate(y, t);
     if (!all_finite(e.tau_Nm) || !std::isfinite(e.k_energy_rate)) {
       cmd.fault = StepFault::kNonFiniteCommand;
       return cmd;
@@ -129,6 +129,7 @@ class NonadaptiveController {
   const Evaluation& last() const { return last_; }
   const KStatus<T>& k_status() const { return k_.status(); }
   const Model& model() const { return model_; }
+  Vec<T, N> nominal_stiffness_Nm_per_rad() const { return model_.stiffness_Nm_per_rad; }
   const TrackingGains<T, N>& gains() const { return gains_; }
   T period_s() const { return period_s_; }
 

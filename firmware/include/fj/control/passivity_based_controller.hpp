@@ -77,9 +77,9 @@ class PassivityBasedController
                            const Gains& gains, T period_s)
       : Base(model, trajectory, gains, period_s) {}
 
-  Evaluation evaluate(const Measurement& y, T t_s) const {
+  Evaluation evaluate(const Measurement& y, const RunTime<T>& t) const {
     Evaluation e;
-    e.desired = trajectory_.sample(t_s);
+    e.desired = trajectory_.sample(t);
     const auto& d = e.desired;
     const Vec<T, N>& L = gains_.Lambda_per_s;
     const Vec<T, N>& K = model_.stiffness_Nm_per_rad;

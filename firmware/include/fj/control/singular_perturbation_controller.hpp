@@ -66,9 +66,9 @@ class SingularPerturbationController
                                  const Gains& gains, T period_s)
       : Base(model, trajectory, gains, period_s) {}
 
-  Evaluation evaluate(const Measurement& y, T t_s) const {
+  Evaluation evaluate(const Measurement& y, const RunTime<T>& t) const {
     Evaluation e;
-    e.desired = trajectory_.sample(t_s);
+    e.desired = trajectory_.sample(t);
     e.e_l = y.ql_rad - e.desired.q_rad;
     e.de_l = y.dql_rad_s - e.desired.dq_rad_s;
     const Vec<T, N> v = e.desired.ddq_rad_s2 - gains_.Kd * e.de_l - gains_.Kp * e.e_l;

@@ -104,11 +104,11 @@ class TorqueFeedbackController
 
   // The law's step; with the learned offset on, then (on success) one Euler step of its
   // parameters, at the rate the same evaluation found.
-  TorqueCommand<T, N> step(const Measurement& y, T t_s) {
-    if (!gains_.learns_offset()) return Base::step(y, t_s);
+  TorqueCommand<T, N> step(const Measurement& y, const RunTime<T>& t) {
+    if (!gains_.learns_offset()) return Base::step(y, t);
     OffsetRate rate;
     const TorqueCommand<T, N> cmd = checked_step(
-        config_, y, t_s, [this, &rate](const Measurement& m, T t) { return evaluate_with(m, t, &rate); },
+        config_, y, t, [this, &rate](const Measurement& m, const RunTime<T>& at) { return evaluate_with(m, at, &rate); },
         last_);
     if (cmd.fault == StepFault::kNone) offset_theta_ += period_s_ * rate;
     return cmd;
@@ -119,15 +119,15 @@ class TorqueFeedbackController
   }
   const Mat<T, N, Model::kParams>& offset_parameters() const { return offset_theta_; }
 
-  Evaluation evaluate(const Measurement& y, T t_s) const { return evaluate_with(y, t_s, nullptr); }
+  Evaluation evaluate(const Measurement& y, const RunTime<T>& t) const { return evaluate_with(y, t, nullptr); }
 
  private:
   using OffsetRate = Mat<T, N, Model::kParams>;
 
   // The law; with the learned offset on, its parameters' rate into *rate when given.
-  Evaluation evaluate_with(const Measurement& y, T t_s, OffsetRate* rate) const {
+  Evaluation evaluate_with(const Measurement& y, const RunTime<T>& t, OffsetRate* rate) const {
     Evaluation e;
-    e.desired = trajectory_.sample(t_s);
+    e.desired = trajectory_.sample(t);
     const auto& d = e.desired;
     const DesiredProducts<T, N> w_d = DesiredRegressorAt<Model>(model_, d).times(model_.theta);
     const Vec<T, N>& K = model_.stiffness_Nm_per_rad;

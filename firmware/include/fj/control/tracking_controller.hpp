@@ -1,5 +1,6 @@
 #pragma once
-// What the firmware loop needs of a controller: a fixed-size measurement in, a torque out,
+// What the firmware loop needs of a controller: a fixed-size measurement and a run time
+// (RunTime: exact ticks from the loop) in, a torque out,
 // a restart to its configured initial state, and its k status for telemetry. Checked at compile
 // time (a concept, not a virtual interface: this is the per-tick path).
 #include <concepts>
@@ -7,12 +8,14 @@
 #include "fj/config_status.hpp"
 #include "fj/control/k_state.hpp"
 #include "fj/control/measurement.hpp"
+#include "fj/trajectory/run_time.hpp"
 
 namespace fj {
 
 template <class C>
 concept TrackingController = requires(C c, const C cc, const typename C::Measurement& y,
-                                      typename C::T t, const Vec<typename C::T, C::N>& q) {
+                                      const RunTime<typename C::T>& t, typename C::T s,
+                                      const Vec<typename C::T, C::N>& q) {
   typename C::T;
   { C::N } -> std::convertible_to<int>;
   { c.step(y, t) } -> std::same_as<TorqueCommand<typename C::T, C::N>>;
@@ -26,7 +29,10 @@ concept TrackingController = requires(C c, const C cc, const typename C::Measure
   { cc.trajectory().streamed() } -> std::convertible_to<bool>;
   { cc.trajectory().sample(t).q_rad };
   // Start the reference at the arm's angles q, blended into it over a duration (a run start).
-  { c.blend_start(q, t, t) };
+  { c.blend_start(q, t, s) };
+  // The joint stiffness the law assumes (its model's, or its initial estimate), joint side: the
+  // loop's default plausibility limit on the deflection derives from it.
+  { cc.nominal_stiffness_Nm_per_rad() } -> std::convertible_to<Vec<typename C::T, C::N>>;
 };
 
 }  // namespace fj

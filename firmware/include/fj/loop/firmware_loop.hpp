@@ -5,12 +5,16 @@
 //       through the DriveBus, into per-joint samples that carry their age;
 //   (b) estimate velocities where configured (VelocityEstimator, predict every tick, correct on
 //       each new position);
-//   (c) supervise (Supervisor), and in Run step the controller at t = (now - run start) * T;
+//   (c) supervise (Supervisor), and in Run step the controller at the run time: whole ticks
+//       since the run's start and the period in nanoseconds (RunTime), exact at any run length;
 //       at every run start first check that the reference starts near the arm
 //       (LoopOptions::max_start_offset_rad, else Fault::kReferenceFarFromArm);
 //   (d) saturate torque per joint and limit its slew (TorqueLimiter);
 //   (e) send what the supervisor decided (the torque, or zero torque, disable, enable, fault
 //       reset) in the frames of the drives' protocol (DriveBus::transmit).
+// The clock is checked, not trusted: a `now` that does not advance past the previous tick's is
+// Fault::kClockNotAdvancing (torque off, drives disabled; every time limit counts on the clock),
+// and a jump of more than max_missed_ticks periods is an overrun (counted; in Run, fault 201).
 // Statically sized; no heap; no exceptions; bounded time (the drain bound and fixed N). The
 // objects it uses (controller, drives, bus) are owned by the composition root and passed by
 // reference. The loop knows no drive protocol: `Drives` is any hal::DriveBus (ODrive CANSimple,
@@ -40,6 +44,7 @@
 #include "fj/protocol/link_encoder_frame.hpp"
 #include "fj/protocol/reject_counters.hpp"
 #include "fj/protocol/waypoint_frame.hpp"
+#include "fj/trajectory/run_time.hpp"
 #include "fj/trajectory/trajectory_sample.hpp"
 #include "fj/trajectory/waypoint_assembler.hpp"
 
@@ -61,6 +66,7 @@ class FirmwareLoop {
 
   FirmwareLoop(const Options& options, Controller& controller, Drives& drives, Can& bus)
       : opt_(options), controller_(controller), drives_(drives), bus_(bus), feedback_(options),
+        period_ns_(whole_period_ns(options.period_s)),
         stale_after_ticks_(options.stale_after_ticks()),
         heartbeat_timeout_ticks_(options.heartbeat_timeout_ticks()),
         supervisor_(SupervisorTimeouts{heartbeat_timeout_ticks_, options.enable_timeout_ticks,
@@ -70,6 +76,7 @@ class FirmwareLoop {
     if (config_.ok()) config_ = drives.config_status();
     if (config_.ok()) config_ = check_link_ids_free(options, drives);
     if (config_.ok()) config_ = controller.config_status();
+    if (config_.ok()) config_ = derive_deflection_limit(controller.nominal_stiffness_Nm_per_rad());
     limiter_.configure(options.torque_limit_Nm, options.torque_slew_Nm_per_s, options.period_s);
   }
 
@@ -89,14 +96,17 @@ class FirmwareLoop {
   const WaypointAssembler<T, kN>* waypoints() const { return waypoints_; }
 
   /// Context: loop. Exactly once per period; `now` counts periods (a skipped period shows as a
-  /// jump and is counted as missed).
+  /// jump and is counted as missed). `now` must advance at every tick, else the loop faults.
   void tick(Tick now) {
-    const std::uint32_t missed =
-        has_ticked_ && now > last_tick_ + 1 ? static_cast<std::uint32_t>(now - last_tick_ - 1) : 0;
+    const bool clock_stalled = has_ticked_ && now <= last_tick_;
+    const Tick jump = has_ticked_ && !clock_stalled ? now - last_tick_ - 1 : 0;
+    const std::uint32_t missed = jump > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<std::uint32_t>(jump);
     has_ticked_ = true;
     last_tick_ = now;
-    ++stats_.ticks;
-    stats_.missed_ticks += missed;
+    count(stats_.ticks);
+    count_up(stats_.missed_ticks, missed);
+    if (missed > opt_.max_missed_ticks) count(stats_.overruns);
+    if (clock_stalled) count(stats_.clock_not_advancing);
 
     feedback_.predict();
     drain(now);
@@ -105,6 +115,7 @@ class FirmwareLoop {
     in.now = now;
     in.options_valid = config_.ok();
     in.missed_ticks = missed;
+    in.clock_stalled = clock_stalled;
     in.bus_off = bus_.bus_state() == hal::BusState::kBusOff;
     in.feedback_fresh = feedback_.oldest_feedback_age(now) <= stale_after_ticks_;
     in.reference_starved = controller_.trajectory().starved();
@@ -122,6 +133,8 @@ class FirmwareLoop {
     }
 
     const SupervisorActions a = supervisor_.update(in);
+    // In Fault the drives are disabled: the torque in force is zero.
+    if (supervisor_.state() == LoopState::kFault) last_tau_Nm_.setZero();
     if (a.recover_bus && bus_.bus_state() == hal::BusState::kBusOff) (void)bus_.request_bus_off_recovery();
     // Recovery: forget what the drives said before the fault reset (their status carries the old
     // error until they send a new one) and resynchronise the link sequence counters.
@@ -142,7 +155,7 @@ class FirmwareLoop {
       if (opt_.start_blend_s > T(0) && !streamed) {
         Vec<T, kN> q_l;
         for (std::size_t j = 0; j < N; ++j) q_l(static_cast<int>(j)) = feedback_.link(j).value.position_rad;
-        controller_.blend_start(q_l, run_time_s(now), opt_.start_blend_s);
+        controller_.blend_start(q_l, run_time(now), opt_.start_blend_s);
       }
     }
     if ((a.start_run || a.resume_run) && !reference_near_arm(now)) {
@@ -151,7 +164,7 @@ class FirmwareLoop {
     } else if (a.send_torque) {
       run_controller(now);
     } else if (streamed && supervisor_.state() == LoopState::kSafeStop) {
-      (void)controller_.trajectory().sample(run_time_s(now));  // keep the stream's clock
+      (void)controller_.trajectory().sample(run_time(now));  // keep the stream's clock
     }
     if (a.send_zero_torque) {
       limiter_.reset();
@@ -177,7 +190,15 @@ class FirmwareLoop {
   const JointFeedback<T, N>& feedback() const { return feedback_; }
   const JointMeasurement<T, kN>& last_measurement() const { return last_y_; }
   const Vec<T, kN>& last_torque_Nm() const { return last_tau_Nm_; }
-  T run_time_s(Tick now) const { return as_real<T>(now - run_start_) * opt_.period_s; }
+  // The run's time at tick `now`: exact (whole ticks since the run's start, period in ns).
+  RunTime<T> run_time(Tick now) const {
+    return RunTime<T>::of_ticks(ticks_since(now, run_start_), period_ns_);
+  }
+  // The same in seconds, for telemetry (a float loses resolution as it grows; the controller
+  // gets run_time()).
+  T run_time_s(Tick now) const { return run_time(now).seconds(); }
+  // The deflection limit in force: LoopOptions::max_deflection_rad, or derived (see there).
+  const Vec<T, kN>& max_deflection_rad() const { return max_deflection_rad_; }
   Tick run_start_tick() const { return run_start_; }
   const Controller& controller() const { return controller_; }
 
@@ -187,17 +208,17 @@ class FirmwareLoop {
     int n = 0;
     for (; n < kMaxFramesPerTick; ++n) {
       if (bus_.receive(f) != hal::IoResult::kOk) break;
-      ++stats_.frames_received;
+      count(stats_.frames_received);
       const std::optional<protocol::RejectReason> why = ingest(f, now);
       if (why) {
-        ++stats_.frames_rejected;
+        count(stats_.frames_rejected);
         counters_.count_rejected(*why);
         continue;
       }
-      ++stats_.frames_accepted;
+      count(stats_.frames_accepted);
       counters_.count_accepted();
     }
-    if (n == kMaxFramesPerTick) ++stats_.rx_drain_limit_hits;
+    if (n == kMaxFramesPerTick) count(stats_.rx_drain_limit_hits);
   }
 
   // One received frame; empty when accepted, else why not. Check order (first failure wins):
@@ -214,7 +235,11 @@ class FirmwareLoop {
       if (f.id != protocol::link::state_can_id(cfg.node_id)) continue;
       const auto d = protocol::link::decode_link_encoder_state(f, cfg);
       if (d.get() == nullptr) return d.reason();
-      stats_.link_frames_lost += feedback_.ingest_link(j, *d.get(), now);
+      if (opt_.link_velocity == VelocitySource::kReported &&
+          !plausible(cfg.template velocity_rad_s<T>(d.get()->velocity_raw),
+                     opt_.max_velocity_rad_s(static_cast<int>(j))))
+        return RejectReason::kImplausible;
+      count_up(stats_.link_frames_lost, feedback_.ingest_link(j, *d.get(), now));
       return std::nullopt;
     }
     if (waypoints_ != nullptr && protocol::waypoint::joint_of(f.id, opt_.bus.waypoint_node_id, kN) >= 0) {
@@ -227,13 +252,41 @@ class FirmwareLoop {
     switch (rx.kind) {
       case hal::DriveRxKind::kNotMine: return RejectReason::kUnknownId;
       case hal::DriveRxKind::kRejected: return rx.reason;
-      case hal::DriveRxKind::kFeedback:
-        feedback_.ingest_motor(rx.joint, drives_.feedback(rx.joint).value, now);
+      case hal::DriveRxKind::kFeedback: {
+        const hal::DriveFeedback& fb = drives_.feedback(rx.joint).value;
+        if (opt_.motor_velocity == VelocitySource::kReported &&
+            !plausible(opt_.drives[rx.joint].joint_velocity_rad_s(fb.velocity_rev_s),
+                       opt_.max_velocity_rad_s(static_cast<int>(rx.joint))))
+          return RejectReason::kImplausible;
+        feedback_.ingest_motor(rx.joint, fb, now);
         return std::nullopt;
+      }
       case hal::DriveRxKind::kStatus:
       case hal::DriveRxKind::kOther: return std::nullopt;
     }
     return RejectReason::kUnknownId;
+  }
+
+  static bool plausible(T velocity_rad_s, T bound_rad_s) {
+    return velocity_rad_s <= bound_rad_s && -velocity_rad_s <= bound_rad_s;  // NaN fails
+  }
+
+  // LoopOptions::max_deflection_rad, its zeros derived from the torque limit and the law's
+  // stiffness (kDeflectionLimitTorqueMultiple * torque_limit_Nm / K); refused when K is not
+  // positive and finite for a joint to be derived.
+  ConfigStatus derive_deflection_limit(const Vec<T, kN>& stiffness_Nm_per_rad) {
+    for (int i = 0; i < kN; ++i) {
+      const T given = opt_.max_deflection_rad(i);
+      if (given > T(0)) {
+        max_deflection_rad_(i) = given;
+        continue;
+      }
+      const T k = stiffness_Nm_per_rad(i);
+      if (!(k > T(0)) || !std::isfinite(k))
+        return {ConfigError::kNotPositive, "loop.max_deflection_rad (derived: the law's stiffness)"};
+      max_deflection_rad_(i) = T(kDeflectionLimitTorqueMultiple) * opt_.torque_limit_Nm(i) / k;
+    }
+    return {};
   }
 
   // Every link encoder id must be free of the drives' protocol (a CANopen heartbeat 0x700 + n
@@ -250,7 +303,7 @@ class FirmwareLoop {
   T bridged_position(const Sample<JointSample<T>>& s, Tick now) {
     const Tick age = s.age(now);
     if (age == 0) return s.value.position_rad;
-    ++stats_.bridged_samples;
+    count(stats_.bridged_samples);
     if (age > stats_.max_bridged_age_ticks) stats_.max_bridged_age_ticks = static_cast<std::uint32_t>(age);
     return s.value.position_rad + as_real<T>(age) * opt_.period_s * s.value.velocity_rad_s;
   }
@@ -265,7 +318,7 @@ class FirmwareLoop {
       y.dqm_rad_s(i) = feedback_.motor(j).value.velocity_rad_s;
     }
     last_y_ = y;
-    ++stats_.run_ticks;
+    count(stats_.run_ticks);
     if (!y.finite()) {
       supervisor_.raise(Fault::kNonFiniteState, now);
       return stop_torque();
@@ -276,11 +329,11 @@ class FirmwareLoop {
     for (std::size_t j = 0; j < N; ++j)
       deflection_rad(static_cast<int>(j)) =
           feedback_.motor(j).value.position_rad - feedback_.link(j).value.position_rad;
-    if ((deflection_rad.cwiseAbs().array() > opt_.max_deflection_rad.array()).any()) {
+    if ((deflection_rad.cwiseAbs().array() > max_deflection_rad_.array()).any()) {
       supervisor_.raise(Fault::kDeflectionOutOfRange, now);
       return stop_torque();
     }
-    const TorqueCommand<T, kN> cmd = controller_.step(y, run_time_s(now));
+    const TorqueCommand<T, kN> cmd = controller_.step(y, run_time(now));
     if (cmd.fault != StepFault::kNone) {
       supervisor_.raise(cmd.fault == StepFault::kInvalidConfig ? Fault::kInvalidConfig
                         : cmd.fault == StepFault::kNonFiniteMeasurement ? Fault::kNonFiniteState
@@ -289,8 +342,8 @@ class FirmwareLoop {
       return stop_torque();
     }
     const auto limited = limiter_.apply(cmd.tau_Nm);
-    if (limited.saturated) ++stats_.torque_saturated_ticks;
-    if (limited.slew_limited) ++stats_.torque_slew_limited_ticks;
+    if (limited.saturated) count(stats_.torque_saturated_ticks);
+    if (limited.slew_limited) count(stats_.torque_slew_limited_ticks);
     last_tau_Nm_ = limited.tau_Nm;
     send_torques(last_tau_Nm_);
   }
@@ -298,12 +351,12 @@ class FirmwareLoop {
   // The reference at this tick's run time against the last link angles received (not
   // extrapolated), joint by joint. Counted when refused.
   bool reference_near_arm(Tick now) {
-    const TrajectorySample<T, kN> r = controller_.trajectory().sample(run_time_s(now));
+    const TrajectorySample<T, kN> r = controller_.trajectory().sample(run_time(now));
     for (std::size_t j = 0; j < N; ++j) {
       const int i = static_cast<int>(j);
       const T offset = r.q_rad(i) - feedback_.link(j).value.position_rad;
       if (!(offset <= opt_.max_start_offset_rad(i) && -offset <= opt_.max_start_offset_rad(i))) {
-        ++stats_.starts_refused;
+        count(stats_.starts_refused);
         return false;
       }
     }
@@ -329,16 +382,16 @@ class FirmwareLoop {
     batch_.clear();
     // A torque that cannot be encoded (not finite) cannot happen after the finite checks;
     // counted if it does.
-    stats_.send_error += drives_.transmit(command_, now, batch_);
-    stats_.send_error += batch_.overflowed;
+    count_up(stats_.send_error, drives_.transmit(command_, now, batch_));
+    count_up(stats_.send_error, batch_.overflowed);
     for (std::size_t i = 0; i < batch_.count; ++i) send(batch_.frames[i]);
   }
 
   void send(const hal::CanFrame& f) {
     switch (bus_.send(f)) {
-      case hal::IoResult::kOk: ++stats_.frames_sent; break;
-      case hal::IoResult::kBusy: ++stats_.send_busy; break;
-      default: ++stats_.send_error; break;
+      case hal::IoResult::kOk: count(stats_.frames_sent); break;
+      case hal::IoResult::kBusy: count(stats_.send_busy); break;
+      default: count(stats_.send_error); break;
     }
   }
 
@@ -351,6 +404,8 @@ class FirmwareLoop {
   protocol::RejectCounters counters_{};
   hal::DriveCommand<N> command_{};
   hal::FrameBatch<Drives::kMaxFramesPerTick> batch_{};
+  std::uint32_t period_ns_;
+  Vec<T, kN> max_deflection_rad_ = Vec<T, kN>::Zero();
   std::uint32_t stale_after_ticks_;
   std::uint32_t heartbeat_timeout_ticks_;
   Supervisor supervisor_;

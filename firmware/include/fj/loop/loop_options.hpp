@@ -11,6 +11,7 @@
 #include "fj/math/types.hpp"
 #include "fj/protocol/bus_layout.hpp"
 #include "fj/protocol/drive_conversion.hpp"
+#include "fj/trajectory/run_time.hpp"
 
 namespace fj {
 
@@ -21,6 +22,20 @@ enum class VelocitySource : std::uint8_t {
 
 // LoopOptions::max_start_offset_rad's default (below), for tools that configure it.
 inline constexpr double kDefaultMaxStartOffset_rad = 0.5;
+// LoopOptions::torque_slew_Nm_per_s's default: 20 N m per 1 ms tick, two fifths of the default
+// 50 N m limit (full scale in 3 ticks, a reversal in 5). Tighter limits lag the torque: at
+// 1e4 N m/s, 6 of the 12 passivity_based trials of the 5 %-loss sweep (coarse encoders,
+// latency; tests/comparison/lossy_bus_test.cpp) went unstable and stopped, at 2e4 none of
+// the 84. Franka's arms limit the torque rate to 1000 N m/s (their own inner loops).
+inline constexpr double kDefaultTorqueSlew_Nm_per_s = 2e4;
+// LoopOptions::max_velocity_rad_s's default, joint side: 30 rad/s (1.7e3 deg/s), ten times the
+// fastest joint of the arms this is for (LBR iiwa 85-135 deg/s, Panda 150-180 deg/s); at a
+// 100:1 gear 29,000 rpm at the motor.
+inline constexpr double kDefaultMaxVelocity_rad_s = 30.0;
+// The derived deflection limit in multiples of torque_limit_Nm / K: twice the static
+// deflection under the torque limit (an undamped spring under a torque step swings to twice its
+// static deflection) plus once more for the gravity the limit holds.
+inline constexpr double kDeflectionLimitTorqueMultiple = 3.0;
 
 template <class T, std::size_t N>
 struct LoopOptions {
@@ -54,13 +69,22 @@ struct LoopOptions {
   bool auto_enable = true;
 
   Vec<T, kN> torque_limit_Nm = Vec<T, kN>::Constant(T(50));
-  Vec<T, kN> torque_slew_Nm_per_s = Vec<T, kN>::Constant(T(1e5));
+  // Per tick the torque moves at most torque_slew_Nm_per_s * period_s; a slew of the whole
+  // torque limit per tick or more limits nothing and is refused.
+  Vec<T, kN> torque_slew_Nm_per_s = Vec<T, kN>::Constant(T(kDefaultTorqueSlew_Nm_per_s));
   // Plausibility of each joint's feedback: |q_m - q_l| (joint side) above this is
-  // Fault::kDeflectionOutOfRange (SafeStop) instead of a controller step. > 0; infinity (the
-  // default) turns it off. A sound value is a margin above what the spring can deflect:
-  // torque_limit_Nm / stiffness plus the deflection that holds gravity. A jump of a link or
-  // motor encoder larger than that can then never reach the controller as a tracking error.
-  Vec<T, kN> max_deflection_rad = Vec<T, kN>::Constant(std::numeric_limits<T>::infinity());
+  // Fault::kDeflectionOutOfRange (SafeStop) instead of a controller step. A sound value is a
+  // margin above what the spring can deflect. 0 (the default): derived by the loop from the
+  // torque limit and the law's stiffness K (TrackingController::nominal_stiffness_Nm_per_rad),
+  // kDeflectionLimitTorqueMultiple * torque_limit_Nm / K: 1.5 rad on the paper's joint 1
+  // (50 N m, 100 N m/rad), 0.03 rad on the iiwa's 5000 N m/rad. A jump of a link or motor
+  // encoder larger than that, or a single-turn link encoder unwrapped wrongly (2 pi), never
+  // reaches the controller as a tracking error. > 0: that limit; infinity turns it off.
+  Vec<T, kN> max_deflection_rad = Vec<T, kN>::Zero();
+  // Plausibility of each reported velocity, joint side: a motor or link velocity beyond this in
+  // a frame whose velocity the loop uses (VelocitySource::kReported) rejects the frame
+  // (RejectReason::kImplausible, counted like a malformed frame). > 0, finite.
+  Vec<T, kN> max_velocity_rad_s = Vec<T, kN>::Constant(T(kDefaultMaxVelocity_rad_s));
   // At every run start (the first, a resume from SafeStop, the one after a recovery) the
   // reference's position must lie within this of each measured link angle, else
   // Fault::kReferenceFarFromArm (SafeStop, zero torque) instead of a controller step: a law
@@ -100,14 +124,20 @@ struct LoopOptions {
          check_finite_positive(heartbeat_timeout_s, "loop.heartbeat_timeout_s"),
          check_all_positive(torque_limit_Nm, "loop.torque_limit_Nm"),
          check_all_positive(torque_slew_Nm_per_s, "loop.torque_slew_Nm_per_s"),
+         check_all_positive(max_velocity_rad_s, "loop.max_velocity_rad_s"),
          check_finite_positive(estimator_bandwidth_rad_s, "loop.estimator_bandwidth_rad_s")});
     if (!base.ok()) return base;
     for (const auto& d : drives) {
       const ConfigStatus s = d.validate();
       if (!s.ok()) return s;
     }
-    if (!(max_deflection_rad.array() > T(0)).all())  // NaN fails too
+    if (whole_period_ns(period_s) == 0)
+      return {ConfigError::kOutOfRange, "loop.period_s (above 4.29 s)"};
+    if (!(max_deflection_rad.array() >= T(0)).all())  // NaN fails too; 0: derived
       return {ConfigError::kNotPositive, "loop.max_deflection_rad"};
+    if (((torque_slew_Nm_per_s * period_s).array() >= torque_limit_Nm.array()).any())
+      return {ConfigError::kOutOfRange,
+              "loop.torque_slew_Nm_per_s (a step of the whole torque limit per tick: limits nothing)"};
     if (!(max_start_offset_rad.array() > T(0)).all())
       return {ConfigError::kNotPositive, "loop.max_start_offset_rad"};
     if (!(start_blend_s >= T(0)) || !std::isfinite(start_blend_s))
@@ -119,6 +149,11 @@ struct LoopOptions {
       return {ConfigError::kOutOfRange, "loop.heartbeat_timeout_s"};
     if (enable_timeout_ticks == 0 || enable_retry_ticks == 0)
       return {ConfigError::kOutOfRange, "loop.enable_timeout_ticks"};
+    if (enable_retry_ticks > enable_timeout_ticks)
+      return {ConfigError::kOutOfRange, "loop.enable_retry_ticks (above enable_timeout_ticks: never retried)"};
+    if (max_missed_ticks >= stale_after_ticks())
+      return {ConfigError::kOutOfRange,
+              "loop.max_missed_ticks (not below stale_after_s: a stale sample would be bridged)"};
     return {};
   }
 };

@@ -1,13 +1,31 @@
 #pragma once
-// Counters of the loop, for telemetry and tests. All saturate rather than wrap.
+// Counters of the loop, for telemetry and tests. All saturate rather than wrap (count(),
+// count_up()): at 1 kHz a wrapping uint32 tick counter restarts from 0 after 49.7 days and would
+// hide a persistent fault.
 #include <cstdint>
+#include <limits>
 
 namespace fj {
+
+template <class U>
+constexpr void count(U& counter) {
+  if (counter != std::numeric_limits<U>::max()) ++counter;
+}
+
+template <class U>
+constexpr void count_up(U& counter, std::uint64_t n) {
+  const std::uint64_t room = std::numeric_limits<U>::max() - counter;
+  counter = n >= room ? std::numeric_limits<U>::max() : static_cast<U>(counter + n);
+}
 
 struct LoopStats {
   std::uint64_t ticks = 0;
   std::uint64_t run_ticks = 0;
-  std::uint32_t missed_ticks = 0;       // periods skipped between ticks (overruns)
+  std::uint32_t missed_ticks = 0;       // periods skipped between ticks
+  // Ticks after a jump of more than LoopOptions::max_missed_ticks periods (Run: fault 201).
+  std::uint32_t overruns = 0;
+  // Ticks whose `now` did not advance past the previous tick's (fault 307).
+  std::uint32_t clock_not_advancing = 0;
   std::uint32_t frames_received = 0;
   std::uint32_t frames_accepted = 0;
   std::uint32_t frames_rejected = 0;

@@ -15,7 +15,8 @@
 //     │                                       reference far from the arm at a run start;
 //     │                                       a 3xx there, e.g. a drive no longer enabled,
 //     │                                       escalates to Fault)
-//     └── request_recovery(): fault reset (and bus-off recovery) ──▶ WaitForDrives
+//     └── request_recovery(), on a tick whose clock advanced: fault reset (and bus-off
+//         recovery) ──▶ WaitForDrives
 //         (while a drive still reports an error there, the reset is repeated every
 //          enable_retry_ticks until Enable; no error is ever cleared without a request)
 //
@@ -65,6 +66,7 @@ struct SupervisorInputs {
   // WaitForDrives the drives are not enabled (no torque without a reference to follow).
   bool reference_starved = false;
   std::uint32_t missed_ticks = 0;  // periods skipped since the previous tick
+  bool clock_stalled = false;      // `now` did not advance past the previous tick's
 };
 
 struct SupervisorActions {
@@ -106,7 +108,7 @@ class Supervisor {
   // Raise a fault observed this tick (also used for faults found after the controller ran).
   void raise(Fault f, Tick now) {
     if (f == Fault::kNone || !is_latched(f)) return;
-    ++faults_raised_;
+    if (faults_raised_ != 0xFFFFFFFFu) ++faults_raised_;
     const bool hard = severity(f) >= FaultSeverity::kFault;
     if (state_ == LoopState::kFault) return;
     if (state_ == LoopState::kSafeStop && !hard) return;
@@ -124,6 +126,8 @@ class Supervisor {
       state_ = LoopState::kBoot;
       return a;
     }
+    // A clock that does not advance stops every time limit: a fault in every state.
+    if (in.clock_stalled) raise(Fault::kClockNotAdvancing, in.now);
     // Faults that apply in every active state.
     // In WaitForDrives a drive error, a missing heartbeat or bus-off only block enabling (after a
     // recovery request the CAN controller needs a moment to rejoin the bus).
@@ -190,7 +194,7 @@ class Supervisor {
         }
         break;
       case LoopState::kFault:
-        if (recovery_requested_) {
+        if (recovery_requested_ && !in.clock_stalled) {
           recovery_requested_ = false;
           recovering_ = true;
           latched_ = Fault::kNone;
@@ -217,7 +221,7 @@ class Supervisor {
 
  private:
   void enter(LoopState s, Tick now) {
-    if (s != state_) ++transitions_;
+    if (s != state_ && transitions_ != 0xFFFFFFFFu) ++transitions_;
     state_ = s;
     entered_ = now;
   }

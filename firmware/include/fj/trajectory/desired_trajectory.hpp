@@ -21,15 +21,17 @@ struct DesiredTrajectory {
   StreamedReference<T, N>* stream = nullptr;  // kStreamed: not owned
   // A start blend (FirmwareLoop, LoopOptions::start_blend_s; compiled-in kinds only): the
   // reference plus a C4 rest-to-rest move of the offset (arm - reference at the start) to zero,
-  // so it starts where the arm is and is the trajectory itself once the blend is over.
+  // so it starts where the arm is and is the trajectory itself once the blend is over. The loop
+  // restarts a compiled-in kind's clock at every run start, so t0 is 0 there and its seconds
+  // exact.
   bool blending = false;
   RestToRest<T, N> blend{};
 
-  void blend_from(const Vec<T, N>& q_rad, T t0_s, T duration_s) {
+  void blend_from(const Vec<T, N>& q_rad, const RunTime<T>& t0, T duration_s) {
     blending = false;
-    blend.start_rad = q_rad - sample(t0_s).q_rad;
+    blend.start_rad = q_rad - sample(t0).q_rad;
     blend.goal_rad.setZero();
-    blend.start_s = t0_s;
+    blend.start_s = t0.seconds();
     blend.duration_s = duration_s;
     blending = kind != TrajectoryKind::kStreamed && duration_s > T(0);
   }
@@ -50,10 +52,10 @@ struct DesiredTrajectory {
   bool streamed() const { return kind == TrajectoryKind::kStreamed; }
   bool starved() const { return kind == TrajectoryKind::kStreamed && (stream == nullptr || stream->starved()); }
 
-  TrajectorySample<T, N> sample(T t_s) const {
-    TrajectorySample<T, N> s = base_sample(t_s);
+  TrajectorySample<T, N> sample(const RunTime<T>& t) const {
+    TrajectorySample<T, N> s = base_sample(t);
     if (blending) {
-      const TrajectorySample<T, N> b = blend.sample(t_s);
+      const TrajectorySample<T, N> b = blend.sample(t);
       s.q_rad += b.q_rad;
       s.dq_rad_s += b.dq_rad_s;
       s.ddq_rad_s2 += b.ddq_rad_s2;
@@ -64,11 +66,11 @@ struct DesiredTrajectory {
   }
 
  private:
-  TrajectorySample<T, N> base_sample(T t_s) const {
+  TrajectorySample<T, N> base_sample(const RunTime<T>& t) const {
     switch (kind) {
-      case TrajectoryKind::kSinusoid: return sinusoid.sample(t_s);
-      case TrajectoryKind::kRestToRest: return rest_to_rest.sample(t_s);
-      case TrajectoryKind::kStreamed: return stream ? stream->sample(t_s) : TrajectorySample<T, N>{};
+      case TrajectoryKind::kSinusoid: return sinusoid.sample(t);
+      case TrajectoryKind::kRestToRest: return rest_to_rest.sample(t);
+      case TrajectoryKind::kStreamed: return stream ? stream->sample(t) : TrajectorySample<T, N>{};
     }
     return {};
   }

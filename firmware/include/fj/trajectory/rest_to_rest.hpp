@@ -3,11 +3,14 @@
 // duration_s: q(t) = start + (goal - start) p(u), u = (t - start_s) / duration_s clamped to [0, 1],
 // with the degree-9 polynomial p(u) = 126u^5 - 420u^6 + 540u^7 - 315u^8 + 70u^9, the unique one
 // with p(0) = 0, p(1) = 1 and derivatives 1..4 zero at both ends (p'(u) = 630 u^4 (1 - u)^4).
-// Outside the move the trajectory rests, so it is C^4 for all t.
+// Outside the move the trajectory rests, so it is C^4 for all t. u is computed from the time
+// since start_s (RunTime::seconds_after), which keeps full resolution near the move at any run
+// length.
 #include <array>
 
 #include "fj/config_status.hpp"
 #include "fj/math/checks.hpp"
+#include "fj/trajectory/run_time.hpp"
 #include "fj/trajectory/trajectory_sample.hpp"
 
 namespace fj {
@@ -40,8 +43,8 @@ struct RestToRest {
     return acc;
   }
 
-  TrajectorySample<T, N> sample(T t_s) const {
-    T u = (t_s - start_s) / duration_s;
+  TrajectorySample<T, N> sample(const RunTime<T>& t) const {
+    T u = t.seconds_after(start_s) / duration_s;
     const bool moving = u > T(0) && u < T(1);
     if (u < T(0)) u = T(0);
     if (u > T(1)) u = T(1);

@@ -1,12 +1,17 @@
 #pragma once
 // q_i(t) = offset_i + amplitude_i sin(frequency_i t + phase_i), all derivatives bounded.
 // The paper's Section 5 trajectory is offset = [1, 1.2], amplitude = [-0.5, -0.4], frequency 1.
+// At an exact run time the phase is frequency_i t taken as a wrapped 64-bit fraction of a cycle
+// (RunTime::phase_fraction: integer ticks times an integer step), so the argument of sin stays
+// within [-pi, pi) + phase_i and keeps its resolution at any run length; at a time in seconds it
+// is frequency_i t in T.
 #include <cmath>
 #include <limits>
 
 #include "fj/config_status.hpp"
 #include "fj/math/checks.hpp"
 #include "fj/math/sin_cos.hpp"
+#include "fj/trajectory/run_time.hpp"
 #include "fj/trajectory/trajectory_sample.hpp"
 
 namespace fj {
@@ -25,7 +30,7 @@ struct Sinusoid {
                         check_finite(phase_rad, "trajectory.phase_rad")});
   }
 
-  TrajectorySample<T, N> sample(T t_s) const {
+  TrajectorySample<T, N> sample(const RunTime<T>& t) const {
     TrajectorySample<T, N> d;
     // Joints that share frequency and phase (the paper's two) share one sin_cos: the same
     // argument, so the same values, bit for bit.
@@ -34,7 +39,8 @@ struct Sinusoid {
     for (int i = 0; i < N; ++i) {
       const T w = frequency_rad_s(i);
       const T a = amplitude_rad(i);
-      const T arg = w * t_s + phase_rad(i);
+      const T arg = t.exact() ? phase_angle_rad(t.phase_fraction(w), T(0)) + phase_rad(i)
+                              : w * t.seconds() + phase_rad(i);
       if (!(arg == arg_of_sc)) {
         sc = sin_cos(arg);
         arg_of_sc = arg;

@@ -40,6 +40,7 @@
 #include "fj/config_status.hpp"
 #include "fj/math/checks.hpp"
 #include "fj/math/types.hpp"
+#include "fj/trajectory/run_time.hpp"
 #include "fj/trajectory/trajectory_sample.hpp"
 
 namespace fj {
@@ -83,7 +84,8 @@ class StreamedReference {
   static_assert(Capacity >= 16, "the curve needs 10 waypoints at once plus room to arrive early");
 
  public:
-  explicit StreamedReference(const StreamOptions<T>& options) : opt_(options) {
+  explicit StreamedReference(const StreamOptions<T>& options)
+      : opt_(options), sample_period_ns_(whole_period_ns(options.sample_period_s)) {
     config_ = options.validate();
   }
 
@@ -129,16 +131,28 @@ class StreamedReference {
     return WaypointResult::kAccepted;
   }
 
-  // The reference at controller time t_s (the sender's index k is at t = k h). Not const: a
-  // period the curve needs and no waypoint covers is filled by holding the newest one.
-  TrajectorySample<T, N> sample(T t_s) {
+  // The reference at controller time t (the sender's index k is at t = k h). Not const: a
+  // period the curve needs and no waypoint covers is filled by holding the newest one. At an
+  // exact run time the segment index and the fraction within it are integer arithmetic on the
+  // nanoseconds (h as whole nanoseconds), so the sender's clock and this curve's stay locked at
+  // any run length; at a time in seconds, x = t / h in T.
+  TrajectorySample<T, N> sample(const RunTime<T>& t) {
     TrajectorySample<T, N> out;
     if (!have_) return out;
-    const T x = t_s / opt_.sample_period_s - static_cast<T>(opt_.lookahead_samples);
-    const T jf = std::floor(x);
-    if (!(jf > T(-1e9) && jf < T(1e9))) return out;  // NaN time, or beyond 1e9 periods
-    const T u = x - jf;
-    const long long j = static_cast<std::int32_t>(jf);  // a hardware conversion on the M4F
+    long long j = 0;
+    T u = T(0);
+    if (t.exact() && sample_period_ns_ != 0) {
+      const auto at = t.index_and_fraction(sample_period_ns_, opt_.lookahead_samples);
+      if (!(at.index > -1000000000LL && at.index < 1000000000LL)) return out;  // beyond 1e9 periods
+      j = at.index;
+      u = at.fraction;
+    } else {
+      const T x = t.seconds() / opt_.sample_period_s - static_cast<T>(opt_.lookahead_samples);
+      const T jf = std::floor(x);
+      if (!(jf > T(-1e9) && jf < T(1e9))) return out;  // NaN time, or beyond 1e9 periods
+      u = x - jf;
+      j = static_cast<std::int32_t>(jf);  // a hardware conversion on the M4F
+    }
     if (j - 4 > static_cast<long long>(oldest_needed_)) oldest_needed_ = static_cast<std::uint32_t>(j - 4);
     // Control points c_{j-2} .. c_{j+3} need waypoints j-4 .. j+5.
     if (j + 5 > static_cast<long long>(newest_)) hold_until(static_cast<std::uint32_t>(j + 5));
@@ -237,6 +251,7 @@ class StreamedReference {
   }
 
   StreamOptions<T> opt_;
+  std::uint64_t sample_period_ns_;  // 0: not a whole number of nanoseconds below 4.29 s
   ConfigStatus config_{};
   std::array<Vec<T, N>, Capacity> ring_{};
   bool have_ = false;

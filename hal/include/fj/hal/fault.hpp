@@ -47,6 +47,10 @@ enum class Fault : std::uint16_t {
   kBusOff = 304,               // the CAN controller went bus-off
   kDriveEnableTimeout = 305,   // a drive did not become enabled (closed-loop torque) in time
   kDriveLeftClosedLoop = 306,  // a running drive reports a state other than enabled
+  // The loop's clock did not advance: a tick's `now` equal to or before the previous tick's (a
+  // stuck timer, a badly extended counter). Every time limit of the loop counts on it, so
+  // nothing timed can be trusted: torque off, drives disabled.
+  kClockNotAdvancing = 307,
 
   kInvalidConfig = 400,  // a configuration struct failed validation
 };
@@ -121,6 +125,8 @@ constexpr const char* describe(Fault f) {
       return "drive enable timeout";
     case Fault::kDriveLeftClosedLoop:
       return "drive left closed-loop control";
+    case Fault::kClockNotAdvancing:
+      return "loop clock not advancing";
     case Fault::kInvalidConfig:
       return "invalid configuration";
   }

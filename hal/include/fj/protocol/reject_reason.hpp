@@ -20,9 +20,12 @@ enum class RejectReason : std::uint8_t {
   kOutOfRange = 6,   // an integer field is outside its documented range
   kSensorError = 7,  // the sender flagged its own reading invalid
   kFdFormat = 8,     // a CAN FD frame (FDF or BRS set) where the message is classic CAN
+  // Well-formed, but a value no arm can have: a velocity beyond LoopOptions::max_velocity_rad_s
+  // (a corrupted or misconfigured sender; acting on it would drive the torque to its limit).
+  kImplausible = 9,
 };
 
-inline constexpr std::size_t kRejectReasonCount = 9;
+inline constexpr std::size_t kRejectReasonCount = 10;
 
 constexpr const char* describe(RejectReason r) {
   switch (r) {
@@ -44,6 +47,8 @@ constexpr const char* describe(RejectReason r) {
       return "sender flagged its reading invalid";
     case RejectReason::kFdFormat:
       return "CAN FD frame where classic CAN is expected";
+    case RejectReason::kImplausible:
+      return "implausible value (beyond the loop's plausibility bound)";
   }
   return "unknown reject reason";
 }

@@ -197,27 +197,29 @@ TorqueFeedbackGains<T, N> build_torque_feedback_gains(const ControllerSpec& c) {
   return g;
 }
 
-// adaptive_passivity's gains for a model: the spec's values, the model's default Gamma when the
-// spec has none, theta_hat0 from the spec (or the controller model's theta: `model`), and the
-// projection's box when given.
-template <class Model>
-AdaptivePassivityGains<double, Model::kDof, Model::kParams> build_adaptive_passivity_gains(
+// adaptive_passivity's gains for a model, in the scalar T: the spec's values, the model's
+// default Gamma when the spec has none, theta_hat0 from the spec (or the controller model's
+// theta: `model`), and the projection's box when given.
+template <class T = double, class Model>
+AdaptivePassivityGains<T, Model::kDof, Model::kParams> build_adaptive_passivity_gains(
     const ControllerSpec& c, const Model& controller_model) {
   constexpr int N = Model::kDof;
   constexpr int P = Model::kParams;
-  AdaptivePassivityGains<double, N, P> g;
-  g.lead_corner_rad_s = to_vec<double, N>(c.lead_corner_rad_s);
-  g.spring_share = to_vec<double, N>(c.spring_share);
-  g.motor_bandwidth_rad_s = to_vec<double, N>(c.motor_bandwidth_rad_s);
-  g.cross_position_per_s = c.cross_position_per_s;
-  g.cross_lead = c.cross_lead;
-  g.estimate_filter_rad_s = c.estimate_filter_rad_s;
-  g.adaptation_gain = c.adaptation_gain.empty() ? adaptive_passivity_default_gamma<Model>()
-                                                : to_vec<double, P>(c.adaptation_gain);
-  g.theta_hat0 = c.theta_hat0_from_model ? Vec<double, P>(controller_model.theta) : to_vec<double, P>(c.theta_hat0);
+  AdaptivePassivityGains<T, N, P> g;
+  g.lead_corner_rad_s = to_vec<T, N>(c.lead_corner_rad_s);
+  g.spring_share = to_vec<T, N>(c.spring_share);
+  g.motor_bandwidth_rad_s = to_vec<T, N>(c.motor_bandwidth_rad_s);
+  g.cross_position_per_s = static_cast<T>(c.cross_position_per_s);
+  g.cross_lead = static_cast<T>(c.cross_lead);
+  g.estimate_filter_rad_s = static_cast<T>(c.estimate_filter_rad_s);
+  g.adaptation_gain = c.adaptation_gain.empty()
+                          ? Vec<T, P>(adaptive_passivity_default_gamma<Model>().template cast<T>())
+                          : to_vec<T, P>(c.adaptation_gain);
+  g.theta_hat0 = c.theta_hat0_from_model ? Vec<T, P>(controller_model.theta.template cast<T>())
+                                         : to_vec<T, P>(c.theta_hat0);
   if (!c.theta_min.empty()) {
-    g.theta_min = to_vec<double, P>(c.theta_min);
-    g.theta_max = to_vec<double, P>(c.theta_max);
+    g.theta_min = to_vec<T, P>(c.theta_min);
+    g.theta_max = to_vec<T, P>(c.theta_max);
   }
   return g;
 }

@@ -90,6 +90,7 @@ class FirmwarePath {
  public:
   static constexpr int kN = Model::kDof;
   static constexpr std::size_t N = static_cast<std::size_t>(kN);
+  using S = typename Controller::T;  // the loop's scalar (float: as on the M4F)
   // Boot must reach Run within this (the drives' first closed-loop heartbeat comes within one
   // heartbeat period, 100 ms).
   static constexpr Tick kMaxBootTicks = 5000;
@@ -105,11 +106,13 @@ class FirmwarePath {
         rig_(buses_of_joints(buses_, cfg_), Plant<Model>(truth, build_plant_options<kN>(sc.plant)),
              build_initial_state<kN>(sc.initial), cfg_.rig),
         injector_(fault_bus().attach("injector")), faults_(sc.faults, sc.period_s),
-        drives_(Drives::for_rig(cfg_.rig)), loop_(cfg_.loop, ctrl, drives_, can_) {
+        drives_(Drives::for_rig(cfg_.rig)), loop_(loop_options(cfg_.loop), ctrl, drives_, can_) {
     hal::route_drives(can_, drives_, cfg_.bus_of_joint);
     if (const ConfigStatus st = can_.config_status(); !st.ok())
       throw ScenarioError(sc.name + ": hardware." + st.field + ": " + describe(st.error));
-    if (stream != nullptr) {
+    if constexpr (!std::is_same_v<S, double>) {
+      if (stream != nullptr) throw ScenarioError(sc.name + ": a streamed reference needs the loop in double");
+    } else if (stream != nullptr) {
       SimCanEndpoint& planner = buses_.at(cfg_.planner_bus)->attach("planner");
       buses_[cfg_.planner_bus]->set_receive_enabled(planner, false);
       assembler_.emplace(stream->ref);
@@ -153,7 +156,7 @@ class FirmwarePath {
       return "firmware loop left Run at t=" + std::to_string(t) + ": " + describe(loop_.state()) +
              ", fault " + std::to_string(static_cast<int>(f)) + " (" + describe(f) + ")";
     }
-    tau_Nm = loop_.last_torque_Nm();
+    tau_Nm = loop_.last_torque_Nm().template cast<double>();
     return {};
   }
 
@@ -225,6 +228,14 @@ class FirmwarePath {
   const Buses& buses() const { return can_; }
 
  private:
+  // The loop options in the loop's scalar (every real rounded once from the double).
+  static LoopOptions<S, N> loop_options(const LoopOptions<double, N>& d) {
+    if constexpr (std::is_same_v<S, double>) {
+      return d;
+    } else {
+      return cast_loop_options<S>(d);
+    }
+  }
   static std::vector<std::unique_ptr<SimCanBus>> make_buses(const FirmwarePathConfig<N>& c) {
     std::vector<std::unique_ptr<SimCanBus>> b;
     for (std::size_t i = 0; i < c.bus_count; ++i) {

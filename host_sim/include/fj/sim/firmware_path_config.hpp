@@ -49,8 +49,9 @@ struct HardwareParams {
   double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
   double stale_after_s = hardware_defaults::kStaleAfter_s;
   double heartbeat_timeout_s = hardware_defaults::kHeartbeatTimeout_s;
-  // LoopOptions::max_deflection_rad; infinity: off.
-  std::array<double, N> max_deflection_rad = filled<N>(std::numeric_limits<double>::infinity());
+  // LoopOptions::max_deflection_rad; 0: derived by the loop from the torque limit and the
+  // law's stiffness; infinity: off.
+  std::array<double, N> max_deflection_rad = filled<N>(0.0);
   // LoopOptions::max_start_offset_rad (its default); infinity: off.
   std::array<double, N> max_start_offset_rad = filled<N>(kDefaultMaxStartOffset_rad);
   double start_blend_s = 0.0;  // LoopOptions::start_blend_s; 0: off
@@ -169,6 +170,7 @@ LoopOptions<T, N> cast_loop_options(const LoopOptions<double, N>& d) {
   o.torque_limit_Nm = d.torque_limit_Nm.template cast<T>();
   o.torque_slew_Nm_per_s = d.torque_slew_Nm_per_s.template cast<T>();
   o.max_deflection_rad = d.max_deflection_rad.template cast<T>();
+  o.max_velocity_rad_s = d.max_velocity_rad_s.template cast<T>();
   o.max_start_offset_rad = d.max_start_offset_rad.template cast<T>();
   o.start_blend_s = static_cast<T>(d.start_blend_s);
   o.motor_velocity = d.motor_velocity;

@@ -2,6 +2,8 @@
 // The defaults of the scenario's `hardware` keys (docs/firmware_path.md): the ideal rig. The one
 // place they live: HardwareSpec (scenario.hpp, the YAML parser) and HardwareParams
 // (firmware_path_config.hpp, also built into the PIL image) both read them.
+#include "fj/loop/loop_options.hpp"
+
 namespace fj::sim {
 
 namespace hardware_defaults {
@@ -9,7 +11,7 @@ inline constexpr double kGearRatio = 100.0;                   // motor rev per j
 inline constexpr double kLinkEncoderCountsPerRev = 1048576.0;  // 2^20
 inline constexpr double kLoopTorqueLimit_Nm = 50.0;            // joint side
 inline constexpr double kEstimatorBandwidth_rad_s = 250.0;
-inline constexpr double kLoopTorqueSlew_Nm_per_s = 1e5;
+inline constexpr double kLoopTorqueSlew_Nm_per_s = kDefaultTorqueSlew_Nm_per_s;  // LoopOptions
 inline constexpr double kStaleAfter_s = 0.01;        // LoopOptions::stale_after_s
 inline constexpr double kHeartbeatTimeout_s = 0.75;  // LoopOptions::heartbeat_timeout_s
 inline constexpr double kSeed = 1.0;

@@ -22,6 +22,9 @@ struct TraceTable {
 struct RunResult {
   TraceTable trace;
   nlohmann::json summary;  // everything of summary.json except timing
+  // Per consecutive kTrackingWindow_s of the run, over every tick (also with trace_every > 1):
+  // columns t_start, rms_el_1..N, max_abs_el_1..N [rad] (fj-sim writes windows.csv).
+  TraceTable windows;
 };
 
 using ProgressFn = std::function<void(double fraction)>;

@@ -138,7 +138,7 @@ struct HardwareSpec {
   double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
   double stale_after_s = hardware_defaults::kStaleAfter_s;
   double heartbeat_timeout_s = hardware_defaults::kHeartbeatTimeout_s;
-  std::vector<double> max_deflection_rad;          // |q_m - q_l| plausibility; empty: off
+  std::vector<double> max_deflection_rad;          // |q_m - q_l| plausibility; empty: derived
   std::vector<double> max_start_offset_rad;        // reference vs arm at a run start; empty: 0.5
   double start_blend_s = 0;                        // LoopOptions::start_blend_s; 0: off
   // The bus (0 .. kMaxBuses-1) of each joint's drive and link encoder; empty: all on bus 0.
@@ -181,6 +181,12 @@ struct Scenario {
   ControllerSpec controller;
   InitialStateSpec initial;
   std::string path = "direct";  // "direct" | "firmware" (fj-sim --path overrides)
+  // The controller's (and on the firmware path the loop's) scalar: "double", or "float" as on
+  // the Cortex-M4F (fj-sim --scalar); the plant is double either way.
+  std::string scalar = "double";
+  // Keep every trace_every-th tick in the trace (fj-sim --trace-every; long runs). The
+  // per-window tracking metrics (RunResult::windows) count every tick.
+  std::size_t trace_every = 1;
   HardwareSpec hardware;
   FaultSpec faults;
 };

@@ -7,20 +7,22 @@ set -euo pipefail
 core_pkgs=(cmake make g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
            libbenchmark-dev rt-tests
            libgtest-dev libgmock-dev python3 python3-matplotlib python3-numpy)
-# SocketCAN where the host kernel has no CAN: a QEMU guest running Debian's own kernel
+# The CAN tests: clang and its libFuzzer runtime for the frame decoders' fuzz run
+# (tests/protocol/run_fuzz.sh), python-can and canmatrix for the DBC cross-checks and candump
+# decoding; SocketCAN where the host kernel has no CAN: a QEMU guest running Debian's own kernel
 # (toolchain/vm-run; the kernel is unpacked below, not installed), or User-Mode Linux
 # (toolchain/uml-run, on request).
 can_pkgs=(clang libclang-rt-14-dev python3-can python3-canmatrix
           user-mode-linux kmod iproute2 can-utils qemu-system-x86 busybox-static bc)
-# Cortex-M cross build and processor-in-the-loop under QEMU (issue 5); python3-yaml reads the
+# Cortex-M cross build and processor-in-the-loop under QEMU; python3-yaml reads the
 # scenario YAML when the PIL config header is generated.
 mcu_pkgs=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
           python3-yaml)
 
 # The sweep as a Slurm job array on a single-node cluster started by the test
-# (tools/slurm/single_node.sh; issue 14).
+# (tools/slurm/single_node.sh).
 cluster_pkgs=(slurm-wlm munge)
-# Serial arms from a URDF (issue 12): urdfdom parses the URDF, MuJoCo is the independent
+# Serial arms from a URDF: urdfdom parses the URDF, MuJoCo is the independent
 # dynamics engine the generic model is checked against.
 robot_pkgs=(liburdfdom-dev libmujoco-dev)
 
@@ -62,4 +64,23 @@ if ! ls "$kdir"/boot/vmlinuz-* >/dev/null 2>&1; then
   rm -rf "$tmp"
   $SUDO rm -rf "$kdir"
   $SUDO mv "$kdir.new" "$kdir"
+fi
+
+# Installed is not yet usable: check what the tests' own probes need, so a broken package shows
+# here rather than as a skipped test (the fuzz run: clang++ linking libFuzzer with ASan and
+# UBSan; the DBC cross-checks and candump decoding: Debian's python3 importing python-can and
+# canmatrix). A warning; under CI=true, where no test may skip, an error.
+problems=()
+/usr/bin/python3 -c 'import can, canmatrix.formats, yaml' >/dev/null 2>&1 ||
+  problems+=("/usr/bin/python3 cannot import can, canmatrix and yaml (python3-can, python3-canmatrix, python3-yaml)")
+probe=$(mktemp -d)
+printf '%s\n' '#include <cstddef>' '#include <cstdint>' \
+  'extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }' > "$probe/p.cpp"
+clang++ -std=c++20 -fsanitize=fuzzer,address,undefined "$probe/p.cpp" -o "$probe/p" >/dev/null 2>&1 ||
+  problems+=("clang++ cannot link -fsanitize=fuzzer,address,undefined (clang, libclang-rt-14-dev)")
+rm -rf "$probe"
+for p in "${problems[@]}"; do echo "setup: $p: the tests that need it will skip" >&2; done
+if [ ${#problems[@]} -gt 0 ] && [ "${CI:-}" = true ]; then
+  echo "setup: CI=true, where no test may skip: failing" >&2
+  exit 1
 fi

@@ -5,8 +5,15 @@
 # lockstep runs in an emulated guest that keep about one core busy; host-asan's runs beside the
 # cortex builds. Their output is shown, in one piece, at the end. (Running the cortex builds
 # beside the host-asan build as well made make test slower: 1045 s against 864 s, hil_runs
-# 637 s against 304 s, README.) Each preset's build and test time goes to build/test-times.txt. Exit status: non-zero
-# if any build or test failed.
+# 637 s against 304 s, README.) Each preset's build and test time, test count, failures and
+# skips go to build/test-times.txt.
+# No silent skips: every ctest run writes a JUnit report, and tests/support/skip_report.py
+# counts as a skip each test ctest did not run for a reason of its own (SKIP_RETURN_CODE, a
+# SKIP_REGULAR_EXPRESSION, DISABLED) and each GoogleTest case that printed "[  SKIPPED ]" inside
+# a passing test. A skip fails the preset unless tests/skip_allowlist.txt names it with a
+# reason; under CI=true (CI sets it; toolchain/setup.sh has installed everything) every skip
+# fails it.
+# Exit status: non-zero if any build or test failed or a test skipped without leave.
 #   tools/run_tests.sh "PRESETS" "TARGET_PRESETS" JOBS
 set -uo pipefail
 presets=($1); target_presets=($2); jobs=${3:-2}
@@ -20,6 +27,29 @@ bg_presets=()
 t_start=$(date +%s)
 
 note() { echo "$*" | tee -a "$times"; }
+
+python=/usr/bin/python3
+gate_args=(--allowlist tests/skip_allowlist.txt)
+[ "${CI:-}" = true ] && gate_args+=(--ci)
+# Output kept in the JUnit report for a passing test (ctest's default, 1 KiB, would cut off the
+# "[  SKIPPED ]" lines of a long gtest run).
+out_max=$((64 * 1024 * 1024))
+
+# ctest_preset PRESET NOTE: PRESET's ctest, then its skips judged against the allow-list. Its
+# last line of output is the preset's summary for build/test-times.txt ("preset P: ctest S s
+# NOTE, T tests, F failed, K skipped (A allowed)"). Exit status 0 only when ctest passed and
+# every skip is allowed.
+ctest_preset() {
+  local p=$1 note=$2 t rc junit
+  t=$(date +%s)
+  junit=$PWD/build/ctest-junit-$p.xml
+  rm -f "$junit"
+  ctest --preset "$p" -j "$jobs" --output-on-failure --output-junit "$junit" \
+        --test-output-size-passed "$out_max" --test-output-size-failed "$out_max"
+  rc=$?
+  "$python" tests/support/skip_report.py --junit "$junit" "${gate_args[@]}" --ctest-exit "$rc" \
+    --summary "preset $p: ctest $(( $(date +%s) - t )) s$note"
+}
 
 n_host=${#presets[@]}
 i=0
@@ -35,17 +65,16 @@ for p in "${presets[@]}" "${target_presets[@]}"; do
   t1=$(date +%s)
   if [ "$i" -le "$n_host" ]; then
     bg_log=build/test-background-$p.log
-    ( t=$(date +%s); ctest --preset "$p" -j "$jobs" --output-on-failure > "$bg_log" 2>&1; rc=$?
-      echo "preset $p: ctest $(( $(date +%s) - t )) s (in the background), exit $rc" >> "$bg_log"
-      exit $rc ) &
+    ctest_preset "$p" " (in the background)" > "$bg_log" 2>&1 &
     bg_pids+=($!)
     bg_presets+=("$p")
     note "preset $p: configure+build $((t1 - t0)) s, ctest in the background"
     continue
   fi
-  ctest --preset "$p" -j "$jobs" --output-on-failure || status=1
-  t2=$(date +%s)
-  note "preset $p: configure+build $((t1 - t0)) s, ctest $((t2 - t1)) s"
+  note "preset $p: configure+build $((t1 - t0)) s"
+  fg_log=build/test-$p.log
+  ctest_preset "$p" "" 2>&1 | tee "$fg_log" || status=1
+  tail -n 1 "$fg_log" >> "$times"
 done
 
 for k in "${!bg_pids[@]}"; do

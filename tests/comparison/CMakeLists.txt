@@ -11,7 +11,9 @@ target_compile_definitions(fj_comparison PRIVATE
 # one-link ones are unit tests (host-asan runs them under the sanitizers); those on a serial arm
 # from a URDF are closed_loop tests, run in host-release, because host-asan builds fj-sim with no
 # serial-chain runner (CMakePresets.json: they were 150 s of its compile). Where this build's
-# fj-sim lacks the arm's joint count, the test says SKIPPED and why.
+# fj-sim lacks the arm's joint count, run_scenario.cmake says SKIPPED and why: a skip in a build
+# whose fj-sim runs no chain at all (FJ_SERIAL_CHAIN_DOFS empty, as host-asan), a failure in one
+# that runs chains (a shipped arm it cannot run).
 file(GLOB fj_shipped_scenarios CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host_sim/scenarios/*.yaml)
 foreach(file ${fj_shipped_scenarios})
   get_filename_component(name ${file} NAME_WE)
@@ -24,7 +26,12 @@ foreach(file ${fj_shipped_scenarios})
            COMMAND ${CMAKE_COMMAND} -DFJ_SIM=$<TARGET_FILE:fj-sim> -DSCENARIO=${file}
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scenario_runs/${name}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_scenario.cmake)
-  set_tests_properties(fj_sim_scenario_${name} PROPERTIES LABELS ${label} SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  if(chain_model AND FJ_SERIAL_CHAIN_DOFS STREQUAL "")
+    set(verdict SKIP_REGULAR_EXPRESSION)
+  else()
+    set(verdict FAIL_REGULAR_EXPRESSION)
+  endif()
+  set_tests_properties(fj_sim_scenario_${name} PROPERTIES LABELS ${label} ${verdict} "SKIPPED:")
 endforeach()
 fj_tier_needs(closed_loop fj-sim)
 

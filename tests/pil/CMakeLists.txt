@@ -11,8 +11,11 @@ find_program(FJ_ARM_NM arm-none-eabi-nm)
 find_program(FJ_ARM_OBJDUMP arm-none-eabi-objdump)
 find_program(FJ_ARM_SIZE arm-none-eabi-size)
 set(FJ_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 (sees python3-yaml)")
-set(FJ_HOST_SIM ${PROJECT_SOURCE_DIR}/build/host-release/host_sim/fj-sim CACHE FILEPATH
-    "Host fj-sim (double) that the PIL runs are compared with")
+# The host fj-sim (double) that the matches_host tests compare the images with: host-release's,
+# a build tree of its own (make test builds the host presets first). Passed to run_pil.py as
+# --fj-sim; a missing one fails those tests, it does not skip them.
+set(FJ_HOST_SIM ${CMAKE_SOURCE_DIR}/build/host-release/host_sim/fj-sim CACHE FILEPATH
+    "Host fj-sim (double) that the PIL runs are compared with (host-release's)")
 set(FJ_PIL_DURATION_S 3 CACHE STRING "Simulated seconds per PIL run")
 set(FJ_PIL_TRACE_TICKS 300 CACHE STRING "Leading ticks printed by the PIL image for the close comparison")
 # -icount shift=0: 1 instruction = 1 ns of virtual time, so a 1 ms period holds 10^6

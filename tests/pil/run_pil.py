@@ -11,7 +11,8 @@ are):
   - loose: the summary statistics of the whole run (rms and max |e_l| per joint, max |tau|,
     min |k|, k zero events), which stay close even where individual ticks around the k = 0
     events differ.
-Writes OUT/comparison.json with every measured difference.
+Writes OUT/comparison.json with every measured difference. --fj-sim is the host simulator to
+compare with (CMake's FJ_HOST_SIM); a missing one is a failure, not a skip.
 """
 import argparse
 import csv
@@ -50,10 +51,13 @@ def main():
     ap.add_argument("--core", required=True)
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
-    if not os.path.exists(a.fj_sim):
-        armtools.skip(f"host fj-sim not built at {a.fj_sim}; build it with `cmake --preset "
-                      "host-release && cmake --build --preset host-release --target fj-sim` "
-                      "or pass -DFJ_HOST_SIM=...")
+    # The host reference is part of the test: without it nothing is compared, so that fails.
+    if not (os.path.isfile(a.fj_sim) and os.access(a.fj_sim, os.X_OK)):
+        armtools.fail(f"no host fj-sim at {a.fj_sim} to compare the image with. The cortex presets "
+                      "compare against host-release's: build it first (`cmake --preset host-release "
+                      "&& cmake --build --preset host-release --target fj-sim`; make test builds "
+                      "the host presets before the cortex ones), or configure this preset with "
+                      "-DFJ_HOST_SIM=/path/to/fj-sim")
     os.makedirs(a.out, exist_ok=True)
     status, out = armtools.run_qemu(a.qemu, a.machine, a.icount_shift, a.image)
     with open(os.path.join(a.out, "image_output.txt"), "w", encoding="utf-8") as f:

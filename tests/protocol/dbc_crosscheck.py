@@ -8,7 +8,8 @@ every DBC signal of it decodes to the expected physical value (floats compared e
 tool prints them with %.17g), and every message of the DBC was exercised.
 
 Exit 0: all agree. Exit 1: a mismatch. Exit 77 (ctest SKIP_RETURN_CODE): canmatrix or python-can
-is not importable; the reason is printed with SKIPPED.
+is not importable; the reason is printed with SKIPPED. Under CI=true, where toolchain/setup.sh has
+installed python3-can and python3-canmatrix, that is a failure (exit 1) instead.
 """
 import argparse
 import json
@@ -35,8 +36,12 @@ def main() -> int:
         import canmatrix.formats
         import can
     except ImportError as e:  # pragma: no cover - depends on the machine
-        print(f"SKIPPED: cannot import the DBC reader ({e}); install python3-canmatrix and "
-              f"python3-can (toolchain/setup.sh) and use {sys.executable}")
+        why = (f"cannot import the DBC reader ({e}); install python3-canmatrix and "
+               f"python3-can (toolchain/setup.sh) and use {sys.executable}")
+        if os.environ.get("CI") == "true":
+            print(f"FAIL (CI=true: nothing may be missing): {why}")
+            return 1
+        print(f"SKIPPED: {why}")
         return SKIP
 
     db = canmatrix.formats.loadp_flat(args.dbc)

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Builds the frame-decoder fuzz target with clang's libFuzzer + ASan + UBSan and runs it for a
-# bounded number of iterations. ctest: exit 0 pass, 77 skip (reason printed), anything else fail.
+# bounded number of iterations. ctest: exit 0 pass, 77 skip (clang or its libFuzzer runtime is
+# not installed; the reason is printed), anything else fail. Under CI=true, where
+# toolchain/setup.sh has installed clang and libclang-rt-14-dev, a missing one fails (exit 1).
 # Usage: run_fuzz.sh <source-root> <work-dir> [runs=200000] [max_total_time_s=60]
 # Env: FJ_FUZZ_CXX (default clang++), FJ_FUZZ_SEED (default 1: reproducible runs).
 set -euo pipefail
@@ -12,10 +14,13 @@ max_time=${4:-60}
 cxx=${FJ_FUZZ_CXX:-clang++}
 seed=${FJ_FUZZ_SEED:-1}
 
-if ! command -v "$cxx" >/dev/null 2>&1; then
-  echo "SKIPPED: $cxx not found (Debian packages clang and libclang-rt-14-dev, toolchain/setup.sh)"
-  exit 77
-fi
+missing() {
+  if [ "${CI:-}" = true ]; then echo "FAIL (CI=true: nothing may be missing): $*"; exit 1; fi
+  echo "SKIPPED: $*"; exit 77
+}
+
+command -v "$cxx" >/dev/null 2>&1 ||
+  missing "$cxx not found (Debian packages clang and libclang-rt-14-dev, toolchain/setup.sh)"
 mkdir -p "$work/corpus"
 
 # Is libFuzzer's runtime there? Probe with an empty target, so a missing runtime skips while a
@@ -24,9 +29,8 @@ probe="$work/probe.cpp"
 printf '%s\n' '#include <cstddef>' '#include <cstdint>' \
   'extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }' > "$probe"
 if ! "$cxx" -std=c++20 -fsanitize=fuzzer,address,undefined "$probe" -o "$work/probe" 2> "$work/probe.log"; then
-  echo "SKIPPED: $cxx cannot link -fsanitize=fuzzer,address,undefined (is libclang-rt-14-dev installed?):"
   sed 's/^/  /' "$work/probe.log" | head -5
-  exit 77
+  missing "$cxx cannot link -fsanitize=fuzzer,address,undefined (is libclang-rt-14-dev installed?)"
 fi
 
 # Every HAL and protocol header, as the firmware builds them, under clang's strict warnings too

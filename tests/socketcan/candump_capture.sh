@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Inside a machine with IFACE up (toolchain/with-vcan runs it): records `candump -L IFACE` into
 # LOG while sending each SPEC with `cansend`, in order, or while running COMMAND (--exec: its
-# exit status must be 0; its stdout is kept in LOG.out). Exit 77 when candump/cansend or IFACE
-# are missing, 1 when candump never started listening or COMMAND failed.
+# exit status must be 0; its stdout is kept in LOG.out). Exit 1 when IFACE is missing (with-vcan
+# brings it up), candump never started listening or COMMAND failed; 77 (skipped) when candump or
+# cansend is not installed, 1 for that too under CI=true (toolchain/setup.sh installs can-utils).
 #   candump_capture.sh IFACE LOG SPEC...
 #   candump_capture.sh IFACE LOG --exec COMMAND [ARGS...]
 # With --exec, candump gets an 8 MiB receive buffer (raising net.core.rmem_max where allowed) and
@@ -10,10 +11,15 @@
 set -uo pipefail
 iface=$1 log=$2
 shift 2
-for tool in candump cansend stdbuf; do
-  command -v $tool >/dev/null || { echo "SKIPPED: $tool not found (can-utils: bash toolchain/setup.sh)"; exit 77; }
+missing() {
+  if [ "${CI:-}" = true ]; then echo "FAIL: $* (CI=true: nothing may be missing)"; exit 1; fi
+  echo "SKIPPED: $*"; exit 77
+}
+for tool in candump cansend; do
+  command -v $tool >/dev/null || missing "$tool not found (can-utils: bash toolchain/setup.sh)"
 done
-[ -e "/sys/class/net/$iface" ] || { echo "SKIPPED: no $iface here; run via toolchain/with-vcan"; exit 77; }
+command -v stdbuf >/dev/null || missing "stdbuf not found (coreutils)"
+[ -e "/sys/class/net/$iface" ] || { echo "FAIL: no $iface here (run through toolchain/with-vcan, which brings it up)"; exit 1; }
 
 # Line-buffered so the log can be watched; a marker frame (id 0x7FE) is sent until it shows up,
 # which proves candump is listening before the frames under test go out.

@@ -23,8 +23,7 @@ class CansendDecode : public ::testing::Test {
  protected:
   void SetUp() override {
     FJ_OPEN_OR_SKIP(rx_, SocketCanOptions{});
-    if (std::system("command -v cansend >/dev/null 2>&1") != 0)
-      GTEST_SKIP() << "cansend not found (package can-utils: bash toolchain/setup.sh)";
+    FJ_NEED_TOOL("cansend", "can-utils");
   }
 
   // Runs `cansend IFACE spec` and decodes what arrives.

@@ -74,8 +74,10 @@ TEST(SocketCanBusState, ErrorFramesDriveBusStateCountersAndSend) {
 
   ASSERT_TRUE(inj.inject(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_PASSIVE, 136, 3));
   drain(bus);
-  if (bus.error_state().error_frames == 0)
-    GTEST_SKIP() << "this kernel did not loop back an injected error frame";
+  // vcan loops an error-flagged frame back to every socket whose CAN_RAW_ERR_FILTER matches: none
+  // seen means SocketCanBus did not subscribe to error frames (or did not count them).
+  ASSERT_GT(bus.error_state().error_frames, 0u)
+      << "an injected error frame did not reach SocketCanBus (CAN_RAW_ERR_FILTER not set?)";
   EXPECT_EQ(bus.bus_state(), BusState::kErrorPassive);
   EXPECT_EQ(bus.tx_error_count(), 136);
   EXPECT_EQ(bus.rx_error_count(), 3);
@@ -125,16 +127,15 @@ TEST(SocketCanBusState, ErrorFramesCanBePassedThroughOrIgnored) {
   EXPECT_EQ(ignoring.bus_state(), BusState::kErrorActive);
 }
 
-// Needs root and iproute2 (both present in the guest). Creates its own interface so the
-// others are not disturbed.
+// Needs root and iproute2 (both present in the guest; elsewhere without them it skips). Creates
+// its own interface so the others are not disturbed.
 class SocketCanInterfaceDown : public ::testing::Test {
  protected:
   static constexpr const char* kIface = "vcan8";
   void SetUp() override {
     SocketCanBus probe;
     FJ_OPEN_OR_SKIP(probe, SocketCanOptions{});
-    if (std::system("ip link add dev vcan8 type vcan 2>/dev/null && ip link set up vcan8") != 0)
-      GTEST_SKIP() << "cannot create a vcan interface here (needs root and iproute2)";
+    FJ_CREATE_VCAN_OR_SKIP("ip link add dev vcan8 type vcan 2>/dev/null && ip link set up vcan8");
     created_ = true;
   }
   void TearDown() override {

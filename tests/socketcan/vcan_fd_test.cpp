@@ -36,12 +36,21 @@ int iface_mtu(const std::string& iface) {
   return r == 0 ? ifr.ifr_mtu : -1;
 }
 
-#define FJ_FD_OR_SKIP()                                                                     \
-  do {                                                                                      \
-    const int mtu_ = iface_mtu(can_iface());                                                \
-    if (mtu_ != static_cast<int>(CANFD_MTU))                                                \
-      GTEST_SKIP() << can_iface() << " does not carry CAN FD (MTU " << mtu_                 \
+// The test interface must carry CAN FD (MTU 72, as the guest and with-vcan set it up). Skips
+// where the interface cannot exist here, or where a host's own interface is classic; fails where
+// the project set it up (the guest) or its MTU cannot be read although CAN is here.
+#define FJ_FD_OR_SKIP()                                                                       \
+  do {                                                                                        \
+    const int mtu_ = iface_mtu(can_iface());                                                  \
+    if (mtu_ != static_cast<int>(CANFD_MTU)) {                                                \
+      const std::string why_ = ::fj::test::can_unavailable(can_iface());                      \
+      if (!why_.empty()) GTEST_SKIP() << why_ << " -- run via toolchain/with-vcan";           \
+      if (mtu_ < 0 || ::fj::test::in_project_guest())                                         \
+        FAIL() << can_iface() << " has MTU " << mtu_ << ", want " << CANFD_MTU                \
+               << " (toolchain/guest-init and with-vcan create it so)";                       \
+      GTEST_SKIP() << can_iface() << " on this host does not carry CAN FD (MTU " << mtu_      \
                    << "; ip link set " << can_iface() << " mtu 72, as toolchain/with-vcan does)"; \
+    }                                                                                         \
   } while (0)
 
 CanFrame fd_frame(std::uint32_t id, std::uint8_t len, bool brs) {
@@ -104,13 +113,12 @@ TEST(SocketCanFd, AnFdFrameIsNotSendableOnAClassicSocket) {
 }
 
 // open() refuses CAN FD on an interface whose MTU is classic, naming the command that fixes it.
-// Needs a second interface left at the classic MTU: created here where that is allowed (root, as
-// in the guest), else SKIPPED.
+// Needs a second interface left at the classic MTU: created here (root, as in the guest); skipped
+// only where this machine cannot create one.
 TEST(SocketCanFd, OpenRefusesFdOnAClassicInterfaceAndSaysHowToFixIt) {
   const char* iface = "vcanfj9";
-  if (std::system("ip link add dev vcanfj9 type vcan 2>/dev/null && ip link set vcanfj9 mtu 16 &&"
-                  " ip link set up vcanfj9") != 0)
-    GTEST_SKIP() << "cannot create a classic vcan here (needs root and the vcan module)";
+  FJ_CREATE_VCAN_OR_SKIP("ip link add dev vcanfj9 type vcan 2>/dev/null && ip link set vcanfj9 mtu 16 &&"
+                         " ip link set up vcanfj9");
   SocketCanOptions o;
   o.fd_frames = true;
   SocketCanBus bus;

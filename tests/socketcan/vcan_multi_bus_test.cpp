@@ -29,13 +29,9 @@ std::string second_iface() {
   return env != nullptr && env[0] != '\0' ? env : "vcan1";
 }
 
-#define FJ_OPEN_SECOND_OR_SKIP(bus)                                                          \
-  do {                                                                                       \
-    const auto st_ = (bus).open(second_iface().c_str(), SocketCanOptions{});                 \
-    if (!st_.ok())                                                                           \
-      GTEST_SKIP() << "cannot open " << second_iface() << ": " << st_.what()                 \
-                   << " -- run via toolchain/with-vcan --iface vcan0 --iface vcan1";         \
-  } while (0)
+// The second interface, as FJ_OPEN_OR_SKIP opens the first (ctest brings up both:
+// with-vcan --iface vcan0 --iface vcan1).
+#define FJ_OPEN_SECOND_OR_SKIP(bus) FJ_OPEN_IFACE_OR_SKIP(bus, second_iface(), SocketCanOptions{})
 
 TEST(SocketCanMultiBus, EachDrivesFramesLeaveOnItsInterfaceAndBothInterfacesAreHeard) {
   SocketCanBus fw0, fw1, peer0, peer1;

@@ -5,12 +5,26 @@ candump_decode_test.py and stream_test.py, tests/hil/cia402_candump_test.py).
 boot of its tier: guest_batch.sh, hil_runs.sh); --phase check only checks what is there, on the
 host; --phase all does both. A capture that cannot run here (exit 77) leaves a `skipped` file
 with its reason, and the check phase then reports SKIPPED with that reason, so the verdict is
-the same whichever phase sees it.
+the same whichever phase sees it. Under CI=true, where toolchain/setup.sh has installed every
+package, nothing may skip: either verdict is then a failure (exit 1).
 """
 import os
 import sys
 
 SKIP = 77
+
+
+def in_ci():
+    return os.environ.get("CI") == "true"
+
+
+def skip_status(reason):
+    """Prints REASON as a skip and returns SKIP; under CI=true prints it as a failure, returns 1."""
+    if in_ci():
+        print(f"FAIL (CI=true: nothing may skip): {reason.removeprefix('SKIPPED: ')}")
+        return 1
+    print(reason)
+    return SKIP
 
 
 def add_phase_argument(parser):
@@ -28,11 +42,11 @@ def capture_phase(phase, workdir, stale, capture, proof, captured_message, missi
             if os.path.exists(p):
                 os.remove(p)
         status, output, failure = capture()
-        sys.stdout.write(output)
         if status == SKIP:
             with open(skipped, "w") as f:
                 f.write(output)
-            return SKIP
+            return skip_status(output.strip())
+        sys.stdout.write(output)
         if status != 0:
             print(f"FAIL: {failure or f'capture exit {status}'}")
             return 1
@@ -40,8 +54,7 @@ def capture_phase(phase, workdir, stale, capture, proof, captured_message, missi
             print(captured_message)
             return 0
     if os.path.exists(skipped):
-        print(open(skipped).read().strip())
-        return SKIP
+        return skip_status(open(skipped).read().strip())
     if not os.path.exists(proof):
         print(f"FAIL: no capture in {workdir} (run --phase capture first{missing_hint})")
         return 1
@@ -49,12 +62,16 @@ def capture_phase(phase, workdir, stale, capture, proof, captured_message, missi
 
 
 def canmatrix_missing():
-    """None when python3-can and python3-canmatrix import; else the SKIPPED line to print."""
+    """None when python3-can and python3-canmatrix import; else the SKIPPED line to print (the
+    caller then exits 77). Under CI=true a missing package is a failure: prints why, exits 1."""
     import logging
     logging.getLogger("canmatrix").setLevel(logging.ERROR)  # its import-time format warnings
     try:
         import can  # noqa: F401
         import canmatrix  # noqa: F401
     except ImportError as e:
-        return f"SKIPPED: {e}; install python3-can and python3-canmatrix and use /usr/bin/python3"
+        why = f"SKIPPED: {e}; install python3-can and python3-canmatrix and use /usr/bin/python3"
+        if in_ci():
+            sys.exit(skip_status(why))
+        return why
     return None

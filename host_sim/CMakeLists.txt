@@ -80,6 +80,13 @@ if(TARGET fj_socketcan)
   add_library(fj_hil STATIC src/hil/realtime_clock.cpp src/hil/stop_signal.cpp src/hil/candump_log.cpp
                      src/hil/lockstep.cpp)
   target_link_libraries(fj_hil PUBLIC fj_sim fj_socketcan PRIVATE fj_warnings)
+  # The HIL tools run every law of fj-sim on the arms fj-sim runs: the hand-written ones and the
+  # serial chains of FJ_SERIAL_CHAIN_DOFS (hil/scenario_controller.hpp reads the mask).
+  set(fj_hil_chain_mask 0)
+  foreach(n ${FJ_SERIAL_CHAIN_DOFS})
+    math(EXPR fj_hil_chain_mask "${fj_hil_chain_mask} | (1 << ${n})")
+  endforeach()
+  target_compile_definitions(fj_hil PUBLIC FJ_HIL_CHAIN_DOFS_MASK=${fj_hil_chain_mask})
   add_executable(fj-controller src/fj_controller_main.cpp)
   target_link_libraries(fj-controller PRIVATE fj_hil CLI11::CLI11 fj_warnings)
   add_executable(fj-plant src/fj_plant_main.cpp)

@@ -1,5 +1,5 @@
 // fj-controller: the firmware loop on Linux, on a SocketCAN interface, at a fixed rate.
-//   fj-controller --iface vcan0 [--rate-hz 1000] --scenario NAME [--duration S] [--out DIR]
+//   fj-controller --iface vcan0[,vcan1,...] [--rate-hz 1000] --scenario NAME [--duration S] [--out DIR]
 //                 [--no-rt] [--priority P] [--auto-recover S] [--boot-timeout S]
 //                 [--max-missed-ticks N] [--mode realtime|lockstep] [--lockstep-timeout S]
 // The controller comes from the scenario, the loop options and bus layout from
@@ -16,6 +16,7 @@
 // to every drive, files written, exit 0. Exit 1: the interface cannot be opened; 2: bad options
 // or scenario; 3 (lockstep): the plant stopped answering, or the lockstep protocol broke.
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -25,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "fj/hal/multi_can_bus.hpp"
 #include "fj/hal/socketcan/socket_can_bus.hpp"
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/any_drive_bus.hpp"
@@ -78,8 +80,10 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
   if (lockstep)
     if (const std::string why = check_lockstep_layout(cfg.loop.bus, cfg.rig.drive_protocol); !why.empty())
       throw fj::sim::ScenarioError(why);
-  if (const std::string why = check_one_interface(sc.name, cfg.bus_count); !why.empty())
+  const std::vector<std::string> ifaces = split_interfaces(o.iface);
+  if (const std::string why = check_interfaces(sc.name, cfg.bus_count, ifaces); !why.empty())
     throw fj::sim::ScenarioError(why);
+  const std::size_t buses = cfg.bus_count;
   const std::int64_t period_ns = static_cast<std::int64_t>(cfg.period_us) * 1000;
   const auto duration_ticks = static_cast<fj::Tick>(std::llround(sc.duration_s / sc.period_s));
   const auto boot_ticks = static_cast<fj::Tick>(std::llround(o.boot_timeout_s / sc.period_s));
@@ -95,12 +99,37 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
   so.tick_period_ns = static_cast<std::uint32_t>(period_ns);
   so.tick_origin_ns = origin_ns;
   so.fd_frames = cfg.rig.link_encoders[0].can_fd;  // hardware.link_encoder_frames: can_fd
-  fj::hal::SocketCanBus socket;
-  if (const auto st = socket.open(o.iface.c_str(), so); !st.ok()) throw IfaceError(st.what());
-  LockstepCanBus stepped(socket);
-  fj::hal::CanBus& bus = lockstep ? static_cast<fj::hal::CanBus&>(stepped) : socket;
+  // One socket per bus (hardware.bus_of_joint), composed as fj-sim's firmware path composes its
+  // SimCanBuses: one hal::MultiCanBus that routes each drive's frames to its bus.
+  constexpr std::size_t kMaxBuses = fj::sim::hardware_defaults::kMaxBuses;
+  std::array<fj::hal::SocketCanBus, kMaxBuses> sockets;
+  std::array<std::optional<LockstepCanBus>, kMaxBuses> stepped_buses;
+  std::array<fj::hal::CanBus*, kMaxBuses> loop_buses{};
+  for (std::size_t b = 0; b < buses; ++b) {
+    if (const auto st = sockets[b].open(ifaces[b].c_str(), so); !st.ok()) throw IfaceError(st.what());
+    stepped_buses[b].emplace(sockets[b]);
+    loop_buses[b] = lockstep ? static_cast<fj::hal::CanBus*>(&*stepped_buses[b]) : &sockets[b];
+  }
+  LockstepCanBus& stepped = *stepped_buses[0];  // bus 0: its SYNC is the clock
+  fj::hal::MultiCanBus<kMaxBuses> bus(loop_buses);
 
   auto drives = fj::sim::AnyDriveBus<N>::for_rig(cfg.rig);
+  fj::hal::route_drives(bus, drives, cfg.bus_of_joint);
+  if (const fj::ConfigStatus st = bus.config_status(); !st.ok())
+    throw fj::sim::ScenarioError(sc.name + ": hardware." + st.field + ": " + describe(st.error));
+  // Every other bus: its SYNC(k) ends period k's frames there (the tick was set by bus 0's).
+  auto sync_other_buses = [&](int wait_ms) -> WaitResult {
+    for (std::size_t b = 1; b < buses; ++b) {
+      const WaitResult w = stepped_buses[b]->wait_for_sync(wait_ms);
+      if (w != WaitResult::kMarker) return w;
+      if (stepped_buses[b]->tick() != stepped.tick()) return WaitResult::kBadMarker;
+    }
+    return WaitResult::kMarker;
+  };
+  // The tick's frames and REPORT on every bus, bus 0 last (the plant reads bus 0's first).
+  auto report_all = [&](fj::LoopState state, ReportKind kind) {
+    for (std::size_t b = buses; b-- > 0;) (void)stepped_buses[b]->send_report(state, kind);
+  };
   fj::FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, bus);
   // A streamed reference comes over the bus: the waypoint frames of the scenario's planner.
   std::optional<fj::WaypointAssembler<double, Controller::N>> waypoints;
@@ -146,6 +175,7 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
       (void)stepped.send_report(fj::LoopState::kBoot, ReportKind::kReady);
       w = stepped.wait_for_sync(100);
     }
+    if (w == WaitResult::kMarker) w = sync_other_buses(timeout_ms);
     if (w == WaitResult::kStopped) interrupted = true;
     else if (w != WaitResult::kMarker)
       lockstep_error = std::string("no SYNC(0) from fj-plant within --startup-timeout: ") + hil::describe(w);
@@ -155,7 +185,8 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
     fj::Tick now = k;
     if (lockstep) {
       if (k > 0) {
-        const WaitResult w = stepped.wait_for_sync(timeout_ms);
+        WaitResult w = stepped.wait_for_sync(timeout_ms);
+        if (w == WaitResult::kMarker) w = sync_other_buses(timeout_ms);
         if (w == WaitResult::kStopped) {
           interrupted = true;
           break;
@@ -234,7 +265,7 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
     // A crash as the plant sees it: no report, no parting frames, no files (hil_dead_controller).
     if (o.crash_after_ticks >= 0 && now >= static_cast<fj::Tick>(o.crash_after_ticks)) std::_Exit(9);
     const bool last = diverged || now + 1 >= end_tick || (o.exit_on_stop && stopped);
-    if (lockstep && !last) (void)stepped.send_report(state);
+    if (lockstep && !last) report_all(state, ReportKind::kTickDone);
     if (last) break;
     k = now + 1;
   }
@@ -242,21 +273,25 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
 
   // Leave the drives safe: zero torque, then idle (CiA 402: disable voltage with zero torque,
   // applied at a SYNC), twice: a lost frame is not fatal; after the last tick's commands.
-  if (lockstep) (void)stepped.flush();
+  // Each drive's frames on its own bus; the CiA 402 SYNC on every bus.
+  if (lockstep)
+    for (std::size_t b = 0; b < buses; ++b) (void)stepped_buses[b]->flush();
   namespace co = fj::protocol::cia402;
   for (int rep = 0; rep < 2; ++rep) {
     for (std::size_t j = 0; j < N; ++j) {
       const std::uint8_t node = cfg.loop.bus.drive_node_ids[j];
+      fj::hal::SocketCanBus& own = sockets[cfg.bus_of_joint[j]];
       if (cfg.rig.drive_protocol == fj::sim::DriveProtocol::kCia402) {
-        (void)socket.send(co::encode_rpdo1(node, {co::kControlwordDisableVoltage, 0}));
+        (void)own.send(co::encode_rpdo1(node, {co::kControlwordDisableVoltage, 0}));
         continue;
       }
-      if (const auto f = fj::protocol::odrive::encode_set_input_torque(node, 0.0f)) (void)socket.send(*f);
-      (void)socket.send(fj::protocol::odrive::encode_set_axis_state(node, fj::protocol::odrive::AxisState::kIdle));
+      if (const auto f = fj::protocol::odrive::encode_set_input_torque(node, 0.0f)) (void)own.send(*f);
+      (void)own.send(fj::protocol::odrive::encode_set_axis_state(node, fj::protocol::odrive::AxisState::kIdle));
     }
-    if (cfg.rig.drive_protocol == fj::sim::DriveProtocol::kCia402) (void)socket.send(*co::encode_sync());
+    if (cfg.rig.drive_protocol == fj::sim::DriveProtocol::kCia402)
+      for (std::size_t b = 0; b < buses; ++b) (void)sockets[b].send(*co::encode_sync());
   }
-  if (lockstep) (void)stepped.send_report(loop.state(), ReportKind::kBye);
+  if (lockstep) report_all(loop.state(), ReportKind::kBye);
 
   std::filesystem::create_directories(o.out_dir);
   fj::sim::write_trace_csv(trace.table(), o.out_dir + "/trace.csv");
@@ -272,18 +307,36 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
     lj["overruns"] = overrun_events;
     lj["skipped_periods"] = skipped_periods;
   } else {
-    lj["sync_counter_jumps"] = stepped.sync_counter_jumps();
-    lj["lockstep_ring_overruns"] = stepped.ring_overruns();
-    lj["lockstep_deferred_send_failures"] = stepped.deferred_send_failures();
+    std::uint64_t jumps = 0, ring_overruns = 0, deferred = 0;
+    for (std::size_t b = 0; b < buses; ++b) {
+      jumps += stepped_buses[b]->sync_counter_jumps();
+      ring_overruns += stepped_buses[b]->ring_overruns();
+      deferred += stepped_buses[b]->deferred_send_failures();
+    }
+    lj["sync_counter_jumps"] = jumps;
+    lj["lockstep_ring_overruns"] = ring_overruns;
+    lj["lockstep_deferred_send_failures"] = deferred;
     lj["lockstep_error"] = lockstep_error;
   }
   lj["execution_time"] = exec_time.summary_us();
-  lj["frames_dropped"] = socket.rx_overrun_count();
-  lj["socket_frames_sent"] = socket.stats().frames_sent;
-  lj["socket_frames_received"] = socket.stats().frames_received;
-  lj["socket_send_busy"] = socket.stats().send_busy;
-  lj["socket_send_errors"] = socket.stats().send_errors;
-  lj["socket_receive_errors"] = socket.stats().receive_errors;
+  // Over every bus's socket.
+  std::uint64_t dropped = 0, sent = 0, received = 0, busy = 0, send_errors = 0, receive_errors = 0;
+  for (std::size_t b = 0; b < buses; ++b) {
+    dropped += sockets[b].rx_overrun_count();
+    sent += sockets[b].stats().frames_sent;
+    received += sockets[b].stats().frames_received;
+    busy += sockets[b].stats().send_busy;
+    send_errors += sockets[b].stats().send_errors;
+    receive_errors += sockets[b].stats().receive_errors;
+  }
+  lj["buses"] = buses;
+  lj["misrouted_frames"] = bus.misrouted_frames();
+  lj["frames_dropped"] = dropped;
+  lj["socket_frames_sent"] = sent;
+  lj["socket_frames_received"] = received;
+  lj["socket_send_busy"] = busy;
+  lj["socket_send_errors"] = send_errors;
+  lj["socket_receive_errors"] = receive_errors;
   lj["run_start_tick"] = have_run ? first_run : 0;
   lj["faults"] = fault_log;
   lj["faults_seen"] = faults_seen;
@@ -310,7 +363,9 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
 int main(int argc, char** argv) {
   CLI::App app{"fj-controller: the firmware loop on a SocketCAN interface at a fixed rate"};
   ControllerCli o;
-  app.add_option("--iface", o.iface, "CAN interface (vcan0, can0)");
+  app.add_option("--iface", o.iface,
+                 "CAN interface (vcan0, can0); several buses (hardware.bus_of_joint): one per bus, "
+                 "comma-separated, in bus order (vcan0,vcan1,vcan2,vcan3)");
   app.add_option("--rate-hz", o.rate_hz, "loop rate [Hz] (default: the scenario's 1/period_s)")
       ->check(CLI::PositiveNumber);
   app.add_option("--scenario", o.scenario, "scenario name or file")->required();

@@ -25,6 +25,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -54,7 +55,7 @@ struct HilCli {
   double duration_s = 0;
   std::string out_dir;
   std::string mode = "lockstep";
-  std::string iface = "vcan0";
+  std::string iface;  // empty: vcan0, or vcan0..vcan<B-1> for a scenario on B buses
   double interrupt_after_s = 0;
   long interrupt_after_ticks = 0;
   double startup_timeout_s = 60;
@@ -174,8 +175,16 @@ int run(const HilCli& o) {
   const std::string out = fs::absolute(o.out_dir).string();
   fs::create_directories(out);
   const bool lockstep = o.mode == "lockstep";
+  // One interface per bus of hardware.bus_of_joint (bus 0 first: the one fj-hil watches).
+  std::string iface = o.iface;
+  if (iface.empty()) {
+    double last_bus = 0;
+    for (const double b : sc.hardware.bus_of_joint) last_bus = std::max(last_bus, b);
+    for (int b = 0; b <= static_cast<int>(last_bus); ++b) iface += (b ? ",vcan" : "vcan") + std::to_string(b);
+  }
+  const std::string watch_iface = fj::sim::hil::split_interfaces(iface).front();
 
-  std::vector<std::string> common = {"--iface", o.iface, "--scenario", scenario_path, "--mode", o.mode};
+  std::vector<std::string> common = {"--iface", iface, "--scenario", scenario_path, "--mode", o.mode};
   if (o.no_rt) common.push_back("--no-rt");
   auto with = [&](std::vector<std::string> v, std::initializer_list<std::string> more) {
     v.insert(v.end(), more);
@@ -200,7 +209,7 @@ int run(const HilCli& o) {
   fj::hal::SocketCanBus watch;
   fj::hal::SocketCanOptions watch_options;
   watch_options.fd_frames = sc.hardware.link_encoder_frames == "can_fd";  // sees them too
-  if (const auto st = watch.open(o.iface.c_str(), watch_options); !st.ok()) throw std::runtime_error(st.what());
+  if (const auto st = watch.open(watch_iface.c_str(), watch_options); !st.ok()) throw std::runtime_error(st.what());
   fj::hal::CanFrame f;
   if (lockstep) {
     ctl = spawn((bin / "fj-controller").string(), ctl_args, out + "/controller.log");
@@ -297,7 +306,7 @@ int run(const HilCli& o) {
     if (error.empty()) error = e.what();
   }
   s["path"] = lockstep ? "hil-lockstep" : "hil-realtime";
-  s["hil"] = {{"mode", o.mode}, {"iface", o.iface}, {"controller_exit", ctl.exit_code()},
+  s["hil"] = {{"mode", o.mode}, {"iface", iface}, {"controller_exit", ctl.exit_code()},
               {"plant_exit", plant.exit_code()}, {"interrupt_sent", interrupted}};
   s["hil_error"] = error;
   s["wall_time_s"] = wall_s;
@@ -321,7 +330,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", o.out_dir, "output directory (created)")->required();
   app.add_option("--mode", o.mode, "lockstep: the plant clocks the controller, deterministic; realtime: both paced by the wall clock")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--interface,--iface", o.iface, "CAN interface (vcan0, can0)");
+  app.add_option("--interface,--iface", o.iface,
+                 "CAN interface (vcan0, can0), or one per bus of hardware.bus_of_joint, comma-separated "
+                 "(default: vcan0, or vcan0,vcan1,... for a scenario on several buses)");
   app.add_option("--interrupt-after", o.interrupt_after_s, "SIGINT to fj-controller after this many seconds (wall)")
       ->check(CLI::PositiveNumber);
   app.add_option("--interrupt-after-ticks", o.interrupt_after_ticks,

@@ -31,10 +31,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <nlohmann/json.hpp>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "fj/hal/socketcan/socket_can_bus.hpp"
 #include "fj/sim/builders.hpp"
@@ -44,6 +46,7 @@
 #include "fj/sim/waypoint_sender.hpp"
 #include "fj/sim/hil/lockstep.hpp"
 #include "fj/sim/hil/realtime_clock.hpp"
+#include "fj/sim/hil/scenario_controller.hpp"
 #include "fj/sim/hil/sample_stats.hpp"
 #include "fj/sim/hil/stop_signal.hpp"
 #include "fj/sim/runner.hpp"
@@ -90,11 +93,17 @@ struct PlantSide {
   static constexpr int kN = Model::kDof;
   static constexpr std::size_t N = static_cast<std::size_t>(kN);
 
-  PlantSide(const fj::sim::Scenario& sc, const fj::sim::FirmwarePathConfig<N>& cfg, std::size_t max_rows)
-      : sim(cfg.bus),
-        bridge(sim.attach("bridge")),  // before the rig publishes; fj-sim's "firmware" endpoint
-        rig(sim, fj::sim::Plant<Model>(fj::sim::build_model<Model>(sc.model), fj::sim::build_plant_options<kN>(sc.plant)),
+  // The buses as fj-sim's firmware path builds them (FirmwarePath): one SimCanBus per bus of
+  // hardware.bus_of_joint, bus i seeded seed + i; on each, the bridge (fj-sim's "firmware"
+  // endpoint) attached first, then the rig's nodes, then the injector on joint 0's bus, then
+  // the planner on the planner's bus.
+  PlantSide(const fj::sim::Scenario& sc, const fj::sim::FirmwarePathConfig<N>& cfg, const Model& truth,
+            std::size_t max_rows)
+      : sims(make_sims(cfg)),
+        bridges(attach_bridges(sims)),  // before the rig publishes; fj-sim's "firmware" endpoints
+        rig(buses_of_joints(sims, cfg), fj::sim::Plant<Model>(truth, fj::sim::build_plant_options<kN>(sc.plant)),
             fj::sim::build_initial_state<kN>(sc.initial), cfg.rig),
+        sim(*sims.at(cfg.bus_of_joint[0])),
         injector(sim.attach("injector")),  // after the rig, as in fj-sim's firmware path
         faults(sc.faults, sc.period_s) {
     if (const auto& st = rig.config_status(); !st.ok())
@@ -107,8 +116,9 @@ struct PlantSide {
       fj::StreamOptions<double> so;
       so.sample_period_s = sc.trajectory.stream_period_s;
       so.lookahead_samples = sc.trajectory.stream_lookahead_samples;
-      fj::sim::SimCanEndpoint& planner = sim.attach("planner");
-      sim.set_receive_enabled(planner, false);
+      fj::sim::SimCanBus& planner_bus = *sims.at(cfg.planner_bus);
+      fj::sim::SimCanEndpoint& planner = planner_bus.attach("planner");
+      planner_bus.set_receive_enabled(planner, false);
       stream.emplace(fj::sim::build_trajectory<double, kN>(sc.trajectory), so);
       stream->to_bus(planner, cfg.loop.bus.waypoint_node_id);
     }
@@ -120,17 +130,44 @@ struct PlantSide {
     tr.data.reserve(max_rows * tr.columns.size());
   }
 
-  // Socket -> simulated bus, at the rig's current time.
-  void into_sim(fj::hal::CanFrame f) {
+  static std::vector<std::unique_ptr<fj::sim::SimCanBus>> make_sims(const fj::sim::FirmwarePathConfig<N>& c) {
+    std::vector<std::unique_ptr<fj::sim::SimCanBus>> b;
+    for (std::size_t i = 0; i < c.bus_count; ++i) {
+      fj::sim::SimCanBusOptions o = c.bus;
+      o.seed += i;  // as FirmwarePath::make_buses
+      b.push_back(std::make_unique<fj::sim::SimCanBus>(o));
+    }
+    return b;
+  }
+  static std::vector<fj::sim::SimCanEndpoint*> attach_bridges(const std::vector<std::unique_ptr<fj::sim::SimCanBus>>& b) {
+    std::vector<fj::sim::SimCanEndpoint*> e;
+    for (const auto& bus : b) e.push_back(&bus->attach("bridge"));
+    return e;
+  }
+  static std::array<fj::sim::SimCanBus*, N> buses_of_joints(const std::vector<std::unique_ptr<fj::sim::SimCanBus>>& b,
+                                                             const fj::sim::FirmwarePathConfig<N>& c) {
+    std::array<fj::sim::SimCanBus*, N> a{};
+    for (std::size_t j = 0; j < N; ++j) a[j] = b.at(c.bus_of_joint[j]).get();
+    return a;
+  }
+  std::size_t bus_count() const { return sims.size(); }
+  std::uint64_t frames_dropped() const {
+    std::uint64_t d = 0;
+    for (const auto& b : sims) d += b->totals().frames_dropped;
+    return d;
+  }
+
+  // Socket of bus `b` -> simulated bus b, at the rig's current time.
+  void into_sim(std::size_t b, fj::hal::CanFrame f) {
     ++from_can;
     f.timestamp_ticks = 0;
-    if (bridge.send(f) != fj::hal::IoResult::kOk) ++into_sim_busy;
+    if (bridges[b]->send(f) != fj::hal::IoResult::kOk) ++into_sim_busy;
   }
   // Simulated nodes -> socket (every frame delivered to the bridge so far), then `marker` if
   // given, kBatchFrames per sendmmsg() (one system call a period instead of one a frame). A
   // frame the kernel refuses is lost with the rest of its batch, all counted as busy or as
   // errors by the refusal's errno (on vcan the queue never fills). true: the marker went out.
-  bool to_socket(fj::hal::SocketCanBus& sock, const fj::hal::CanFrame* marker = nullptr) {
+  bool to_socket(std::size_t b, fj::hal::SocketCanBus& sock, const fj::hal::CanFrame* marker = nullptr) {
     std::array<fj::hal::CanFrame, fj::hal::SocketCanBus::kBatchFrames> out;
     std::size_t n = 0;
     bool marker_sent = marker == nullptr;
@@ -146,7 +183,7 @@ struct PlantSide {
       n = 0;
     };
     fj::hal::CanFrame f;
-    while (bridge.receive(f) == fj::hal::IoResult::kOk) {
+    while (bridges[b]->receive(f) == fj::hal::IoResult::kOk) {
       f.timestamp_ticks = 0;
       if (!fj::hal::is_well_formed(f) || f.is_error()) {  // the socket would refuse it: count it
         ++to_can_error;                                    // here, not stop the batch with it
@@ -191,9 +228,10 @@ struct PlantSide {
     faults.apply(run_tick, rig, sim, injector, malformed_node);
   }
 
-  fj::sim::SimCanBus sim;
-  fj::sim::SimCanEndpoint& bridge;
+  std::vector<std::unique_ptr<fj::sim::SimCanBus>> sims;
+  std::vector<fj::sim::SimCanEndpoint*> bridges;
   fj::sim::HardwareRig<Model> rig;
+  fj::sim::SimCanBus& sim;  // joint 0's bus, where faults are injected (FirmwarePath::bus())
   fj::sim::SimCanEndpoint& injector;
   fj::sim::FaultSchedule faults;
   std::optional<fj::sim::WaypointSender<kN>> stream;
@@ -231,7 +269,7 @@ struct LoopResult {
 // Real time: one period per wake of clock_nanosleep; frames bridged both ways each wake.
 template <class Model>
 LoopResult run_realtime(const PlantCli& o, const fj::sim::Scenario& sc, std::uint64_t period_us, std::uint8_t node0,
-                        PlantSide<Model>& p, fj::hal::SocketCanBus& sock, SampleStats& period_error) {
+                        PlantSide<Model>& p, std::span<fj::hal::SocketCanBus> socks, SampleStats& period_error) {
   constexpr std::size_t N = PlantSide<Model>::N;
   LoopResult r;
   const std::int64_t period_ns = static_cast<std::int64_t>(period_us) * 1000;
@@ -253,14 +291,15 @@ LoopResult run_realtime(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
       r.skipped_periods += static_cast<std::uint64_t>(now - k);
     }
     if (p.released) p.stream_until(run_tick, sc.period_s);
-    // CAN -> simulated bus (ready now, delivered during this advance).
-    while (sock.receive(f) == fj::hal::IoResult::kOk) p.into_sim(f);
+    // CAN -> simulated buses (ready now, delivered during this advance).
+    for (std::size_t b = 0; b < socks.size(); ++b)
+      while (socks[b].receive(f) == fj::hal::IoResult::kOk) p.into_sim(b, f);
     if (p.released) p.apply_faults(run_tick++, node0);
     // One period per wake, also after an overrun: the plant's time then lags the wall clock
     // (counted in skipped_periods) instead of integrating a long step on a stale torque - the
     // physics stays consistent with what the controller commanded.
     p.rig.advance(period_us);
-    p.to_socket(sock);
+    for (std::size_t b = 0; b < socks.size(); ++b) p.to_socket(b, socks[b]);
     if (!p.released) {
       bool armed = true, torque = false;
       for (std::size_t j = 0; j < N; ++j) {
@@ -278,7 +317,8 @@ LoopResult run_realtime(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
   }
   // Stopped: the frames still queued (the controller's parting zero torque and idle) go in, and
   // the drives act on them, so the summary counts every frame and shows the state they were left in.
-  while (sock.receive(f) == fj::hal::IoResult::kOk) p.into_sim(f);
+  for (std::size_t b = 0; b < socks.size(); ++b)
+    while (socks[b].receive(f) == fj::hal::IoResult::kOk) p.into_sim(b, f);
   for (int i = 0; i < 20; ++i) p.rig.advance(period_us);
   return r;
 }
@@ -287,7 +327,8 @@ LoopResult run_realtime(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
 // the controller's report of tick k (its commands go onto the simulated bus), faults, advance.
 template <class Model>
 LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uint64_t period_us, std::uint8_t node0,
-                        PlantSide<Model>& p, fj::hal::SocketCanBus& sock, std::size_t max_ticks) {
+                        PlantSide<Model>& p, std::span<fj::hal::SocketCanBus> socks, std::size_t max_ticks) {
+  fj::hal::SocketCanBus& sock = socks[0];  // bus 0: the clock (SYNC), READY and the reports that count
   LoopResult r;
   const int timeout_ms = static_cast<int>(std::llround(o.lockstep_timeout_s * 1000));
   const int startup_ms = static_cast<int>(std::llround(o.startup_timeout_s * 1000));
@@ -307,15 +348,18 @@ LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
       return r;
     }
   }
-  auto into_sim = [&](const fj::hal::CanFrame& f) { p.into_sim(f); };
+  auto into_sim = [&](const fj::hal::CanFrame& f) { p.into_sim(0, f); };
   std::int64_t release_tick = 0;
   p.stream_first();
   for (std::uint64_t k = 0; k < max_ticks; ++k) {
     if (p.released) p.stream_until(static_cast<std::int64_t>(k) - release_tick, sc.period_s);
     const fj::hal::CanFrame sync = encode_sync(k);
-    if (!p.to_socket(sock, &sync)) {
-      r.lockstep_error = "SYNC(" + std::to_string(k) + ") could not be sent";
-      return r;
+    // Every other bus's frames end with SYNC(k) too (a marker there); bus 0's, the clock, last.
+    for (std::size_t b = socks.size(); b-- > 0;) {
+      if (!p.to_socket(b, socks[b], &sync)) {
+        r.lockstep_error = "SYNC(" + std::to_string(k) + ") could not be sent on bus " + std::to_string(b);
+        return r;
+      }
     }
     std::optional<Report> rep;
     for (;;) {
@@ -338,6 +382,19 @@ LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
       r.lockstep_error = "report for tick " + std::to_string(rep->tick) + " while at tick " + std::to_string(k);
       return r;
     }
+    // Every other bus: the tick's commands there, up to the same report.
+    for (std::size_t b = 1; b < socks.size(); ++b) {
+      auto into_bus = [&](const fj::hal::CanFrame& f) { p.into_sim(b, f); };
+      fj::hal::CanFrame mb;
+      const WaitResult w = read_until(socks[b], kReportId, timeout_ms, mb, into_bus);
+      if (w == WaitResult::kStopped) return r;
+      const auto rb = w == WaitResult::kMarker ? decode_report(mb) : std::nullopt;
+      if (!rb || rb->tick != rep->tick || rb->kind != rep->kind) {
+        r.lockstep_error = "tick " + std::to_string(k) + ": bus " + std::to_string(b) + ": " +
+                           (w != WaitResult::kMarker ? std::string(hil::describe(w)) : std::string("a report unlike bus 0's"));
+        return r;
+      }
+    }
     r.ticks = k + 1;
     // A crash as the controller sees it: no further SYNC (hil_dead_plant).
     if (o.crash_after_ticks >= 0 && k >= static_cast<std::uint64_t>(o.crash_after_ticks)) std::_Exit(9);
@@ -353,7 +410,7 @@ LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
     if (rep->kind == ReportKind::kBye) {
       // Counted as fj-sim counts its run; then the drives act on the parting frames (zero
       // torque, idle) within a few periods.
-      r.frames_dropped_in_run = p.sim.totals().frames_dropped;
+      r.frames_dropped_in_run = p.frames_dropped();
       for (int i = 0; i < 20; ++i) p.rig.advance(period_us);
       r.controller_said_bye = true;
       return r;
@@ -364,7 +421,7 @@ LoopResult run_lockstep(const PlantCli& o, const fj::sim::Scenario& sc, std::uin
 }
 
 template <class Model>
-int run(const PlantCli& o, const fj::sim::Scenario& sc_in) {
+int run(const PlantCli& o, const fj::sim::Scenario& sc_in, const Model& truth) {
   constexpr std::size_t N = PlantSide<Model>::N;
   fj::sim::Scenario sc = sc_in;
   sc.faults = faults_from(o, sc.faults);
@@ -382,15 +439,18 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in) {
   // Preallocated: truth trace and timing samples for the whole run (or 10 min without --duration).
   const double horizon_s = o.duration_s > 0 ? o.duration_s : 600.0;
   const auto max_ticks = static_cast<std::size_t>(horizon_s / sc.period_s) + 16;
-  PlantSide<Model> p(sc, cfg, max_ticks);
+  PlantSide<Model> p(sc, cfg, truth, max_ticks);
   SampleStats period_error(max_ticks);
 
-  if (const std::string why = check_one_interface(sc.name, cfg.bus_count); !why.empty())
+  const std::vector<std::string> ifaces = split_interfaces(o.iface);
+  if (const std::string why = check_interfaces(sc.name, cfg.bus_count, ifaces); !why.empty())
     throw fj::sim::ScenarioError(why);
   fj::hal::SocketCanOptions so;
   so.fd_frames = cfg.rig.link_encoders[0].can_fd;  // hardware.link_encoder_frames: can_fd
-  fj::hal::SocketCanBus sock;
-  if (const auto st = sock.open(o.iface.c_str(), so); !st.ok()) throw IfaceError(st.what());
+  std::array<fj::hal::SocketCanBus, fj::sim::hardware_defaults::kMaxBuses> sock_array;
+  const std::span<fj::hal::SocketCanBus> socks(sock_array.data(), cfg.bus_count);
+  for (std::size_t b = 0; b < cfg.bus_count; ++b)
+    if (const auto st = socks[b].open(ifaces[b].c_str(), so); !st.ok()) throw IfaceError(st.what());
 
   fj::sim::hil::RealtimeSetup rt;
   if (!o.no_rt) rt = enter_realtime("fj-plant", o.priority);
@@ -398,18 +458,22 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in) {
   install_stop_handlers();
 
   const std::uint8_t node0 = cfg.rig.layout.drive_node_ids[0];
-  const LoopResult r = lockstep ? run_lockstep(o, sc, cfg.period_us, node0, p, sock, max_ticks)
-                                : run_realtime(o, sc, cfg.period_us, node0, p, sock, period_error);
+  const LoopResult r = lockstep ? run_lockstep(o, sc, cfg.period_us, node0, p, socks, max_ticks)
+                                : run_realtime(o, sc, cfg.period_us, node0, p, socks, period_error);
 
   std::filesystem::create_directories(o.out_dir);
   fj::sim::write_trace_csv(p.tr, o.out_dir + "/plant_trace.csv");
   std::uint64_t link_dropped = 0, drive_dropped = 0, bridge_dropped = 0;
-  for (std::size_t i = 0; i < p.sim.endpoint_count(); ++i) {
-    const auto& e = p.sim.endpoint(i);
-    const auto d = e.counters().frames_dropped;
-    if (e.name().rfind("link", 0) == 0) link_dropped += d;
-    else if (e.name().rfind("drive", 0) == 0) drive_dropped += d;
-    else bridge_dropped += d;
+  std::uint64_t socket_rx_overruns = 0;
+  for (std::size_t b = 0; b < p.bus_count(); ++b) {
+    socket_rx_overruns += socks[b].rx_overrun_count();
+    for (std::size_t i = 0; i < p.sims[b]->endpoint_count(); ++i) {
+      const auto& e = p.sims[b]->endpoint(i);
+      const auto d = e.counters().frames_dropped;
+      if (e.name().rfind("link", 0) == 0) link_dropped += d;
+      else if (e.name().rfind("drive", 0) == 0) drive_dropped += d;
+      else bridge_dropped += d;
+    }
   }
   const double run_s = p.released ? static_cast<double>(r.ticks - r.release_tick) * sc.period_s : 0.0;
   nlohmann::json s = {
@@ -428,11 +492,12 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in) {
       {"frames_to_can_error", p.to_can_error},
       {"frames_from_can", p.from_can},
       {"frames_into_sim_busy", p.into_sim_busy},
-      {"frames_dropped", p.sim.totals().frames_dropped},
+      {"frames_dropped", p.frames_dropped()},
+      {"buses", p.bus_count()},
       {"link_frames_dropped", link_dropped},
       {"drive_frames_dropped", drive_dropped},
       {"host_frames_dropped", bridge_dropped},
-      {"socket_rx_overruns", sock.rx_overrun_count()},
+      {"socket_rx_overruns", socket_rx_overruns},
       {"faults_injected", p.faults.injected()},
       {"sched_fifo", rt.fifo},
       {"memory_locked", rt.locked},
@@ -481,7 +546,9 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in) {
 int main(int argc, char** argv) {
   CLI::App app{"fj-plant: the simulated arm, drives and link encoders, real time, on a CAN interface"};
   PlantCli o;
-  app.add_option("--iface", o.iface, "CAN interface (vcan0, can0)");
+  app.add_option("--iface", o.iface,
+                 "CAN interface (vcan0, can0); several buses (hardware.bus_of_joint): one per bus, "
+                 "comma-separated, in bus order (vcan0,vcan1,vcan2,vcan3)");
   app.add_option("--rate-hz", o.rate_hz, "control rate [Hz] the rig publishes at (default: the scenario's)")
       ->check(CLI::PositiveNumber);
   app.add_option("--scenario", o.scenario, "scenario name or file")->required();
@@ -532,9 +599,7 @@ int main(int argc, char** argv) {
   try {
     fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(o.scenario));
     if (o.rate_hz > 0) sc.period_s = 1.0 / o.rate_hz;
-    if (sc.model.type == "two_link_planar_arm") return run<fj::TwoLinkPlanarArm<double>>(o, sc);
-    if (sc.model.type == "one_link_arm") return run<fj::OneLinkArm<double>>(o, sc);
-    throw fj::sim::ScenarioError(sc.name + ": model.type: unknown model '" + sc.model.type + "'");
+    return with_scenario_model(sc, [&](const auto& truth) { return run(o, sc, truth); });
   } catch (const IfaceError& e) {
     std::fprintf(stderr, "fj-plant: %s\n", e.what());
     return 1;

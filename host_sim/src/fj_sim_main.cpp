@@ -3,8 +3,9 @@
 //          [--controller nonadaptive|adaptive|rigid_ct|motor_pd|singular_perturbation|
 //                        feedback_linearization|passivity_based|torque_feedback|
 //                        adaptive_passivity]
-//          [--robot FILE.urdf] [--scalar double|float] [--trace-every K]
-// Writes DIR/windows.csv too: rms and max |e_l| per joint over each consecutive 5 s, every tick.
+//          [--robot FILE.urdf] [--scalar double|float] [--trace-every K] [--window-s S]
+// Writes DIR/windows.csv too: rms and max |e_l| per joint over each consecutive S seconds
+// (default 5), every tick.
 // A progress bar goes to stderr when it is a terminal; otherwise the tool is quiet. Bad options
 // or files give one line on stderr and exit status 2; a diverged run still writes its files
 // and exits 0 (divergence is a result, recorded in summary.json).
@@ -69,6 +70,9 @@ int main(int argc, char** argv) {
   app.add_option("--trace-every", trace_every,
                  "keep every K-th tick in trace.csv (long runs); windows.csv counts every tick")
       ->check(CLI::PositiveNumber);
+  double window_s = 0;
+  app.add_option("--window-s", window_s, "the windows of windows.csv [s] (default 5)")
+      ->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -84,6 +88,7 @@ int main(int argc, char** argv) {
     if (!path.empty()) sc.path = path;
     sc.scalar = scalar;
     sc.trace_every = trace_every;
+    sc.window_s = window_s;
     std::filesystem::create_directories(out_dir);
 
     const bool tty = isatty(STDERR_FILENO) != 0;

@@ -13,6 +13,7 @@
 #include "fj/control/rigid_computed_torque_controller.hpp"
 #include "fj/sim/builders.hpp"
 #include "fj/sim/firmware_path.hpp"
+#include "fj/sim/law_from_spec.hpp"
 #include "fj/sim/lyapunov.hpp"
 #include "fj/sim/runner.hpp"
 #include "fj/sim/waypoint_sender.hpp"
@@ -355,25 +356,11 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   return out;
 }
 
-// A model in the controller's scalar S (the truth's own for double).
-template <class S, class Model>
-struct InScalar {
-  using type = Model;
-  static const Model& of(const Model& m) { return m; }
-};
-template <template <class> class ModelT>
-struct InScalar<float, ModelT<double>> {
-  using type = ModelT<float>;
-  static ModelT<float> of(const ModelT<double>& m) { return cast_model<ModelT, float>(m); }
-};
-
 // Runs the scenario on `truth` (the plant's model), on the direct or the firmware path, with the
 // controller (and the loop) in the scalar S.
 template <class S, class Model>
 RunResult simulate_in(const Scenario& sc, const Model& truth, const ProgressFn& progress) {
   constexpr int N = Model::kDof;
-  constexpr int P = Model::kParams;
-  using CModel = typename InScalar<S, Model>::type;
   constexpr bool kDouble = std::is_same_v<S, double>;
   auto traj = build_trajectory<S, N>(sc.trajectory);
   std::unique_ptr<WaypointSender<N>> sender;
@@ -393,69 +380,17 @@ RunResult simulate_in(const Scenario& sc, const Model& truth, const ProgressFn& 
       throw ScenarioError(sc.name + ": --scalar float: a streamed trajectory runs in double only");
     }
   }
-  auto go = [&](auto& c) {
+  // The law from sc.controller (law_from_spec.hpp, shared with the HIL tools), its
+  // configuration checked there.
+  return with_law<S>(sc, truth, traj, [&](auto& c) {
     using C = std::remove_reference_t<decltype(c)>;
-    if (!c.config_status().ok())
-      throw ScenarioError(sc.name + ": " + c.config_status().field + ": " +
-                          describe(c.config_status().error));
     if (sc.path == "firmware") {
       FirmwarePath<Model, C> path(sc, truth, c, sender.get());
       return run(sc, truth, c, path, progress, sender.get());
     }
     DirectPath<Model, C> path(sc, truth);
     return run(sc, truth, c, path, progress, sender.get());
-  };
-  const std::string& type = sc.controller.type;
-  const S period = static_cast<S>(sc.period_s);
-  if constexpr (kDouble) {
-    if (type == "adaptive") {
-      AdaptiveController<Model> c(truth, traj, build_tracking_gains<double, N>(sc.controller), build_adaptation_gains<double, N, P>(sc.controller),
-                                  build_initial_estimates<double, N, P>(sc.controller, truth), sc.period_s);
-      return go(c);
-    }
-    if (type == "nonadaptive") {
-      const Model model = build_controller_model(truth, sc.controller);
-      NonadaptiveController<Model> c(model, traj, build_tracking_gains<double, N>(sc.controller), sc.period_s);
-      return go(c);
-    }
-  } else {
-    if (type == "adaptive" || type == "nonadaptive")
-      throw ScenarioError(sc.name + ": --scalar float: the paper's laws run in double only in fj-sim (the PIL images run them in float)");
-  }
-  const Model model_d = build_controller_model(truth, sc.controller);  // controller.model_scale
-  const CModel model = InScalar<S, Model>::of(model_d);
-  if (type == "rigid_ct") {
-    RigidComputedTorqueController<CModel> c(model, traj, build_computed_torque_gains<S, N>(sc.controller), period);
-    return go(c);
-  }
-  if (type == "motor_pd") {
-    MotorPdGravityController<CModel> c(model, traj, build_motor_pd_gains<S, N>(sc.controller), period);
-    return go(c);
-  }
-  if (type == "singular_perturbation") {
-    SingularPerturbationController<CModel> c(
-        model, traj, build_singular_perturbation_gains<S, N>(sc.controller), period);
-    return go(c);
-  }
-  if (type == "passivity_based") {
-    PassivityBasedController<CModel> c(model, traj, build_passivity_based_gains<S, N>(sc.controller), period);
-    return go(c);
-  }
-  if (type == "adaptive_passivity") {
-    AdaptivePassivityController<CModel> c(model, traj, build_adaptive_passivity_gains<S>(sc.controller, model_d),
-                                          period);
-    return go(c);
-  }
-  if (type == "torque_feedback") {
-    TorqueFeedbackController<CModel> c(model, traj, build_torque_feedback_gains<S, N>(sc.controller), period);
-    return go(c);
-  }
-  if (type == "feedback_linearization") {
-    FeedbackLinearizationController<CModel> c(
-        model, traj, build_feedback_linearization_gains<S, N>(sc.controller), period);
-    return go(c);
-  }
-  throw ScenarioError(sc.name + ": controller.type: unknown law '" + type + "'");
+  });
 }
 
 // The run in double (every model); --scalar float is refused here (the models whose translation

@@ -14,11 +14,11 @@ if(NOT TARGET fj-hil)
 endif()
 # The lockstep frames' codecs and layout check (label unit: no bus needed).
 fj_add_test(fj_hil_lockstep unit SOURCES lockstep_codec_test.cpp LIBS fj_hil)
-add_test(NAME fj_controller_refuses_other_laws
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/refuses_other_laws_test.sh $<TARGET_FILE:fj-controller>)
+add_test(NAME fj_hil_tools_every_law
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/every_law_test.sh $<TARGET_FILE:fj-controller> $<TARGET_FILE:fj-plant>)
 # Label hil (the HIL tools' tier) though it needs no bus: so that host-asan's unit build does not
 # compile fj-controller.
-set_tests_properties(fj_controller_refuses_other_laws PROPERTIES LABELS hil)
+set_tests_properties(fj_hil_tools_every_law PROPERTIES LABELS hil TIMEOUT 120)
 set(FJ_WITH_VCAN ${PROJECT_SOURCE_DIR}/toolchain/with-vcan)
 set(FJ_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with python3-can and python3-canmatrix")
 set(fj_hil_runs ${CMAKE_CURRENT_BINARY_DIR}/runs)
@@ -28,8 +28,9 @@ set(fj_cia402_candump_args --fj-hil $<TARGET_FILE:fj-hil> --scenarios ${PROJECT_
     --with-vcan ${FJ_WITH_VCAN} --capture ${PROJECT_SOURCE_DIR}/tests/socketcan/candump_capture.sh
     --decoder ${PROJECT_SOURCE_DIR}/tools/decode_candump.py --dbc-dir ${PROJECT_SOURCE_DIR}/docs/can
     --workdir ${CMAKE_CURRENT_BINARY_DIR}/cia402_candump)
+# vcan0..vcan3: the four-bus run (iiwa14-four-buses) puts one bus on each.
 add_test(NAME hil_runs
-  COMMAND ${FJ_WITH_VCAN} --
+  COMMAND ${FJ_WITH_VCAN} --iface vcan0 --iface vcan1 --iface vcan2 --iface vcan3 --
           ${CMAKE_CURRENT_SOURCE_DIR}/hil_runs.sh $<TARGET_FILE_DIR:fj-hil>
           ${PROJECT_SOURCE_DIR}/host_sim/scenarios ${fj_hil_runs}
           ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cia402_candump_test.py ${fj_cia402_candump_args}
@@ -41,7 +42,8 @@ set_tests_properties(hil_runs PROPERTIES LABELS hil TIMEOUT 2400 SKIP_RETURN_COD
                      FIXTURES_SETUP fj_hil_runs)
 
 foreach(check case1 repeat case2 cia402 streamed canfd 10khz silence reboot glitch malformed drop latency sigint
-              dead_plant dead_controller realtime_clean realtime_silence)
+              dead_plant dead_controller realtime_clean realtime_silence
+              iiwa14_torque_feedback iiwa14_four_buses case2_adaptive_passivity)
   add_test(NAME hil_${check}
     COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hil.py --runs ${fj_hil_runs}
             --check ${check} --fj-sim $<TARGET_FILE:fj-sim>)

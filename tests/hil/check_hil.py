@@ -15,6 +15,7 @@ import argparse
 import csv
 import filecmp
 import json
+import math
 import os
 import subprocess
 import sys
@@ -82,7 +83,13 @@ def compare_traces(hil_dir, sim_dir, rows=None):
     si = {c: sc.index(c) for c in common}
     for r in range(n):
         for c in common:
-            d = abs(hr[r][hi[c]] - sr[r][si[c]])
+            h, f = hr[r][hi[c]], sr[r][si[c]]
+            # A column a law lacks is NaN in both (fj-sim's convention); NaN in one only differs.
+            if math.isnan(h) or math.isnan(f):
+                if math.isnan(h) != math.isnan(f):
+                    fail("row %d, column %s: HIL %r, fj-sim %r (NaN in one only)" % (r, c, h, f))
+                continue
+            d = abs(h - f)
             if d > worst:
                 worst, where = d, (r, c)
     print("compared %d rows x %d columns (%s): max |HIL - fj-sim| = %.3g%s" % (
@@ -141,6 +148,17 @@ def check_lockstep(a, name, scenario, duration, must_stop=None, expect_codes=Non
         print("rms link error over the last 5 s: HIL %s, fj-sim %s rad; %d ticks in %.1f s wall" % (
             s["rms_error_rad"], ref["rms_error_rad"], n, s["wall_time_s"]))
     return s
+
+
+def check_law_arm(s, law, joints, buses):
+    """The run was made with `law` on an arm of `joints` joints over `buses` interfaces."""
+    ifaces = s["hil"]["iface"].split(",")
+    got = (s["controller"], s["params"]["model"].get("type"), len(s["rms_error_rad"]), s["loop"]["buses"],
+           len(ifaces), s["plant"]["buses"], s["loop"]["misrouted_frames"])
+    if got != (law, got[1], joints, buses, buses, buses, 0):
+        fail("expected %s on %d joints over %d buses, no frame misrouted; got (law, model, joints, controller "
+             "buses, interfaces, plant buses, misrouted) %s" % (law, joints, buses, got))
+    print("%s on a %d-joint %s over %d interface(s) %s" % (law, joints, got[1], buses, ifaces))
 
 
 def first_stop(s):
@@ -266,6 +284,20 @@ def main():
         # would not receive them, and the loop would never reach Run).
         check_lockstep(a, "lockstep/canfd", "canfd", 2, must_stop=False)
         print("paper-case1-streamed with CAN FD link-encoder frames: the HIL run equals fj-sim's")
+    elif c == "iiwa14_torque_feedback":
+        s = check_lockstep(a, "lockstep/iiwa14-tf", "iiwa14-tf", 2, must_stop=False)
+        check_law_arm(s, "torque_feedback", 7, 1)
+    elif c == "iiwa14_four_buses":
+        s = check_lockstep(a, "lockstep/iiwa14-ap-4bus", "iiwa14-ap-4bus", 2, must_stop=False)
+        check_law_arm(s, "adaptive_passivity", 7, 4)
+        _, ref = fj_sim(a.fj_sim, a.runs, "iiwa14-ap-4bus", 2, "lockstep-iiwa14-ap-4bus")
+        per_bus = [b["frames_transmitted"] for b in ref["firmware"]["buses"]]
+        if len(per_bus) != 4 or min(per_bus) == 0:
+            fail("fj-sim's firmware path did not use four buses: %s" % ref["firmware"]["buses"])
+        print("fj-sim's four buses carried %s frames; the HIL run crossed %s" % (per_bus, s["hil"]["iface"]))
+    elif c == "case2_adaptive_passivity":
+        s = check_lockstep(a, "lockstep/case2-ap", "case2-ap", 5, must_stop=False)
+        check_law_arm(s, "adaptive_passivity", 2, 1)
     elif c == "10khz":
         check_lockstep(a, "lockstep/case1-10khz", "case1-10khz", 0.5, must_stop=False)
     elif c == "silence":

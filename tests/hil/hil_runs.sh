@@ -9,6 +9,11 @@
 #   lockstep/streamed              paper-case1-streamed: fj-plant's planner streams the sinusoid
 #                                  at 100 Hz as waypoint frames over vcan0, 2 s
 #   lockstep/canfd                 the same with the link encoders' state in CAN FD frames, 2 s
+#   lockstep/iiwa14-tf             torque_feedback on iiwa14-move (7-joint URDF arm), firmware
+#                                  path on one bus, 2 s
+#   lockstep/iiwa14-ap-4bus        adaptive_passivity on iiwa14-four-buses: 7 joints over four
+#                                  buses, vcan0..vcan3, 2 s
+#   lockstep/case2-ap              adaptive_passivity on paper-case2 (theta from zero), 5 s
 #   lockstep/<fault>               paper-case1 with one scenario `faults` entry or hardware
 #                                  setting: silence, reboot, drop, latency, glitch, malformed;
 #                                  sigint: SIGINT to fj-controller once it reports 1500
@@ -41,10 +46,15 @@ open(sys.argv[2], 'w').write(s)
 PY
 }
 hw='s = s.replace("hardware:\n", "hardware:\n" + extra, 1) if "hardware:\n" in s else s + "hardware:\n" + extra'
+# law X: the controller section replaced by `type: X` and the lines in `more` (a law's defaults).
+law() { echo 'import re; s = re.sub(r"\ncontroller:\n(?:[ #].*\n|\n)*", "\ncontroller:\n  type: '"$1"'\n'"${2:-}"'", s, count=1); s = s.replace("\npath: direct", "\npath: firmware")'; }
 variant case1 paper-case1 ''
 variant case2 paper-case2 ''
 variant cia402 paper-case1-cia402 ''
 variant streamed paper-case1-streamed ''
+variant iiwa14-tf iiwa14-move "$(law torque_feedback)"
+variant iiwa14-ap-4bus iiwa14-four-buses "$(law adaptive_passivity)"
+variant case2-ap paper-case2 "$(law adaptive_passivity '  theta_hat0: [0, 0, 0, 0, 0]\n')"
 # The link encoders' state as CAN FD frames (bit-rate switch, 5 Mbit/s data phase), over vcan0.
 variant canfd paper-case1-streamed 'extra = "  link_encoder_frames: can_fd\n  bus_data_bitrate_bps: 5000000\n"; '"$hw"
 variant case1-10khz paper-case1 \
@@ -95,6 +105,9 @@ hil lockstep/cia402 cia402 --duration 2
 hil lockstep/streamed streamed --duration 2
 hil lockstep/canfd canfd --duration 2
 hil lockstep/case1-2s-b case1 --duration 2
+hil lockstep/iiwa14-tf iiwa14-tf --duration 2
+hil lockstep/iiwa14-ap-4bus iiwa14-ap-4bus --duration 2
+hil lockstep/case2-ap case2-ap --duration 5
 hil lockstep/case1-10khz case1-10khz --duration 0.5
 for f in silence reboot glitch malformed drop latency; do hil "lockstep/$f" "$f" --duration 2; done
 hil lockstep/sigint case1 --duration 30 --interrupt-after-ticks 1500

@@ -1,5 +1,5 @@
 // The lockstep frames (host_sim/include/fj/sim/hil/lockstep.hpp): round trips, the SYNC counter,
-// and every malformed variant rejected; the layout check that keeps drive node 4 off 0x080.
+// and every malformed variant rejected; the layout check that keeps a drive off the REPORT id 0x7F0.
 #include <gtest/gtest.h>
 
 #include "fj/protocol/bus_layout.hpp"
@@ -61,11 +61,15 @@ TEST(LockstepFrames, ReportsRoundTripAndMalformedOnesAreRejected) {
   EXPECT_FALSE(decode_report(f));
 }
 
-TEST(LockstepFrames, ALayoutWithADriveOnNode4IsRefused) {
+// Node 4 (0x080 is its command 0) runs: the SYNC is told apart by its DLC. Node 0x3F's ids
+// include the REPORT's 0x7F0: refused.
+TEST(LockstepFrames, ALayoutWithADriveOnTheReportIdIsRefused) {
   EXPECT_TRUE(check_lockstep_layout(protocol::reference_two_joint_layout()).empty());
   protocol::BusLayout<2> l = protocol::reference_two_joint_layout();
   l.drive_node_ids[1] = 4;
-  EXPECT_NE(check_lockstep_layout(l).find("0x080"), std::string::npos);
+  EXPECT_TRUE(check_lockstep_layout(l).empty());
+  l.drive_node_ids[1] = 0x3F;
+  EXPECT_NE(check_lockstep_layout(l).find("0x7F0"), std::string::npos);
 }
 
 }  // namespace

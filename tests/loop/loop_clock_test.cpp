@@ -110,12 +110,17 @@ TEST(LoopClock, TheControllersRunTimeIsExactTicks) {
 }
 
 TEST(LoopDefaults, AreFiniteAndLimit) {
-  const LoopOptions<double, 2> o;
-  for (int j = 0; j < 2; ++j) {
-    EXPECT_TRUE(std::isfinite(o.max_velocity_rad_s(j)));
-    EXPECT_TRUE(std::isfinite(o.torque_slew_Nm_per_s(j)));
-    // The slew limit allows less than the whole torque range per tick.
-    EXPECT_LT(o.torque_slew_Nm_per_s(j) * o.period_s, o.torque_limit_Nm(j));
+  LoopOptions<double, 2> o = options();  // the defaults, with the harness's bus layout and gears
+  ASSERT_TRUE(o.validate().ok()) << o.validate().field;
+  for (const double period_s : {1e-3, 1e-2}) {  // 1 kHz and 100 Hz
+    o.period_s = period_s;
+    o.estimator_bandwidth_rad_s = 40;  // w T <= 0.5 at 100 Hz
+    ASSERT_TRUE(o.validate().ok()) << period_s << " " << o.validate().field;
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_TRUE(std::isfinite(o.max_velocity_rad_s(j)));
+      // The slew limit allows less than the whole torque range per tick: 20 N m of 50.
+      EXPECT_DOUBLE_EQ(o.effective_torque_slew_Nm_per_s()(j) * period_s, 20.0);
+    }
   }
   // The deflection limit the loop derives: 3 torque_limit / K, K the law's.
   Harness h;
@@ -141,15 +146,14 @@ TEST(LoopDefaults, ALimitThatCannotWorkIsRefusedByName) {
   LoopOptions<double, 2> o = options();
   o.torque_slew_Nm_per_s.setConstant(1e5);  // 100 N m per tick against a 50 N m limit
   EXPECT_EQ(std::string(o.validate().field).rfind("loop.torque_slew_Nm_per_s", 0), 0u) << o.validate().field;
+  o.torque_slew_Nm_per_s.setConstant(-1);
+  EXPECT_EQ(std::string(o.validate().field).rfind("loop.torque_slew_Nm_per_s", 0), 0u) << o.validate().field;
   o = options();
   o.max_velocity_rad_s(1) = std::numeric_limits<double>::infinity();
   EXPECT_STREQ(o.validate().field, "loop.max_velocity_rad_s");
   o = options();
   o.enable_retry_ticks = o.enable_timeout_ticks + 1;
   EXPECT_EQ(std::string(o.validate().field).rfind("loop.enable_retry_ticks", 0), 0u) << o.validate().field;
-  o = options();
-  o.max_missed_ticks = 10;  // = stale_after_s of 10 ms
-  EXPECT_EQ(std::string(o.validate().field).rfind("loop.max_missed_ticks", 0), 0u) << o.validate().field;
 }
 
 // A law that starts knowing no stiffness (the paper's adaptive law from K^ = 0) gives the loop

@@ -278,6 +278,13 @@ fj_add_image_test(budget.${core}.${img}.footprint "pil;budget" ${tools}/check_fo
   --size ${FJ_ARM_SIZE} --image $<TARGET_FILE:${img}> --budgets ${budgets} --core ${core}
   --out ${CMAKE_CURRENT_BINARY_DIR}/bench/footprint_${core}_${img}.json)
 
+# What sampling the references costs at late run times (exact RunTime against float seconds):
+# docs/benchmarks.md, "References at late run times".
+fj_add_target_image(fj-reference-cost SOURCES src/reference_cost_main.cpp MAIN_STACK_BYTES 4096
+  STACK_WARN_BYTES ${FJ_STACK_USAGE_WARN_BYTES} DEFINES FJ_PIL_SCALAR=${FJ_PIL_SCALAR})
+fj_add_image_test(bench.${core}.reference_cost_at_late_times "pil;bench" ${tools}/run_image.py ${qemu_args}
+  --image $<TARGET_FILE:fj-reference-cost> --expect-status 0 --expect-output "REFCOST ticks=10000000000 ")
+
 fj_add_target_image(fj-board-selftest SOURCES src/board_selftest_main.cpp MAIN_STACK_BYTES 2048
   STACK_WARN_BYTES ${FJ_STACK_USAGE_WARN_BYTES})
 fj_add_target_image(fj-board-fault SOURCES src/board_selftest_main.cpp MAIN_STACK_BYTES 2048

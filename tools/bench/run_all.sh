@@ -3,7 +3,7 @@
 # (called by `make bench`, which builds first and runs the cortex presets' bench tests).
 # Env: BENCH_OUT (build/bench), BENCH_JITTER_S (30 s per cyclictest/fj-jitter run),
 #      BENCH_RATES ("1000 10000"), BENCH_MIN_TIME (Google Benchmark --benchmark_min_time, 0.5),
-#      BENCH_RUN_NAME (bench-<UTC date-time>).
+#      BENCH_RUN_NAME (bench-<UTC date-time>), BENCH_LONG_S (86400: the float/double long run).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=${BENCH_OUT:-build/bench}
@@ -27,6 +27,10 @@ done
 
 echo "== bench: simulation speed (fj-sim)"
 /usr/bin/python3 tools/bench/sim_speed.py --fj-sim "$bin/host_sim/fj-sim" --out "$out/sim"
+
+echo "== bench: a day of paper-case1 in float and double (fj-sim --scalar; long_run.py)"
+/usr/bin/python3 tools/bench/long_run.py --fj-sim "$bin/host_sim/fj-sim" --out "$out/long" \
+  --duration "${BENCH_LONG_S:-86400}"
 
 echo "== bench: collect"
 /usr/bin/python3 tools/bench/collect.py --dir "$out" --run-name "$run_name" --load-start "$load_start" \

@@ -8,6 +8,30 @@
 
 namespace fj::sim::hil {
 
+std::vector<std::string> split_interfaces(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  for (;;) {
+    const std::size_t comma = list.find(',', from);
+    out.push_back(list.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  return out;
+}
+
+std::string check_interfaces(const std::string& scenario, std::size_t bus_count,
+                             const std::vector<std::string>& ifaces) {
+  for (const auto& i : ifaces)
+    if (i.empty()) return "--iface: an empty interface name in the list";
+  if (ifaces.size() == bus_count) return {};
+  std::string example;
+  for (std::size_t b = 0; b < bus_count; ++b) example += (b ? ",vcan" : "vcan") + std::to_string(b);
+  return scenario + ": hardware.bus_of_joint puts the joints on " + std::to_string(bus_count) +
+         (bus_count == 1 ? " bus" : " buses") + ", but --iface names " + std::to_string(ifaces.size()) +
+         " interface(s): give one per bus, in bus order (e.g. --iface " + example + ")";
+}
+
 hal::CanFrame encode_sync(std::uint64_t tick) {
   hal::CanFrame f;
   f.id = kSyncId;
@@ -73,7 +97,7 @@ WaitResult LockstepCanBus::wait_for_sync(int timeout_ms) {
     }
     ring_[(head_ + count_) % kCapacity] = f;
     ++count_;
-  });
+  }, /*marker_dlc=*/1);  // a DLC-1 frame on 0x080: CANSimple node 4's Get_Version (DLC 8) is the loop's
   if (r != WaitResult::kMarker) return r;
   const auto counter = decode_sync(sync);
   if (!counter) return WaitResult::kBadMarker;

@@ -77,7 +77,7 @@ class FirmwareLoop {
     if (config_.ok()) config_ = check_link_ids_free(options, drives);
     if (config_.ok()) config_ = controller.config_status();
     if (config_.ok()) config_ = derive_deflection_limit(controller.nominal_stiffness_Nm_per_rad());
-    limiter_.configure(options.torque_limit_Nm, options.torque_slew_Nm_per_s, options.period_s);
+    limiter_.configure(options.torque_limit_Nm, options.effective_torque_slew_Nm_per_s(), options.period_s);
   }
 
   ConfigStatus config_status() const { return config_; }

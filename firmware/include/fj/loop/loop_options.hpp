@@ -22,12 +22,14 @@ enum class VelocitySource : std::uint8_t {
 
 // LoopOptions::max_start_offset_rad's default (below), for tools that configure it.
 inline constexpr double kDefaultMaxStartOffset_rad = 0.5;
-// LoopOptions::torque_slew_Nm_per_s's default: 20 N m per 1 ms tick, two fifths of the default
-// 50 N m limit (full scale in 3 ticks, a reversal in 5). Tighter limits lag the torque: at
-// 1e4 N m/s, 6 of the 12 passivity_based trials of the 5 %-loss sweep (coarse encoders,
-// latency; tests/comparison/lossy_bus_test.cpp) went unstable and stopped, at 2e4 none of
-// the 84. Franka's arms limit the torque rate to 1000 N m/s (their own inner loops).
-inline constexpr double kDefaultTorqueSlew_Nm_per_s = 2e4;
+// LoopOptions::torque_slew_Nm_per_s's default (0: derived) in shares of the torque limit per
+// tick: 0.4, 20 N m per 1 ms tick at the default 50 N m (full scale in 3 ticks, a reversal in
+// 5). Per tick, because a rate limiter's lag is what destabilises a law, and that is counted in
+// ticks: at 0.2 (1e4 N m/s at 1 kHz), 6 of the 12 passivity_based trials of the 5 %-loss
+// sweep (coarse encoders, latency; tests/comparison/lossy_bus_test.cpp) went unstable and
+// stopped, at 0.4 none of the 84. Franka's arms limit the torque rate to 1000 N m/s (with
+// inner loops of their own).
+inline constexpr double kDefaultTorqueSlewShareOfLimitPerTick = 0.4;
 // LoopOptions::max_velocity_rad_s's default, joint side: 30 rad/s (1.7e3 deg/s), ten times the
 // fastest joint of the arms this is for (LBR iiwa 85-135 deg/s, Panda 150-180 deg/s); at a
 // 100:1 gear 29,000 rpm at the motor.
@@ -69,15 +71,17 @@ struct LoopOptions {
   bool auto_enable = true;
 
   Vec<T, kN> torque_limit_Nm = Vec<T, kN>::Constant(T(50));
-  // Per tick the torque moves at most torque_slew_Nm_per_s * period_s; a slew of the whole
-  // torque limit per tick or more limits nothing and is refused.
-  Vec<T, kN> torque_slew_Nm_per_s = Vec<T, kN>::Constant(T(kDefaultTorqueSlew_Nm_per_s));
+  // Per tick the torque moves at most torque_slew_Nm_per_s * period_s. 0 (the default):
+  // derived, kDefaultTorqueSlewShareOfLimitPerTick * torque_limit_Nm per tick (2e4 N m/s at
+  // 50 N m and 1 kHz). A slew of the whole torque limit per tick or more limits nothing and
+  // is refused.
+  Vec<T, kN> torque_slew_Nm_per_s = Vec<T, kN>::Zero();
   // Plausibility of each joint's feedback: |q_m - q_l| (joint side) above this is
   // Fault::kDeflectionOutOfRange (SafeStop) instead of a controller step. A sound value is a
   // margin above what the spring can deflect. 0 (the default): derived by the loop from the
   // torque limit and the law's stiffness K (TrackingController::nominal_stiffness_Nm_per_rad),
   // kDeflectionLimitTorqueMultiple * torque_limit_Nm / K: 1.5 rad on the paper's joint 1
-  // (50 N m, 100 N m/rad), 0.03 rad on the iiwa's 5000 N m/rad. A jump of a link or motor
+  // (50 N m, 100 N m/rad), 0.19 rad on the iiwa's first (320 N m, 5000 N m/rad). A jump of a link or motor
   // encoder larger than that, or a single-turn link encoder unwrapped wrongly (2 pi), never
   // reaches the controller as a tracking error. > 0: that limit; infinity turns it off.
   Vec<T, kN> max_deflection_rad = Vec<T, kN>::Zero();
@@ -104,6 +108,14 @@ struct LoopOptions {
   VelocitySource link_velocity = VelocitySource::kReported;
   T estimator_bandwidth_rad_s = T(250);
 
+  // The slew limit in force: the given one, or the derived one where 0.
+  Vec<T, kN> effective_torque_slew_Nm_per_s() const {
+    Vec<T, kN> v = torque_slew_Nm_per_s;
+    for (int i = 0; i < kN; ++i)
+      if (v(i) == T(0)) v(i) = T(kDefaultTorqueSlewShareOfLimitPerTick) * torque_limit_Nm(i) / period_s;
+    return v;
+  }
+
   // The limits above in ticks: ceil(limit / period), at least 1. A relative slack of 1e-5 (far
   // above float's rounding of the division, far below a tick) keeps a limit that is a whole
   // number of periods (0.75 s at 1 ms) from rounding up to one tick more.
@@ -123,7 +135,6 @@ struct LoopOptions {
          check_finite_positive(stale_after_s, "loop.stale_after_s"),
          check_finite_positive(heartbeat_timeout_s, "loop.heartbeat_timeout_s"),
          check_all_positive(torque_limit_Nm, "loop.torque_limit_Nm"),
-         check_all_positive(torque_slew_Nm_per_s, "loop.torque_slew_Nm_per_s"),
          check_all_positive(max_velocity_rad_s, "loop.max_velocity_rad_s"),
          check_finite_positive(estimator_bandwidth_rad_s, "loop.estimator_bandwidth_rad_s")});
     if (!base.ok()) return base;
@@ -135,6 +146,8 @@ struct LoopOptions {
       return {ConfigError::kOutOfRange, "loop.period_s (above 4.29 s)"};
     if (!(max_deflection_rad.array() >= T(0)).all())  // NaN fails too; 0: derived
       return {ConfigError::kNotPositive, "loop.max_deflection_rad"};
+    if (!(torque_slew_Nm_per_s.array() >= T(0)).all() || !all_finite(torque_slew_Nm_per_s))
+      return {ConfigError::kNotPositive, "loop.torque_slew_Nm_per_s"};
     if (((torque_slew_Nm_per_s * period_s).array() >= torque_limit_Nm.array()).any())
       return {ConfigError::kOutOfRange,
               "loop.torque_slew_Nm_per_s (a step of the whole torque limit per tick: limits nothing)"};
@@ -151,9 +164,6 @@ struct LoopOptions {
       return {ConfigError::kOutOfRange, "loop.enable_timeout_ticks"};
     if (enable_retry_ticks > enable_timeout_ticks)
       return {ConfigError::kOutOfRange, "loop.enable_retry_ticks (above enable_timeout_ticks: never retried)"};
-    if (max_missed_ticks >= stale_after_ticks())
-      return {ConfigError::kOutOfRange,
-              "loop.max_missed_ticks (not below stale_after_s: a stale sample would be bridged)"};
     return {};
   }
 };

@@ -22,7 +22,8 @@ struct TraceTable {
 struct RunResult {
   TraceTable trace;
   nlohmann::json summary;  // everything of summary.json except timing
-  // Per consecutive kTrackingWindow_s of the run, over every tick (also with trace_every > 1):
+  // Per consecutive window of the run (Scenario::window_s, default kTrackingWindow_s), over
+  // every tick (also with trace_every > 1):
   // columns t_start, rms_el_1..N, max_abs_el_1..N [rad] (fj-sim writes windows.csv).
   TraceTable windows;
 };

@@ -187,6 +187,8 @@ struct Scenario {
   // Keep every trace_every-th tick in the trace (fj-sim --trace-every; long runs). The
   // per-window tracking metrics (RunResult::windows) count every tick.
   std::size_t trace_every = 1;
+  // The length of RunResult::windows' windows (fj-sim --window-s); 0: kTrackingWindow_s.
+  double window_s = 0;
   HardwareSpec hardware;
   FaultSpec faults;
 };

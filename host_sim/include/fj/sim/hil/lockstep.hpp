@@ -20,9 +20,17 @@
 // Start-up: the plant sends nothing until a READY, so no SYNC is lost to a controller that is
 // not bound yet and none is sent twice. End: the controller's BYE; the plant then advances a
 // few more periods so its drives act on the parting frames, writes its files and exits 0.
-// 0x080 is CANSimple node 4's command 0 and 0x7F0 is above every link encoder id (<= 0x7DF):
-// lockstep refuses a bus layout with a drive on node 4 (check_lockstep_layout).
+// 0x080 is also CANSimple node 4's command 0 (Get_Version, DLC 8, which the firmware never
+// requests): the controller takes only a DLC-1 frame on 0x080 for the SYNC and passes every other
+// frame on that id to the loop, so a drive on node 4 (the 5th joint of a 7-joint arm) runs in
+// lockstep. 0x7F0 is above every link encoder id (<= 0x7DF) and below no drive's but node 0x3F's:
+// lockstep refuses a layout with a drive on node 0x3F (check_lockstep_layout).
 //
+// Several buses (hardware.bus_of_joint; one interface each, in bus order): bus 0's SYNC is the
+// clock; the plant ends period k's frames on every other bus with a SYNC(k) too, and the
+// controller ends tick k's frames on every bus with its REPORT, so each side reads each bus up
+// to its marker ("the frames before the marker" stays exact per interface; nothing depends on
+// the order of frames across interfaces). READY goes on bus 0 only; BYE on every bus.
 // Waits: every read is poll() with a deadline; a peer that stops answering ends the run within
 // the timeout (default 2 s) with a clear error. Host-only (system calls, no heap on the path).
 #include <array>
@@ -30,6 +38,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fj/hal/can_bus.hpp"
 #include "fj/hal/can_frame.hpp"
@@ -66,27 +75,29 @@ hal::CanFrame encode_report(const Report& d);
 // A well-formed REPORT (id 0x7F0, DLC 6, known state and kind); nullopt otherwise.
 std::optional<Report> decode_report(const hal::CanFrame& f);
 
-// Empty when the layout can run in lockstep; else why not. CANSimple node 4's ids include
-// 0x080; CANopen's 0x080 is the SYNC itself, which the CiA 402 firmware also produces (DLC 0,
-// after its RPDOs; the plant's lockstep SYNC carries a counter and reaches only the controller).
+// Empty when the layout can run in lockstep; else why not. CANSimple node 0x3F's ids include
+// the REPORT's 0x7F0. CANSimple node 4's 0x080 is told from the SYNC by its DLC (the SYNC's is
+// 1; the drive's only command on it, Get_Version, has 8); CANopen's 0x080 is the SYNC itself,
+// which the CiA 402 firmware also produces (DLC 0, after its RPDOs; the plant's lockstep SYNC
+// carries a counter and reaches only the controller).
 template <std::size_t N>
 std::string check_lockstep_layout(const protocol::BusLayout<N>& layout,
                                   DriveProtocol drives = DriveProtocol::kCanSimple) {
   if (drives == DriveProtocol::kCia402) return {};
   for (std::size_t j = 0; j < N; ++j)
-    if (protocol::odrive::node_of(kSyncId) == layout.drive_node_ids[j])
+    if (protocol::odrive::node_of(kReportId) == layout.drive_node_ids[j])
       return "lockstep: drive node " + std::to_string(layout.drive_node_ids[j]) +
-             " collides with the SYNC id 0x080; use another node id";
+             " collides with the REPORT id 0x7F0; use another node id";
   return {};
 }
 
-// Empty when the scenario's joints sit on one bus; else why the HIL tools (one CAN interface
-// each side) cannot run it. `bus_count`: FirmwarePathConfig::bus_count.
-inline std::string check_one_interface(const std::string& scenario, std::size_t bus_count) {
-  if (bus_count <= 1) return {};
-  return scenario + ": hardware.bus_of_joint: the HIL tools run one CAN interface; this scenario puts "
-                    "its joints on " + std::to_string(bus_count) + " buses (fj-sim --path firmware runs it)";
-}
+// The CAN interfaces of a `--iface` list ("vcan0", or "vcan0,vcan1,vcan2,vcan3": one per bus of
+// hardware.bus_of_joint, in bus order).
+std::vector<std::string> split_interfaces(const std::string& list);
+// Empty when `ifaces` names exactly one interface per bus; else why not (`bus_count`:
+// FirmwarePathConfig::bus_count).
+std::string check_interfaces(const std::string& scenario, std::size_t bus_count,
+                             const std::vector<std::string>& ifaces);
 
 enum class WaitResult : std::uint8_t {
   kMarker,       // the awaited frame arrived (decodes)
@@ -102,12 +113,13 @@ const char* describe(WaitResult r);
 enum class PollResult : std::uint8_t { kReadable, kDeadline, kInterrupted, kError };
 PollResult poll_readable(int fd, std::int64_t deadline_ns);
 
-// Reads `bus` until a frame with id `marker_id` arrives, handing every other frame to `sink`
-// (in arrival order). Waits in poll() on the socket, at most `timeout_ms` from the call (EINTR:
-// checks the stop flag of stop_signal.hpp and waits on). `marker` receives the awaited frame.
+// Reads `bus` until a frame with id `marker_id` (and DLC `marker_dlc`, when >= 0) arrives,
+// handing every other frame to `sink` (in arrival order). Waits in poll() on the socket, at most
+// `timeout_ms` from the call (EINTR: checks the stop flag of stop_signal.hpp and waits on).
+// `marker` receives the awaited frame.
 template <class Sink>
 WaitResult read_until(hal::SocketCanBus& bus, std::uint32_t marker_id, int timeout_ms, hal::CanFrame& marker,
-                      Sink&& sink) {
+                      Sink&& sink, int marker_dlc = -1) {
   const std::int64_t deadline_ns = monotonic_ns() + std::int64_t{timeout_ms} * 1'000'000;
   hal::CanFrame f;
   for (;;) {
@@ -115,7 +127,7 @@ WaitResult read_until(hal::SocketCanBus& bus, std::uint32_t marker_id, int timeo
       const hal::IoResult r = bus.receive(f);
       if (r == hal::IoResult::kBusy) break;
       if (r == hal::IoResult::kError) return WaitResult::kSocketError;
-      if (f.id == marker_id && !f.is_extended()) {
+      if (f.id == marker_id && !f.is_extended() && (marker_dlc < 0 || f.dlc == marker_dlc)) {
         marker = f;
         return WaitResult::kMarker;
       }

@@ -7,20 +7,33 @@
 // record() does not allocate while the capacity lasts (later rows are counted, not stored).
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "fj/control/adaptive_controller.hpp"
+#include "fj/control/nonadaptive_controller.hpp"
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/runner.hpp"
 #include "fj/sim/scenario.hpp"
 
 namespace fj::sim::hil {
 
+// The paper's two laws: the ones with a k state (fj-sim writes k and the k metrics for them only).
+template <class Controller>
+inline constexpr bool kHasKState = false;
+template <class Model>
+inline constexpr bool kHasKState<NonadaptiveController<Model>> = true;
+template <class Model>
+inline constexpr bool kHasKState<AdaptiveController<Model>> = true;
+
 template <class Controller>
 class MeasuredTrace {
  public:
   static constexpr int N = Controller::N;
+  static constexpr bool kPaperLaw = kHasKState<Controller>;
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
   explicit MeasuredTrace(std::size_t max_rows) {
     auto add = [&](const char* base) {
@@ -47,19 +60,30 @@ class MeasuredTrace {
     auto push = [&](const auto& v) {
       for (Eigen::Index i = 0; i < v.size(); ++i) table_.data.push_back(static_cast<double>(v(i)));
     };
+    auto push_nan = [&] {
+      for (int i = 0; i < N; ++i) table_.data.push_back(kNaN);
+    };
     table_.data.push_back(t_s);
     push(ev.desired.q_rad);
     push(y.ql_rad);
     push(y.dql_rad_s);
     push(y.qm_rad);
     push(y.dqm_rad_s);
+    // fj-sim's columns per law (runner_impl.hpp's Probe): qmd is the adaptive law's estimated
+    // motor reference, motor_pd's q_m*, the motor reference of the laws that have one, else NaN;
+    // sl, sm and k exist for the paper's laws (sm: the adaptive law's estimate) and sl, sm for
+    // passivity_based; what a law lacks is NaN.
     if constexpr (requires { ev.q_md_hat; }) push(ev.q_md_hat);
-    else push(ev.q_md);
+    else if constexpr (requires { ev.qm_star_rad; }) push(ev.qm_star_rad);
+    else if constexpr (requires { ev.q_md; }) push(ev.q_md);
+    else push_nan();
     push(loop.last_torque_Nm());
-    push(ev.s_l);
+    if constexpr (requires { ev.s_l; }) push(ev.s_l);
+    else push_nan();
     if constexpr (requires { ev.s_m_hat; }) push(ev.s_m_hat);
-    else push(ev.s_m);
-    table_.data.push_back(k_before);
+    else if constexpr (requires { ev.s_m; }) push(ev.s_m);
+    else push_nan();
+    table_.data.push_back(kPaperLaw ? k_before : kNaN);
     push(y.ql_rad - ev.desired.q_rad);
     const double e = (y.ql_rad - ev.desired.q_rad).cwiseAbs().maxCoeff();
     last_abs_error_rad_ = e;
@@ -75,7 +99,7 @@ class MeasuredTrace {
                          const std::string& reason) const {
     const TrackingMetrics m = tracking_metrics(table_, N, sc.period_s);
     const auto& ks = ctrl.k_status();
-    return {
+    nlohmann::json s = {
         {"scenario", sc.name},
         {"controller", sc.controller.type},
         {"path", path},
@@ -95,6 +119,9 @@ class MeasuredTrace {
         {"trace_rows_not_stored", rows_not_stored_},
         {"params", to_json(sc)},
     };
+    if constexpr (!kPaperLaw)
+      for (const char* key : {"min_abs_k", "k_final", "k_zero_events", "k_energy_deficit"}) s[key] = nullptr;
+    return s;
   }
 
  private:

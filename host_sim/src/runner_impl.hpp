@@ -131,19 +131,42 @@ struct Probe<MotorPdGravityController<Model>> : BaselineProbe<MotorPdGravityCont
 
 constexpr double kErrorWindow_s = kTrackingWindow_s;
 
-// rms and max |e_l| per joint over consecutive windows of kTrackingWindow_s, every tick.
+// rms and max |e_l| per joint over consecutive windows of window_s (rounded to whole ticks),
+// every tick.
 template <int N>
 class WindowMetrics {
  public:
-  explicit WindowMetrics(double period_s)
-      : per_window_(std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(kTrackingWindow_s / period_s)))),
-        period_s_(period_s) {}
-  void add(std::size_t tick, const Vec<double, N>& e) {
+  WindowMetrics(double period_s, double window_s)
+      : per_window_(std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(window_s / period_s)))),
+        period_s_(period_s),
+        last_(static_cast<std::size_t>(std::floor((kTrackingWindow_s - 0.5 * period_s) / period_s)) + 1) {}
+  // Tick `tick`'s link error and torque.
+  void add(std::size_t tick, const Vec<double, N>& e, const Vec<double, N>& tau_Nm) {
+    last_[ticks_ % last_.size()] = e;
+    ++ticks_;
+    max_tau_ = max_tau_.cwiseMax(tau_Nm.cwiseAbs());
     if (n_ == per_window_) flush();
     if (n_ == 0) start_ = tick;
     sum_sq_ += e.cwiseAbs2();
     max_ = max_.cwiseMax(e.cwiseAbs());
     ++n_;
+  }
+  // summary.json's metrics over every tick: rms and max |e_l| over the last kTrackingWindow_s
+  // (the ticks tracking_metrics takes: t >= t_end - window + T / 2), max |tau| over the run.
+  TrackingMetrics trailing() const {
+    TrackingMetrics m;
+    const std::size_t n = std::min(ticks_, last_.size());
+    Vec<double, N> sum_sq = Vec<double, N>::Zero(), mx = Vec<double, N>::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      sum_sq += last_[i].cwiseAbs2();
+      mx = mx.cwiseMax(last_[i].cwiseAbs());
+    }
+    for (int j = 0; j < N; ++j) {
+      m.rms_error_rad.push_back(n ? std::sqrt(sum_sq(j) / static_cast<double>(n)) : 0.0);
+      m.max_abs_error_rad.push_back(mx(j));
+      m.max_abs_torque_Nm.push_back(max_tau_(j));
+    }
+    return m;
   }
   TraceTable table() {
     flush();
@@ -171,6 +194,9 @@ class WindowMetrics {
   Vec<double, N> sum_sq_ = Vec<double, N>::Zero();
   Vec<double, N> max_ = Vec<double, N>::Zero();
   TraceTable t_;
+  std::vector<Vec<double, N>> last_;  // ring of the last ticks' errors
+  std::size_t ticks_ = 0;
+  Vec<double, N> max_tau_ = Vec<double, N>::Zero();
 };
 
 // The direct path: the controller reads the plant state exactly, the plant holds its torque.
@@ -238,7 +264,8 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   const auto ticks = static_cast<std::size_t>(std::llround(sc.duration_s / T));
   const std::size_t keep_every = std::max<std::size_t>(1, sc.trace_every);
   out.trace.data.reserve((ticks / keep_every + 1) * cols.size());
-  WindowMetrics<N> windows(T);
+  std::size_t ticks_run = 0;
+  WindowMetrics<N> windows(T, sc.window_s > 0 ? sc.window_s : kTrackingWindow_s);
 
   bool diverged = false;
   std::string reason;
@@ -303,7 +330,8 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
     }
     row.push_back(plant.energy_J(x));
     if (i % keep_every == 0) out.trace.data.insert(out.trace.data.end(), row.begin(), row.end());
-    windows.add(i, x.ql_rad - q_ld);
+    ++ticks_run;
+    windows.add(i, x.ql_rad - q_ld, tau);
 
     path.advance(tau);
     if (!path.state().finite()) {
@@ -323,8 +351,8 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   out.windows = windows.table();
 
   const TraceTable& tr = out.trace;
-  const std::size_t rows = tr.rows();
-  const TrackingMetrics m = tracking_metrics(tr, N, T, kErrorWindow_s);
+  // A thinned trace (trace_every > 1) holds too few rows: every tick's metrics instead.
+  const TrackingMetrics m = keep_every == 1 ? tracking_metrics(tr, N, T, kErrorWindow_s) : windows.trailing();
   const auto& rms = m.rms_error_rad;
   const auto& maxe = m.max_abs_error_rad;
   const auto& maxtau = m.max_abs_torque_Nm;
@@ -333,8 +361,8 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       {"scenario", sc.name},
       {"controller", sc.controller.type},
       {"duration_s", sc.duration_s},
-      {"simulated_s", static_cast<double>(rows) * T},
-      {"ticks", rows * keep_every},
+      {"simulated_s", static_cast<double>(ticks_run) * T},
+      {"ticks", ticks_run},
       {"scalar", sc.scalar},
       {"trace_every", keep_every},
       {"error_window_s", kErrorWindow_s},

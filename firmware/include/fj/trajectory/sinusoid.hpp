@@ -5,7 +5,9 @@
 // (RunTime::phase_fraction: integer ticks times an integer step), so the argument of sin stays
 // within [-pi, pi) + phase_i and keeps its resolution at any run length; at a time in seconds it
 // is frequency_i t in T.
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "fj/config_status.hpp"
@@ -39,7 +41,7 @@ struct Sinusoid {
     for (int i = 0; i < N; ++i) {
       const T w = frequency_rad_s(i);
       const T a = amplitude_rad(i);
-      const T arg = t.exact() ? phase_angle_rad(t.phase_fraction(w), T(0)) + phase_rad(i)
+      const T arg = t.exact() ? phase_angle_rad(t.ticks() * phase_step(i, t.period_ns()), T(0)) + phase_rad(i)
                               : w * t.seconds() + phase_rad(i);
       if (!(arg == arg_of_sc)) {
         sc = sin_cos(arg);
@@ -55,6 +57,22 @@ struct Sinusoid {
     }
     return d;
   }
+
+  // Joint i's phase step for period_ns, computed once per frequency and period (on the M4F the
+  // integer product costs about 100 instructions; measured by the fj-reference-cost image).
+  std::uint64_t phase_step(int i, std::uint32_t period_ns) const {
+    const auto k = static_cast<std::size_t>(i);
+    if (period_ns != step_period_ns_[k] || !(frequency_rad_s(i) == step_w_[k])) {
+      step_q64_[k] = phase_step_q64(frequency_rad_s(i), period_ns);
+      step_w_[k] = frequency_rad_s(i);
+      step_period_ns_[k] = period_ns;
+    }
+    return step_q64_[k];
+  }
+  // The cache of phase_step (public only so that the struct stays an aggregate).
+  mutable std::array<T, static_cast<std::size_t>(N)> step_w_{};
+  mutable std::array<std::uint32_t, static_cast<std::size_t>(N)> step_period_ns_{};
+  mutable std::array<std::uint64_t, static_cast<std::size_t>(N)> step_q64_{};
 };
 
 }  // namespace fj

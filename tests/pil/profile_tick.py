@@ -54,7 +54,7 @@ def return_pcs(objdump, image, root):
         m = armtools.INSN_RE.match(line)
         if inside and m:
             mnem, ops = m.group(2).split(".")[0], m.group(3)
-            if (mnem == "bx" and ops.strip() == "lr") or (mnem == "pop" and "pc" in ops) or \
+            if (mnem == "bx" and ops.strip() == "lr") or (mnem in ("pop", "ldmia") and "pc" in ops) or \
                     (mnem == "ldr" and ops.startswith("pc,")):
                 pcs.append(int(m.group(1), 16))
     if not pcs:

@@ -87,13 +87,23 @@ if(TARGET fj_socketcan)
     math(EXPR fj_hil_chain_mask "${fj_hil_chain_mask} | (1 << ${n})")
   endforeach()
   target_compile_definitions(fj_hil PUBLIC FJ_HIL_CHAIN_DOFS_MASK=${fj_hil_chain_mask})
-  add_executable(fj-controller src/fj_controller_main.cpp)
+  # fj-controller and fj-replay run every law on every arm (9 laws x the one- and two-link arms
+  # and the chains: 36 instantiations of the firmware loop with FJ_SERIAL_CHAIN_DOFS 3;7). One
+  # translation unit holds both tools (src/loop_tools.cpp), so each instantiation compiles once:
+  # 120 CPU-s at -O2, against 115 s (fj-controller) + 121 s (fj-replay) as two units; with the
+  # paper's two laws on the two hand-written arms, fj-controller's unit took 21 s (2026-12-25).
+  add_library(fj_loop_tools OBJECT src/loop_tools.cpp)
+  target_include_directories(fj_loop_tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(fj_loop_tools PRIVATE fj_hil CLI11::CLI11 fj_warnings)
+  add_executable(fj-controller src/hil/fj_controller_entry.cpp $<TARGET_OBJECTS:fj_loop_tools>)
+  target_include_directories(fj-controller PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(fj-controller PRIVATE fj_hil CLI11::CLI11 fj_warnings)
   add_executable(fj-plant src/fj_plant_main.cpp)
   target_link_libraries(fj-plant PRIVATE fj_hil CLI11::CLI11 fj_warnings)
   add_executable(fj-hil src/fj_hil_main.cpp)
   target_link_libraries(fj-hil PRIVATE fj_hil CLI11::CLI11 fj_warnings)
-  add_executable(fj-replay src/fj_replay_main.cpp)
+  add_executable(fj-replay src/hil/fj_replay_entry.cpp $<TARGET_OBJECTS:fj_loop_tools>)
+  target_include_directories(fj-replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(fj-replay PRIVATE fj_hil CLI11::CLI11 fj_warnings)
   # A host streaming the reference (waypoint frames from a CSV; docs/can/protocol.md).
   add_executable(fj-stream src/fj_stream_main.cpp)

@@ -41,6 +41,7 @@
 #include "fj/sim/hil/stop_signal.hpp"
 #include "fj/sim/runner.hpp"
 #include "fj/sim/scenario.hpp"
+#include "hil/loop_tools.hpp"
 
 namespace {
 
@@ -360,7 +361,8 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// The tool's main (src/hil/fj_controller_entry.cpp); compiled in src/loop_tools.cpp.
+int fj_controller_tool(int argc, char** argv) {
   CLI::App app{"fj-controller: the firmware loop on a SocketCAN interface at a fixed rate"};
   ControllerCli o;
   app.add_option("--iface", o.iface,

@@ -26,6 +26,7 @@
 #include "fj/sim/hil/scenario_controller.hpp"
 #include "fj/sim/runner.hpp"
 #include "fj/sim/scenario.hpp"
+#include "hil/loop_tools.hpp"
 
 namespace {
 
@@ -147,7 +148,8 @@ int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// The tool's main (src/hil/fj_replay_entry.cpp); compiled in src/loop_tools.cpp.
+int fj_replay_tool(int argc, char** argv) {
   CLI::App app{"fj-replay: a candump -L log through the firmware loop, offline"};
   ReplayCli o;
   app.add_option("--log", o.log, "candump -L log")->required()->check(CLI::ExistingFile);

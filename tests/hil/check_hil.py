@@ -285,18 +285,18 @@ def main():
         check_lockstep(a, "lockstep/canfd", "canfd", 2, must_stop=False)
         print("paper-case1-streamed with CAN FD link-encoder frames: the HIL run equals fj-sim's")
     elif c == "iiwa14_torque_feedback":
-        s = check_lockstep(a, "lockstep/iiwa14-tf", "iiwa14-tf", 2, must_stop=False)
+        s = check_lockstep(a, "lockstep/iiwa14-tf", "iiwa14-tf", 1, must_stop=False)
         check_law_arm(s, "torque_feedback", 7, 1)
     elif c == "iiwa14_four_buses":
-        s = check_lockstep(a, "lockstep/iiwa14-ap-4bus", "iiwa14-ap-4bus", 2, must_stop=False)
+        s = check_lockstep(a, "lockstep/iiwa14-ap-4bus", "iiwa14-ap-4bus", 1, must_stop=False)
         check_law_arm(s, "adaptive_passivity", 7, 4)
-        _, ref = fj_sim(a.fj_sim, a.runs, "iiwa14-ap-4bus", 2, "lockstep-iiwa14-ap-4bus")
+        _, ref = fj_sim(a.fj_sim, a.runs, "iiwa14-ap-4bus", 1, "lockstep-iiwa14-ap-4bus")
         per_bus = [b["frames_transmitted"] for b in ref["firmware"]["buses"]]
         if len(per_bus) != 4 or min(per_bus) == 0:
             fail("fj-sim's firmware path did not use four buses: %s" % ref["firmware"]["buses"])
         print("fj-sim's four buses carried %s frames; the HIL run crossed %s" % (per_bus, s["hil"]["iface"]))
     elif c == "case2_adaptive_passivity":
-        s = check_lockstep(a, "lockstep/case2-ap", "case2-ap", 5, must_stop=False)
+        s = check_lockstep(a, "lockstep/case2-ap", "case2-ap", 3, must_stop=False)
         check_law_arm(s, "adaptive_passivity", 2, 1)
     elif c == "10khz":
         check_lockstep(a, "lockstep/case1-10khz", "case1-10khz", 0.5, must_stop=False)

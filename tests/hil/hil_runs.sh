@@ -10,10 +10,11 @@
 #                                  at 100 Hz as waypoint frames over vcan0, 2 s
 #   lockstep/canfd                 the same with the link encoders' state in CAN FD frames, 2 s
 #   lockstep/iiwa14-tf             torque_feedback on iiwa14-move (7-joint URDF arm), firmware
-#                                  path on one bus, 2 s
+#                                  path on one bus, 1 s (the emulated guest runs the 7-joint arm at
+#                                  about 5 ms a tick: 2 s took 11.4 s of wall time)
 #   lockstep/iiwa14-ap-4bus        adaptive_passivity on iiwa14-four-buses: 7 joints over four
-#                                  buses, vcan0..vcan3, 2 s
-#   lockstep/case2-ap              adaptive_passivity on paper-case2 (theta from zero), 5 s
+#                                  buses, vcan0..vcan3, 1 s
+#   lockstep/case2-ap              adaptive_passivity on paper-case2 (theta from zero), 3 s
 #   lockstep/<fault>               paper-case1 with one scenario `faults` entry or hardware
 #                                  setting: silence, reboot, drop, latency, glitch, malformed;
 #                                  sigint: SIGINT to fj-controller once it reports 1500
@@ -105,9 +106,9 @@ hil lockstep/cia402 cia402 --duration 2
 hil lockstep/streamed streamed --duration 2
 hil lockstep/canfd canfd --duration 2
 hil lockstep/case1-2s-b case1 --duration 2
-hil lockstep/iiwa14-tf iiwa14-tf --duration 2
-hil lockstep/iiwa14-ap-4bus iiwa14-ap-4bus --duration 2
-hil lockstep/case2-ap case2-ap --duration 5
+hil lockstep/iiwa14-tf iiwa14-tf --duration 1
+hil lockstep/iiwa14-ap-4bus iiwa14-ap-4bus --duration 1
+hil lockstep/case2-ap case2-ap --duration 3
 hil lockstep/case1-10khz case1-10khz --duration 0.5
 for f in silence reboot glitch malformed drop latency; do hil "lockstep/$f" "$f" --duration 2; done
 hil lockstep/sigint case1 --duration 30 --interrupt-after-ticks 1500

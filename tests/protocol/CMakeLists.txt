@@ -76,6 +76,20 @@ add_test(NAME protocol_fuzz_frame_decoder
           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
 set_tests_properties(protocol_fuzz_frame_decoder PROPERTIES
   LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The whole receive path: composed FirmwareLoops fed frames, clocks and requests, seeded from HIL
+# candump logs (run_fuzz_loop.sh). 1e6 inputs: 100 s of fuzzing here (10,000/s), plus the build.
+add_test(NAME protocol_fuzz_firmware_loop
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz_loop.sh
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_loop 1000000 700)
+set_tests_properties(protocol_fuzz_firmware_loop PROPERTIES
+  LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 900)
+# The scenario YAML and URDF loaders of host_sim, from their own sources (run_fuzz_loaders.sh):
+# 30,000 inputs, about 40 s here (800/s), plus the build.
+add_test(NAME protocol_fuzz_scenario_loader
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz_loaders.sh
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_loaders 30000 600)
+set_tests_properties(protocol_fuzz_scenario_loader PROPERTIES
+  LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 fj_add_test(fj_protocol_cia402 unit SOURCES cia402_test.cpp cia402_drive_bus_test.cpp multi_can_bus_test.cpp
             LIBS fj_cia402 fj_odrive)

@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# Builds the file-loader fuzz target (fuzz_scenario_loader.cpp: the scenario YAML and the URDF
+# loaders of host_sim) with clang's libFuzzer + ASan + UBSan from host_sim's own sources (the main
+# build is g++), links the system's yaml-cpp, urdfdom and console_bridge, and runs it for a fixed
+# number of executions from the shipped scenarios and robots. ctest: exit 0 pass, 77 skip (clang,
+# its libFuzzer runtime or a library's headers are not installed; the reason is printed),
+# anything else fail. Under CI=true a missing one fails (exit 1).
+# Usage: run_fuzz_loaders.sh <source-root> <work-dir> [runs=30000] [max_total_time_s=600]
+# Env: FJ_FUZZ_CXX (default clang++), FJ_FUZZ_SEED (default 1: reproducible runs).
+set -euo pipefail
+
+src=${1:?source root}
+work=${2:?work dir}
+runs=${3:-30000}
+max_time=${4:-600}
+cxx=${FJ_FUZZ_CXX:-clang++}
+seed=${FJ_FUZZ_SEED:-1}
+
+missing() {
+  if [ "${CI:-}" = true ]; then echo "FAIL (CI=true: nothing may be missing): $*"; exit 1; fi
+  echo "SKIPPED: $*"; exit 77
+}
+
+command -v "$cxx" >/dev/null 2>&1 ||
+  missing "$cxx not found (Debian packages clang and libclang-rt-14-dev, toolchain/setup.sh)"
+mkdir -p "$work/obj"
+
+probe="$work/probe.cpp"
+printf '%s\n' '#include <cstddef>' '#include <cstdint>' '#include <yaml-cpp/yaml.h>' \
+  '#include <urdf_parser/urdf_parser.h>' '#include <console_bridge/console.h>' '#include <nlohmann/json.hpp>' \
+  'extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }' > "$probe"
+if ! "$cxx" -std=c++20 -fsanitize=fuzzer,address,undefined "$probe" -lyaml-cpp -lurdfdom_model -lconsole_bridge \
+     -o "$work/probe" 2> "$work/probe.log"; then
+  sed 's/^/  /' "$work/probe.log" | head -5
+  missing "$cxx cannot link a libFuzzer target with yaml-cpp, urdfdom and console_bridge (libclang-rt-14-dev, libyaml-cpp-dev, liburdfdom-dev, nlohmann-json3-dev)"
+fi
+
+flags=(-std=c++20 -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+       -I"$src/host_sim/include" -I"$src/host_sim/src" -I"$src/hal/include" -I"$src/hal/backends/odrive/include"
+       -I"$src/hal/backends/cia402/include" -I"$src/firmware/include" -isystem /usr/include/eigen3
+       -DFJ_SCENARIO_DIR=\""$src/host_sim/scenarios"\" -DFJ_ROBOT_DIR=\""$src/host_sim/robots"\"
+       -DFJ_FUZZ_SCENARIO_DIR=\""$src/host_sim/scenarios"\")
+echo "fuzz-loaders: compiling with $("$cxx" --version | head -1)"
+# host_sim's sources as they are (the main build checks their warnings with g++); the target
+# under clang's strict warnings.
+pids=()
+for f in scenario scenario_model robots/urdf_chain; do
+  "$cxx" "${flags[@]}" -c "$src/host_sim/src/$f.cpp" -o "$work/obj/$(basename "$f").o" &
+  pids+=($!)
+done
+"$cxx" "${flags[@]}" -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror \
+  -c "$src/tests/protocol/fuzz_scenario_loader.cpp" -o "$work/obj/fuzz_scenario_loader.o"
+for p in "${pids[@]}"; do wait "$p"; done
+"$cxx" -fsanitize=fuzzer,address,undefined "$work"/obj/*.o -lyaml-cpp -lurdfdom_model -lconsole_bridge \
+  -o "$work/fuzz_scenario_loader"
+
+# Seeds: every shipped scenario (byte 0 = 0) and robot (byte 0 = 1), afresh every run.
+corpus=$work/corpus
+rm -rf "$corpus"
+mkdir -p "$corpus"
+for f in "$src"/host_sim/scenarios/*.yaml; do { printf '\x00'; cat "$f"; } > "$corpus/$(basename "$f")"; done
+for f in "$src"/host_sim/robots/*.urdf; do { printf '\x01'; cat "$f"; } > "$corpus/$(basename "$f")"; done
+
+echo "fuzz-loaders: running (runs=$runs, max_total_time=${max_time}s, seed=$seed)"
+export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+# urdfdom (the system's library, not ours) leaks the links of a URDF whose joint names a link as
+# its own parent (a shared_ptr cycle in its tree): not counted against the loaders.
+echo 'leak:liburdfdom_model' > "$work/lsan.supp"
+export LSAN_OPTIONS="suppressions=$work/lsan.supp"
+export TMPDIR=$work
+status=0
+start=$(date +%s)
+"$work/fuzz_scenario_loader" -runs="$runs" -max_total_time="$max_time" -seed="$seed" \
+  -max_len=12000 -print_final_stats=1 -artifact_prefix="$work/" "$corpus" \
+  > "$work/fuzz.log" 2>&1 || status=$?
+elapsed=$(( $(date +%s) - start ))
+grep -E "^note:|invariant violated|ERROR:|runtime error" "$work/fuzz.log" | head -8 || true
+tail -6 "$work/fuzz.log"
+done_runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/fuzz.log" | tail -1)
+echo "fuzz-loaders: ${done_runs:-?} executions in ${elapsed} s"
+if [ "$status" -ne 0 ]; then
+  echo "FAIL: the fuzz target exited with $status; log and failing input in $work/"
+  ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* 2>/dev/null | head -3 || true
+  exit 1
+fi
+if [ "${done_runs:-0}" -lt "$runs" ]; then
+  echo "NOTE: stopped by max_total_time (${max_time} s) before $runs executions: a slow machine"
+fi
+echo "fuzz-loaders: OK, every bad file was an error message"

@@ -219,6 +219,12 @@ Scenario load_scenario(const std::string& path, const std::string& controller_ty
 Scenario parse_scenario(const std::string& text, const std::string& origin,
                         const std::string& controller_type, const std::string& robot_override) {
   const Reader r(origin);
+  // YAML is Unicode text; every string read from it ends up in summary.json.
+  try {
+    (void)nlohmann::json(text).dump();
+  } catch (const nlohmann::json::type_error&) {
+    throw ScenarioError(origin + ": not UTF-8 text");
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -15,8 +15,8 @@
 //     │                                       reference far from the arm at a run start;
 //     │                                       a 3xx there, e.g. a drive no longer enabled,
 //     │                                       escalates to Fault)
-//     └── request_recovery(), on a tick whose clock advanced: fault reset (and bus-off
-//         recovery) ──▶ WaitForDrives
+//     └── request_recovery() made in Fault, on a tick whose clock advanced and after the
+//         fault's Estop went out: fault reset (and bus-off recovery) ──▶ WaitForDrives
 //         (while a drive still reports an error there, the reset is repeated every
 //          enable_retry_ticks until Enable; no error is ever cleared without a request)
 //
@@ -194,7 +194,9 @@ class Supervisor {
         }
         break;
       case LoopState::kFault:
-        if (recovery_requested_ && !in.clock_stalled) {
+        // The Estop a fault owes the drives goes out before any recovery (a recovery on the
+        // fault's own tick would leave the drives holding their last torque).
+        if (recovery_requested_ && !in.clock_stalled && !pending_estop_) {
           recovery_requested_ = false;
           recovering_ = true;
           latched_ = Fault::kNone;
@@ -220,7 +222,11 @@ class Supervisor {
   }
 
  private:
+  // A request counts only when made in the state it leaves: entering Fault forgets an earlier
+  // recovery request, entering SafeStop an earlier resume request.
   void enter(LoopState s, Tick now) {
+    if (s != state_ && s == LoopState::kFault) recovery_requested_ = false;
+    if (s != state_ && s == LoopState::kSafeStop) resume_requested_ = false;
     if (s != state_ && transitions_ != 0xFFFFFFFFu) ++transitions_;
     state_ = s;
     entered_ = now;

@@ -23,8 +23,9 @@ mcu_pkgs=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newl
 # (tools/slurm/single_node.sh).
 cluster_pkgs=(slurm-wlm munge)
 # Serial arms from a URDF: urdfdom parses the URDF, MuJoCo is the independent
-# dynamics engine the generic model is checked against.
-robot_pkgs=(liburdfdom-dev libmujoco-dev)
+# dynamics engine the generic model is checked against; NLopt optimises fj-excite's
+# excitation trajectories.
+robot_pkgs=(liburdfdom-dev libmujoco-dev libnlopt-dev)
 
 want=("${core_pkgs[@]}" "${can_pkgs[@]}" "${mcu_pkgs[@]}" "${cluster_pkgs[@]}" "${robot_pkgs[@]}")
 

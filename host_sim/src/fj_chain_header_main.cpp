@@ -34,7 +34,10 @@ std::string list(const M& m) {
 int main(int argc, char** argv) {
   CLI::App app{"fj-chain-header: the fixed-size model of a URDF as a C++ header"};
   std::string robot, name, out;
+  bool allow_inconsistent = false;
   app.add_option("--robot", robot, "URDF file of a serial arm")->required();
+  app.add_flag("--allow-inconsistent", allow_inconsistent,
+               "accept links whose inertial is not physically consistent (warned on stderr)");
   app.add_option("--name", name, "C++ identifier of the generated function")->required();
   app.add_option("--out", out, "header to write")->required();
   try {
@@ -46,7 +49,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const fj::sim::ChainDescription d = fj::sim::load_urdf_chain(robot);
+    const fj::sim::ChainDescription d = fj::sim::load_urdf_chain(robot, {.allow_inconsistent = allow_inconsistent});
+    for (const std::string& w : d.warnings) std::fprintf(stderr, "fj-chain-header: warning: %s: %s\n", robot.c_str(), w.c_str());
     const int n = d.dof();
     std::ostringstream h;
     h << "#pragma once\n"

@@ -5,8 +5,9 @@
 // Ytheta = Y_base(q, dq, v, a) theta_base (the base-parameter regressor, Gautier's method, times
 // the base parameters), plus the number of base parameters; `theta` is the full parameter
 // vector (per link: m, m c, the inertia about the link origin: xx, xy, xz, yy, yz, zz). Units: rad, m, s, N m, N.
-// Errors (bad file, wrong vector length, a value that is not a finite number) give one line on
-// stderr and exit status 2.
+// Errors (bad file, wrong vector length, a value that is not a finite number, a link whose
+// inertial is not physically consistent unless --allow-inconsistent) give one line on stderr and
+// exit status 2; with --allow-inconsistent each inconsistent link is one warning line on stderr.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -45,7 +46,10 @@ int main(int argc, char** argv) {
   CLI::App app{"fj-dynamics: M, C(q, dq) dq and g of a serial arm from a URDF, as JSON"};
   std::string robot;
   std::vector<double> q, dq, v, a;
+  bool allow_inconsistent = false;
   app.add_option("--robot", robot, "URDF file of a serial arm (1 to 7 moving joints)")->required();
+  app.add_flag("--allow-inconsistent", allow_inconsistent,
+               "load links whose inertial is not physically consistent (warned on stderr), to inspect a CAD export");
   app.add_option("--q", q, "joint positions [rad or m], comma-separated")->required()->delimiter(',');
   app.add_option("--dq", dq, "joint velocities [rad/s or m/s]")->required()->delimiter(',');
   auto* ov = app.add_option("--v", v, "reference velocities for tau and Ytheta")->delimiter(',');
@@ -61,7 +65,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const fj::sim::ChainDescription d = fj::sim::load_urdf_chain(robot);
+    const fj::sim::ChainDescription d = fj::sim::load_urdf_chain(robot, {.allow_inconsistent = allow_inconsistent});
+    for (const std::string& w : d.warnings) std::fprintf(stderr, "fj-dynamics: warning: %s: %s\n", robot.c_str(), w.c_str());
     nlohmann::json out = fj::sim::with_chain(d, [&](const auto& chain) {
       constexpr int N = std::decay_t<decltype(chain)>::kDof;
       const auto qv = to_vec<N>(q, "q");

@@ -2,11 +2,14 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <limits>
+#include <set>
 
 #include <Eigen/Geometry>
 #include <urdf_parser/urdf_parser.h>
 
 #include "fj/sim/robots/chain_description.hpp"
+#include "fj/sim/robots/physical_consistency.hpp"
 
 namespace fj::sim {
 namespace {
@@ -27,13 +30,20 @@ Pose to_pose(const urdf::Pose& u) {
 }
 
 // The ten parameters of an inertial given in a frame at `in_body` relative to the body frame.
+// An inconsistent inertial (physical_consistency.hpp) throws, or with `warnings` is appended there.
 Vec<double, spatial::kBodyParams> body_params(const urdf::Inertial& in, const Pose& in_body,
-                                              const std::string& where) {
+                                              const std::string& where, std::vector<std::string>* warnings) {
   const Pose com = in_body.then(to_pose(in.origin));
   Eigen::Matrix3d I;
   I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  if (!std::isfinite(in.mass) || in.mass < 0.0 || !I.allFinite())
-    throw std::runtime_error(where + ": inertial mass or inertia is negative or not finite");
+  if (!std::isfinite(in.mass) || !I.allFinite())
+    throw std::runtime_error(where + ": inertial mass or inertia is not finite");
+  if (const auto v = inertial_violation(in.mass, I)) {
+    if (warnings == nullptr)
+      throw std::runtime_error(where + ": physically inconsistent inertial: " + *v +
+                               " (--allow-inconsistent loads it anyway, to inspect)");
+    warnings->push_back(where + ": " + *v);
+  }
   SerialChain<double, 1> one;  // reuse the model's own conversion
   one.set_link_inertial(0, in.mass, com.p, com.R * I * com.R.transpose());
   return one.link_params(0);
@@ -41,14 +51,23 @@ Vec<double, spatial::kBodyParams> body_params(const urdf::Inertial& in, const Po
 
 class Walker {
  public:
-  Walker(const urdf::ModelInterface& model, ChainDescription& out) : model_(model), out_(out) {}
+  Walker(const urdf::ModelInterface& model, ChainDescription& out, bool allow_inconsistent)
+      : model_(model), out_(out), allow_inconsistent_(allow_inconsistent) {}
 
   // Visits `link`, whose frame is `in_body` in the frame of moving body `body` (-1: the base).
   void visit(const urdf::Link& link, int body, const Pose& in_body) {
-    if (body >= 0 && link.inertial)
-      out_.link_params[static_cast<std::size_t>(body)] +=
-          body_params(*link.inertial, in_body, "link '" + link.name + "'");
+    if (!visited_.insert(link.name).second)
+      throw std::runtime_error("link '" + link.name + "' is reached twice (a kinematic loop); not a serial chain");
+    if (link.inertial) {
+      // The base's inertial is checked too (it is ignored, but a CAD export's error shows there).
+      const Vec<double, spatial::kBodyParams> p =
+          body_params(*link.inertial, in_body, "link '" + link.name + "'", allow_inconsistent_ ? &out_.warnings : nullptr);
+      if (body >= 0) out_.link_params[static_cast<std::size_t>(body)] += p;
+    }
     for (const auto& joint : link.child_joints) {
+      if (joint->child_link_name == joint->parent_link_name)
+        throw std::runtime_error("joint '" + joint->name + "': its parent and child are the same link '" +
+                                 joint->child_link_name + "'");
       const urdf::Link* child = model_.getLink(joint->child_link_name).get();
       if (child == nullptr) throw std::runtime_error("joint '" + joint->name + "': child link missing");
       const Pose origin = in_body.then(to_pose(joint->parent_to_joint_origin_transform));
@@ -76,6 +95,12 @@ class Walker {
           out_.link_names.push_back(child->name);
           out_.link_params.push_back(Vec<double, spatial::kBodyParams>::Zero());
           out_.effort_limit_Nm.push_back(joint->limits ? joint->limits->effort : 0.0);
+          out_.velocity_limit_rad_s.push_back(joint->limits ? joint->limits->velocity : 0.0);
+          constexpr double kInf = std::numeric_limits<double>::infinity();
+          const bool bounded = joint->type != urdf::Joint::CONTINUOUS && joint->limits &&
+                               joint->limits->lower < joint->limits->upper;
+          out_.position_lower_rad.push_back(bounded ? joint->limits->lower : -kInf);
+          out_.position_upper_rad.push_back(bounded ? joint->limits->upper : kInf);
           visit(*child, out_.dof() - 1, Pose{});
           break;
         }
@@ -91,11 +116,13 @@ class Walker {
  private:
   const urdf::ModelInterface& model_;
   ChainDescription& out_;
+  bool allow_inconsistent_;
+  std::set<std::string> visited_;
 };
 
 }  // namespace
 
-ChainDescription load_urdf_chain(const std::string& path) {
+ChainDescription load_urdf_chain(const std::string& path, const UrdfLoadOptions& options) {
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such file");
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
   if (!model || !model->getRoot()) throw std::runtime_error(path + ": not a valid URDF (urdfdom rejected it)");
@@ -103,7 +130,7 @@ ChainDescription load_urdf_chain(const std::string& path) {
   d.name = model->getName();
   d.source = path;
   try {
-    Walker(*model, d).visit(*model->getRoot(), -1, Pose{});
+    Walker(*model, d, options.allow_inconsistent).visit(*model->getRoot(), -1, Pose{});
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(path + ": " + e.what());
   }

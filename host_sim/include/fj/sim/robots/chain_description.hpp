@@ -8,7 +8,12 @@
 // the root link; fixed joints anywhere (their links' inertia is merged into the moving link
 // they hang from; a fixed frame with no inertial is allowed). Errors (file missing, not a URDF,
 // a floating or planar joint, two moving joints below one link, a moving link without mass,
-// more than 7 moving joints) throw std::runtime_error with the offending element named.
+// more than 7 moving joints, a joint whose parent is its child, a kinematic loop) throw
+// std::runtime_error with the offending element named. So does a link whose inertial is not
+// physically consistent (physical_consistency.hpp: mass >= 0, inertia positive semidefinite,
+// principal moments within the triangle inequality), unless UrdfLoadOptions::allow_inconsistent,
+// which loads it and lists each violation in ChainDescription::warnings (for inspecting a CAD
+// export; the tools' --allow-inconsistent).
 #include <array>
 #include <bit>
 #include <stdexcept>
@@ -28,12 +33,21 @@ struct ChainDescription {
   std::vector<ChainJoint<double>> joints;
   std::vector<Vec<double, spatial::kBodyParams>> link_params;  // fj/model/spatial.hpp layout
   std::vector<double> effort_limit_Nm;       // URDF <limit effort>, 0 when absent
+  std::vector<double> velocity_limit_rad_s;  // URDF <limit velocity> (rad/s or m/s), 0 when absent
+  // URDF <limit lower/upper> of revolute and prismatic joints; -inf/+inf for a continuous joint
+  // or when absent (lower >= upper).
+  std::vector<double> position_lower_rad, position_upper_rad;
+  std::vector<std::string> warnings;         // inconsistent inertials loaded by allow_inconsistent
   spatial::Vec3<double> gravity_m_s2{0.0, 0.0, -9.81};  // URDF's convention: base z up
 
   int dof() const { return static_cast<int>(joints.size()); }
 };
 
-ChainDescription load_urdf_chain(const std::string& path);
+struct UrdfLoadOptions {
+  bool allow_inconsistent = false;  // load physically inconsistent inertials, listed in warnings
+};
+
+ChainDescription load_urdf_chain(const std::string& path, const UrdfLoadOptions& options = {});
 
 // The fixed-size model; motor inertia and stiffness are left at 1 (the scenario sets them).
 template <int N>

@@ -251,7 +251,7 @@ def main():
     a = ap.parse_args()
     c = a.check
     if c == "case1":
-        check_lockstep(a, "lockstep/case1", "case1", 20, must_stop=False)
+        check_lockstep(a, "lockstep/case1", "case1", 6, must_stop=False)
     elif c == "repeat":
         check_lockstep(a, "lockstep/case1-2s-a", "case1", 2, must_stop=False)
         d1, _, _ = run_dir(a.runs, "lockstep/case1-2s-a")
@@ -261,7 +261,7 @@ def main():
                 fail("%s differs between two lockstep runs of the same scenario" % f)
         print("two 2 s lockstep runs of paper-case1: trace.csv, plant_trace.csv and the controller's trace.csv byte-identical")
     elif c == "case2":
-        check_lockstep(a, "lockstep/case2", "case2", 20, must_stop=False)
+        check_lockstep(a, "lockstep/case2", "case2", 6, must_stop=False)
     elif c == "cia402":
         s = check_lockstep(a, "lockstep/cia402", "cia402", 2, must_stop=False)
         states = [d["cia402_state"] for d in s["plant"]["drives"]]

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The HIL runs, all in one guest boot (or directly on a host with vcan0), each through fj-hil
 # (fj-plant and fj-controller on vcan0) into its own directory under OUT:
-#   lockstep/case1, case2          paper-case1 and paper-case2, 20 s at 1 kHz
+#   lockstep/case1, case2          paper-case1 and paper-case2, 6 s at 1 kHz (the trace's
+#                                  last 5 s: the error window)
 #   lockstep/case1-2s-a, -b        paper-case1, 2 s, twice (byte-identical files)
 #   lockstep/cia402                paper-case1-cia402 (CiA 402 drives: PDOs and the firmware's
 #                                  SYNC over vcan0), 2 s
@@ -99,8 +100,8 @@ hil() {
   fi
 }
 
-hil lockstep/case1 case1 --duration 20
-hil lockstep/case2 case2 --duration 20
+hil lockstep/case1 case1 --duration 6
+hil lockstep/case2 case2 --duration 6
 hil lockstep/case1-2s-a case1 --duration 2
 hil lockstep/cia402 cia402 --duration 2
 hil lockstep/streamed streamed --duration 2

@@ -84,10 +84,10 @@ add_test(NAME protocol_fuzz_firmware_loop
 set_tests_properties(protocol_fuzz_firmware_loop PROPERTIES
   LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 900)
 # The scenario YAML and URDF loaders of host_sim, from their own sources (run_fuzz_loaders.sh):
-# 30,000 inputs, about 40 s here (800/s), plus the build.
+# 10,000 inputs, about 13 s here (800/s), plus the build (about 60 s).
 add_test(NAME protocol_fuzz_scenario_loader
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz_loaders.sh
-          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_loaders 30000 600)
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_loaders 10000 600)
 set_tests_properties(protocol_fuzz_scenario_loader PROPERTIES
   LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()

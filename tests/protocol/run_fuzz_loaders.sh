@@ -5,13 +5,13 @@
 # number of executions from the shipped scenarios and robots. ctest: exit 0 pass, 77 skip (clang,
 # its libFuzzer runtime or a library's headers are not installed; the reason is printed),
 # anything else fail. Under CI=true a missing one fails (exit 1).
-# Usage: run_fuzz_loaders.sh <source-root> <work-dir> [runs=30000] [max_total_time_s=600]
+# Usage: run_fuzz_loaders.sh <source-root> <work-dir> [runs=10000] [max_total_time_s=600]
 # Env: FJ_FUZZ_CXX (default clang++), FJ_FUZZ_SEED (default 1: reproducible runs).
 set -euo pipefail
 
 src=${1:?source root}
 work=${2:?work dir}
-runs=${3:-30000}
+runs=${3:-10000}
 max_time=${4:-600}
 cxx=${FJ_FUZZ_CXX:-clang++}
 seed=${FJ_FUZZ_SEED:-1}

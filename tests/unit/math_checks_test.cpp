@@ -45,7 +45,10 @@ void check_spd_against_eigenvalues(std::mt19937& rng) {
     SquareMat<double, N> b;
     for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = normal(rng);
     const SquareMat<double, N> s = b * b.transpose() + SquareMat<double, N>::Identity();
-    const double lambda_min = Eigen::SelfAdjointEigenSolver<SquareMat<double, N>>(s).eigenvalues()(0);
+    // The reference eigenvalues in one dynamic-size solver (one instantiation for every N: a
+    // fixed 70 x 70 solver took most of this file's 21 s compile under the sanitizers).
+    const Eigen::MatrixXd s_dynamic = s;
+    const double lambda_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(s_dynamic).eigenvalues()(0);
     const double margin = 1e-3 * s.cwiseAbs().maxCoeff();
     // Shifted to a smallest eigenvalue of +margin (definite) and -margin (indefinite).
     const SquareMat<double, N> definite = s - (lambda_min - margin) * SquareMat<double, N>::Identity();

@@ -117,11 +117,24 @@ target_sources(fj_sim PRIVATE src/sweep.cpp)
 add_executable(fj-sweep src/fj_sweep_main.cpp)
 target_link_libraries(fj-sweep PRIVATE fj_sim CLI11::CLI11 fj_warnings)
 
+# Identification from a position log: fj-identify and the library its tests call
+# (docs/identification.md). Ceres fits the consistent inertials; tinyxml (urdfdom's XML parser)
+# writes the URDF.
+find_package(Ceres REQUIRED)
+find_library(FJ_TINYXML_LIBRARY NAMES tinyxml REQUIRED)
+add_library(fj_identify STATIC src/identify/log.cpp src/identify/filter.cpp src/identify/identify.cpp
+                               src/identify/consistent_fit.cpp src/identify/output.cpp)
+target_include_directories(fj_identify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fj_identify PUBLIC fj_robots nlohmann_json::nlohmann_json
+                      PRIVATE Ceres::ceres yaml-cpp ${FJ_TINYXML_LIBRARY} fj_warnings)
+add_executable(fj-identify src/fj_identify_main.cpp)
+target_link_libraries(fj-identify PRIVATE fj_identify CLI11::CLI11 fj_warnings)
+
 # Every command-line tool (`make build`, `make demo`). The host-release build preset, which make
 # test uses, builds the targets of the tiers that preset tests and fj-jitter (which no test
 # runs, so that make test compiles it); fj-dynamics, fj-chain-header and fj-stream it leaves to
 # host-asan, which builds and tests them (CMakePresets.json; 47 s of compile at -O2).
-set(fj_tools fj-dynamics fj-chain-header fj-sim fj-jitter fj-sweep)
+set(fj_tools fj-dynamics fj-chain-header fj-sim fj-jitter fj-sweep fj-identify)
 if(TARGET fj-controller)
   list(APPEND fj_tools fj-controller fj-plant fj-hil fj-replay fj-stream)
 endif()

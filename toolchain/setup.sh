@@ -26,8 +26,11 @@ cluster_pkgs=(slurm-wlm munge)
 # dynamics engine the generic model is checked against; NLopt optimises fj-excite's
 # excitation trajectories.
 robot_pkgs=(liburdfdom-dev libmujoco-dev libnlopt-dev)
+# fj-identify: Ceres fits the physically consistent (log-Cholesky) inertials to the estimate.
+identify_pkgs=(libceres-dev)
 
-want=("${core_pkgs[@]}" "${can_pkgs[@]}" "${mcu_pkgs[@]}" "${cluster_pkgs[@]}" "${robot_pkgs[@]}")
+want=("${core_pkgs[@]}" "${can_pkgs[@]}" "${mcu_pkgs[@]}" "${cluster_pkgs[@]}" "${robot_pkgs[@]}"
+      "${identify_pkgs[@]}")
 
 missing=()
 for p in "${want[@]}"; do

@@ -28,6 +28,10 @@ target_link_libraries(fj-dynamics PRIVATE fj_robots CLI11::CLI11 nlohmann_json::
 # The fixed-size model of a URDF as a header of constants, for target images (firmware/include/fj/robots/).
 add_executable(fj-chain-header src/fj_chain_header_main.cpp)
 target_link_libraries(fj-chain-header PRIVATE fj_robots CLI11::CLI11 fj_warnings)
+# Excitation trajectories for identification (docs/identification.md): NLopt's COBYLA.
+find_package(NLopt REQUIRED)
+add_executable(fj-excite src/fj_excite_main.cpp)
+target_link_libraries(fj-excite PRIVATE fj_robots NLopt::nlopt CLI11::CLI11 nlohmann_json::nlohmann_json fj_warnings)
 
 # The runner on serial chains: one translation unit per joint count, so they build in parallel.
 # FJ_SERIAL_CHAIN_DOFS picks the counts fj-sim runs: by default those of the shipped arms (3 and
@@ -135,6 +139,7 @@ target_link_libraries(fj-identify PRIVATE fj_identify CLI11::CLI11 fj_warnings)
 # runs, so that make test compiles it); fj-dynamics, fj-chain-header and fj-stream it leaves to
 # host-asan, which builds and tests them (CMakePresets.json; 47 s of compile at -O2).
 set(fj_tools fj-dynamics fj-chain-header fj-sim fj-jitter fj-sweep fj-identify)
+list(APPEND fj_tools fj-excite)
 if(TARGET fj-controller)
   list(APPEND fj_tools fj-controller fj-plant fj-hil fj-replay fj-stream)
 endif()

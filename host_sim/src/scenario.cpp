@@ -22,6 +22,7 @@
 #include "fj/control/singular_perturbation_controller.hpp"
 #include "fj/control/torque_feedback_controller.hpp"
 #include "fj/model/one_link_arm.hpp"
+#include "fj/trajectory/fourier_series.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
 #include "fj/sim/plant.hpp"
 #include "scenario_model.hpp"
@@ -293,8 +294,32 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     s.trajectory.start_s = r.number(traj, "trajectory", "start_s", 0.0);
     s.trajectory.move_duration_s = r.number(traj, "trajectory", "move_duration_s");
     if (!(s.trajectory.move_duration_s > 0)) r.fail("trajectory.move_duration_s", "must be > 0");
+  } else if (s.trajectory.type == "fourier") {
+    r.check_keys(traj, "trajectory", {"type", "period_s", "q0_rad", "a", "b", "stream"});
+    s.trajectory.period_s = r.number(traj, "trajectory", "period_s");
+    if (!(s.trajectory.period_s > 0)) r.fail("trajectory.period_s", "must be > 0");
+    s.trajectory.q0_rad = r.vector(traj, "trajectory", "q0_rad", dof);
+    // a and b: dof rows of the same length L, 1 <= L <= kFourierMaxHarmonics.
+    for (const char* key : {"a", "b"}) {
+      const YAML::Node m = r.child(traj, "trajectory", key, true);
+      const std::string k = std::string("trajectory.") + key;
+      if (!m.IsSequence() || static_cast<int>(m.size()) != dof)
+        r.fail(k, "expected " + std::to_string(dof) + " rows (one per joint) of harmonic amplitudes [rad/s]");
+      Matrix& out = key[0] == 'a' ? s.trajectory.fourier_a_rad_s : s.trajectory.fourier_b_rad_s;
+      for (std::size_t i = 0; i < m.size(); ++i) {
+        const std::string rk = k + "[" + std::to_string(i) + "]";
+        if (!m[i].IsSequence() || m[i].size() < 1 || static_cast<int>(m[i].size()) > kFourierMaxHarmonics)
+          r.fail(rk, "expected a list of 1 to " + std::to_string(kFourierMaxHarmonics) + " numbers");
+        std::vector<double> row;
+        for (std::size_t l = 0; l < m[i].size(); ++l) row.push_back(r.number(m[i][l], rk + "[" + std::to_string(l) + "]"));
+        if (!out.empty() && row.size() != out.front().size()) r.fail(rk, "every row needs the same number of harmonics");
+        out.push_back(row);
+      }
+    }
+    if (s.trajectory.fourier_a_rad_s.front().size() != s.trajectory.fourier_b_rad_s.front().size())
+      r.fail("trajectory.b", "needs as many harmonics as trajectory.a");
   } else {
-    r.fail("trajectory.type", "unknown trajectory '" + s.trajectory.type + "' (sinusoid, rest_to_rest)");
+    r.fail("trajectory.type", "unknown trajectory '" + s.trajectory.type + "' (sinusoid, rest_to_rest, fourier)");
   }
   if (const YAML::Node st = traj["stream"]) {
     const std::string sp = "trajectory.stream";
@@ -460,6 +485,11 @@ nlohmann::json to_json(const Scenario& s) {
     traj["amplitude_rad"] = s.trajectory.amplitude_rad;
     traj["frequency_rad_s"] = s.trajectory.frequency_rad_s;
     traj["phase_rad"] = s.trajectory.phase_rad;
+  } else if (s.trajectory.type == "fourier") {
+    traj["period_s"] = s.trajectory.period_s;
+    traj["q0_rad"] = s.trajectory.q0_rad;
+    traj["a"] = s.trajectory.fourier_a_rad_s;
+    traj["b"] = s.trajectory.fourier_b_rad_s;
   } else {
     traj["start_rad"] = s.trajectory.start_rad;
     traj["goal_rad"] = s.trajectory.goal_rad;

@@ -19,6 +19,13 @@ foreach(t fj_robots_urdf fj_robots_mujoco fj_robots_closed_loop)
   target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 endforeach()
 fj_tier_needs(unit fj-dynamics fj-chain-header)
+# fj-excite on the 3-joint arm: limits, rest, condition number, the fragment in a scenario.
+fj_add_test(fj_robots_excite unit SOURCES fj_excite_test.cpp LIBS fj_sim yaml-cpp)
+target_compile_definitions(fj_robots_excite PRIVATE FJ_ROBOT_DIR="${PROJECT_SOURCE_DIR}/host_sim/robots"
+                                                    FJ_EXCITE_BIN="$<TARGET_FILE:fj-excite>"
+                                                    FJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(fj_robots_excite PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+fj_tier_needs(unit fj-excite)
 string(REPLACE ";" "," fj_built_dofs "${FJ_SERIAL_CHAIN_DOFS}")
 add_test(NAME fj_sim_robots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_sim_robot_test.sh $<TARGET_FILE:fj-sim>
                                     ${PROJECT_SOURCE_DIR}/host_sim/robots ${fj_built_dofs})

@@ -1,7 +1,7 @@
 fj_add_test(fj_unit_model unit SOURCES model_properties_test.cpp serial_chain_test.cpp
             regressor_products_test.cpp)
 fj_add_test(fj_unit_trajectory unit SOURCES trajectory_test.cpp jet_test.cpp sin_cos_test.cpp math_checks_test.cpp streamed_reference_test.cpp
-  run_time_test.cpp
+  run_time_test.cpp fourier_series_test.cpp
   waypoint_assembler_test.cpp)
 fj_add_test(fj_unit_controller unit SOURCES controller_config_test.cpp controller_no_heap_test.cpp
             k_state_test.cpp lyapunov_identity_test.cpp LIBS fj_sim)

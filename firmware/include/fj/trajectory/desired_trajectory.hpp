@@ -5,19 +5,21 @@
 // so that it lives inside the controller object on a microcontroller.
 #include <cstdint>
 
+#include "fj/trajectory/fourier_series.hpp"
 #include "fj/trajectory/rest_to_rest.hpp"
 #include "fj/trajectory/sinusoid.hpp"
 #include "fj/trajectory/streamed_reference.hpp"
 
 namespace fj {
 
-enum class TrajectoryKind : std::uint8_t { kSinusoid = 0, kRestToRest = 1, kStreamed = 2 };
+enum class TrajectoryKind : std::uint8_t { kSinusoid = 0, kRestToRest = 1, kStreamed = 2, kFourier = 3 };
 
 template <class T, int N>
 struct DesiredTrajectory {
   TrajectoryKind kind = TrajectoryKind::kSinusoid;
   Sinusoid<T, N> sinusoid{};
   RestToRest<T, N> rest_to_rest{};
+  FourierSeries<T, N> fourier{};
   StreamedReference<T, N>* stream = nullptr;  // kStreamed: not owned
   // A start blend (FirmwareLoop, LoopOptions::start_blend_s; compiled-in kinds only): the
   // reference plus a C4 rest-to-rest move of the offset (arm - reference at the start) to zero,
@@ -40,6 +42,7 @@ struct DesiredTrajectory {
     switch (kind) {
       case TrajectoryKind::kSinusoid: return sinusoid.validate();
       case TrajectoryKind::kRestToRest: return rest_to_rest.validate();
+      case TrajectoryKind::kFourier: return fourier.validate();
       case TrajectoryKind::kStreamed:
         return stream ? stream->config_status()
                       : ConfigStatus{ConfigError::kOutOfRange, "trajectory.stream (none attached)"};
@@ -70,6 +73,7 @@ struct DesiredTrajectory {
     switch (kind) {
       case TrajectoryKind::kSinusoid: return sinusoid.sample(t);
       case TrajectoryKind::kRestToRest: return rest_to_rest.sample(t);
+      case TrajectoryKind::kFourier: return fourier.sample(t);
       case TrajectoryKind::kStreamed: return stream ? stream->sample(t) : TrajectorySample<T, N>{};
     }
     return {};

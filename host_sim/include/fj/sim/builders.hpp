@@ -95,6 +95,17 @@ DesiredTrajectory<T, N> build_trajectory(const TrajectorySpec& s) {
     d.sinusoid.amplitude_rad = to_vec<T, N>(s.amplitude_rad);
     d.sinusoid.frequency_rad_s = to_vec<T, N>(s.frequency_rad_s);
     d.sinusoid.phase_rad = to_vec<T, N>(s.phase_rad);
+  } else if (s.type == "fourier") {
+    d.kind = TrajectoryKind::kFourier;
+    d.fourier.period_s = static_cast<T>(s.period_s);
+    d.fourier.q0_rad = to_vec<T, N>(s.q0_rad);
+    d.fourier.harmonics = static_cast<int>(s.fourier_a_rad_s.at(0).size());
+    for (int i = 0; i < N; ++i) {
+      for (int l = 0; l < d.fourier.harmonics; ++l) {
+        d.fourier.a_rad_s(i, l) = static_cast<T>(s.fourier_a_rad_s.at(static_cast<std::size_t>(i)).at(static_cast<std::size_t>(l)));
+        d.fourier.b_rad_s(i, l) = static_cast<T>(s.fourier_b_rad_s.at(static_cast<std::size_t>(i)).at(static_cast<std::size_t>(l)));
+      }
+    }
   } else {
     d.kind = TrajectoryKind::kRestToRest;
     d.rest_to_rest.start_rad = to_vec<T, N>(s.start_rad);

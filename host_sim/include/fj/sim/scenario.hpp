@@ -47,9 +47,14 @@ struct PlantSpec {
 };
 
 struct TrajectorySpec {
-  std::string type;  // "sinusoid" | "rest_to_rest"
+  std::string type;  // "sinusoid" | "rest_to_rest" | "fourier"
   std::vector<double> offset_rad, amplitude_rad, frequency_rad_s, phase_rad;
   std::vector<double> start_rad, goal_rad;
+  // fourier (fj/trajectory/fourier_series.hpp): period_s, q0_rad, and per joint the harmonics'
+  // velocity amplitudes a and b [rad/s] (N rows of L <= kFourierMaxHarmonics).
+  double period_s = 0;
+  std::vector<double> q0_rad;
+  Matrix fourier_a_rad_s, fourier_b_rad_s;
   double start_s = 0;
   double move_duration_s = 1;
   // trajectory.stream: the trajectory above is not compiled into the controller; a sender

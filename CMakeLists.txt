@@ -41,6 +41,8 @@ add_subdirectory(firmware)
 
 if(FJ_BUILD_HOST)
   add_subdirectory(host_sim)
+  # `import flexjoint` (pybind11): the tools' library from Python (docs/python.md).
+  add_subdirectory(host_sim/python)
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -6,7 +6,9 @@ set -euo pipefail
 
 core_pkgs=(cmake make g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
            libbenchmark-dev rt-tests
-           libgtest-dev libgmock-dev python3 python3-matplotlib python3-numpy)
+           libgtest-dev libgmock-dev python3 python3-matplotlib python3-numpy
+           python3-dev pybind11-dev python3-pytest python3-yaml)
+# (python3-dev, pybind11-dev: the `flexjoint` Python package; python3-pytest: its tests.)
 # The CAN tests: clang and its libFuzzer runtime for the frame decoders' fuzz run
 # (tests/protocol/run_fuzz.sh), python-can and canmatrix for the DBC cross-checks and candump
 # decoding; SocketCAN where the host kernel has no CAN: a QEMU guest running Debian's own kernel

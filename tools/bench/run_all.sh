@@ -32,6 +32,10 @@ echo "== bench: a day of paper-case1 in float and double (fj-sim --scalar; long_
 /usr/bin/python3 tools/bench/long_run.py --fj-sim "$bin/host_sim/fj-sim" --out "$out/long" \
   --duration "${BENCH_LONG_S:-86400}"
 
+echo "== bench: a run from Python against the same run of fj-sim (python_cost.py)"
+/usr/bin/python3 tools/bench/python_cost.py --fj-sim "$bin/host_sim/fj-sim" --python-dir "$bin/python" \
+  --out "$out/python"
+
 echo "== bench: collect"
 /usr/bin/python3 tools/bench/collect.py --dir "$out" --run-name "$run_name" --load-start "$load_start" \
   --started "$started"

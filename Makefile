@@ -42,7 +42,7 @@ demo: build
 test: setup
 	@bash tools/run_tests.sh "$(PRESETS)" "$(TARGET_PRESETS)" $(JOBS)
 
-# Benchmarks (issue 6; docs/benchmarks.md): host micro-benchmarks, loop jitter beside
+# Benchmarks (docs/benchmarks.md): host micro-benchmarks, loop jitter beside
 # cyclictest, fj-sim speed against numpy, and the cortex presets' instructions-per-tick, budget
 # and image-against-host tests; writes
 # build/bench/results.json, results.md and jitter_histograms.png (tools/bench/run_all.sh).

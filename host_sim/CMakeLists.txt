@@ -3,7 +3,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# Serial arms from a URDF (issue 12): the urdfdom loader, base parameters, fj-dynamics.
+# Serial arms from a URDF: the urdfdom loader, base parameters, fj-dynamics.
 find_package(urdfdom REQUIRED)
 add_library(fj_robots STATIC src/robots/urdf_chain.cpp)
 target_include_directories(fj_robots PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -76,10 +76,10 @@ target_link_libraries(fj_sim_chains PUBLIC fj_sim PRIVATE fj_warnings)
 
 add_executable(fj-sim src/fj_sim_main.cpp)
 target_link_libraries(fj-sim PRIVATE fj_sim fj_sim_chains CLI11::CLI11 fj_warnings)
-# Simulated hardware (issue 3, item 4): CAN bus, drives, link encoders, the lockstep rig.
+# Simulated hardware: CAN bus, drives, link encoders, the lockstep rig.
 target_sources(fj_sim PRIVATE src/sim_can_bus.cpp src/sim_drive.cpp src/sim_cia402_drive.cpp src/sim_link_encoder.cpp
                               src/hardware_rig.cpp)
-# Hardware in the loop on SocketCAN (issue 4, items 2, 3 and 6): fj-controller, fj-plant, fj-replay.
+# Hardware in the loop on SocketCAN: fj-controller, fj-plant, fj-replay.
 if(TARGET fj_socketcan)
   add_library(fj_hil STATIC src/hil/realtime_clock.cpp src/hil/stop_signal.cpp src/hil/candump_log.cpp
                      src/hil/lockstep.cpp)
@@ -113,10 +113,10 @@ if(TARGET fj_socketcan)
   add_executable(fj-stream src/fj_stream_main.cpp)
   target_link_libraries(fj-stream PRIVATE fj_hil CLI11::CLI11 fj_warnings)
 endif()
-# Loop jitter on the host, measured as cyclictest does (issue 6, item 2; tools/bench/).
+# Loop jitter on the host, measured as cyclictest does (tools/bench/).
 add_executable(fj-jitter src/fj_jitter_main.cpp)
 target_link_libraries(fj-jitter PRIVATE fj_sim CLI11::CLI11 fj_warnings)
-# The controller comparison (issue 7, item 3): Monte Carlo trials over mismatch and hardware.
+# The controller comparison: Monte Carlo trials over mismatch and hardware.
 target_sources(fj_sim PRIVATE src/sweep.cpp)
 add_executable(fj-sweep src/fj_sweep_main.cpp)
 target_link_libraries(fj-sweep PRIVATE fj_sim CLI11::CLI11 fj_warnings)

@@ -1,5 +1,5 @@
 # the paper's adaptive law (11) on the C4 point-to-point move, 2 s move then 3 s hold.
-# Part of the comparison of issue 7 (docs/comparison.md; fj-sweep runs every <controller>-p2p).
+# Part of the controller comparison (docs/comparison.md; fj-sweep runs every <controller>-p2p).
 name: adaptive-p2p
 description: the paper's adaptive law (11) - the C4 point-to-point move, 2 s move then 3 s hold
 duration_s: 5

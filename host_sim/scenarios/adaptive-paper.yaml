@@ -1,5 +1,5 @@
 # the paper's adaptive law (11) on the paper's sinusoid (Section 5), from paper-case1's initial state.
-# Part of the comparison of issue 7 (docs/comparison.md; fj-sweep runs every <controller>-paper).
+# Part of the controller comparison (docs/comparison.md; fj-sweep runs every <controller>-paper).
 name: adaptive-paper
 description: the paper's adaptive law (11) - the paper's sinusoid (Section 5), from paper-case1's initial state
 duration_s: 20

@@ -1,5 +1,5 @@
 # exact feedback linearisation from positions and velocities on the C4 point-to-point move, 2 s move then 3 s hold.
-# Part of the comparison of issue 7 (docs/comparison.md; fj-sweep runs every <controller>-p2p).
+# Part of the controller comparison (docs/comparison.md; fj-sweep runs every <controller>-p2p).
 name: feedback_linearization-p2p
 description: exact feedback linearisation from positions and velocities - the C4 point-to-point move, 2 s move then 3 s hold
 duration_s: 5

@@ -1,5 +1,5 @@
 # exact feedback linearisation from positions and velocities on the paper's sinusoid (Section 5), from paper-case1's initial state.
-# Part of the comparison of issue 7 (docs/comparison.md; fj-sweep runs every <controller>-paper).
+# Part of the controller comparison (docs/comparison.md; fj-sweep runs every <controller>-paper).
 name: feedback_linearization-paper
 description: exact feedback linearisation from positions and velocities - the paper's sinusoid (Section 5), from paper-case1's initial state
 duration_s: 20

@@ -1,5 +1,5 @@
 # motor-side PD with gravity compensation (Tomei; a regulator) on the C4 point-to-point move, 2 s move then 3 s hold.
-# Part of the comparison of issue 7 (docs/comparison.md; fj-sweep runs every <controller>-p2p).
+# Part of the controller comparison (docs/comparison.md; fj-sweep runs every <controller>-p2p).
 name: motor_pd-p2p
 description: motor-side PD with gravity compensation (Tomei; a regulator) - the C4 point-to-point move, 2 s move then 3 s hold
 duration_s: 5

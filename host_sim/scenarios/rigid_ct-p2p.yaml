@@ -1,5 +1,5 @@
 # rigid-model computed torque (ignores the elasticity) on the C4 point-to-point move, 2 s move then 3 s hold.
-# Part of the comparison of issue 7 (docs/comparison.md; fj-sweep runs every <controller>-p2p).
+# Part of the controller comparison (docs/comparison.md; fj-sweep runs every <controller>-p2p).
 name: rigid_ct-p2p
 description: rigid-model computed torque (ignores the elasticity) - the C4 point-to-point move, 2 s move then 3 s hold
 duration_s: 5

@@ -1,5 +1,5 @@
 # rigid-model computed torque (ignores the elasticity) on the paper's sinusoid (Section 5), from paper-case1's initial state.
-# Part of the comparison of issue 7 (docs/comparison.md; fj-sweep runs every <controller>-paper).
+# Part of the controller comparison (docs/comparison.md; fj-sweep runs every <controller>-paper).
 name: rigid_ct-paper
 description: rigid-model computed torque (ignores the elasticity) - the paper's sinusoid (Section 5), from paper-case1's initial state
 duration_s: 20

@@ -1,5 +1,5 @@
 # singular-perturbation composite control (Spong) on the paper's sinusoid (Section 5), from paper-case1's initial state.
-# Part of the comparison of issue 7 (docs/comparison.md; fj-sweep runs every <controller>-paper).
+# Part of the controller comparison (docs/comparison.md; fj-sweep runs every <controller>-paper).
 name: singular_perturbation-paper
 description: singular-perturbation composite control (Spong) - the paper's sinusoid (Section 5), from paper-case1's initial state
 duration_s: 20

@@ -1,5 +1,5 @@
-# Baseline controllers of issue 7 (rigid computed torque, Tomei's motor PD, Spong's singular
-# perturbation, exact feedback linearisation) and the laws with proofs of issue 14 (passivity-based,
+# Baseline controllers (rigid computed torque, Tomei's motor PD, Spong's singular
+# perturbation, exact feedback linearisation) and the laws with proofs (passivity-based,
 # torque feedback): unit tests and short closed-loop runs.
 fj_add_test(fj_baselines closed_loop SOURCES
   baseline_config_test.cpp

@@ -1,4 +1,4 @@
-# Micro-benchmarks (issue 6, item 1): Google Benchmark, normal release flags. Not part of the
+# Micro-benchmarks: Google Benchmark, normal release flags. Not part of the
 # timed test run: `make bench` runs fj_bench directly. With -DFJ_BENCH_CTEST=ON a smoke entry
 # labelled only `bench` is registered (ctest -L bench); by default no ctest entry exists, so a
 # plain `ctest` never times anything.

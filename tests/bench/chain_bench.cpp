@@ -1,4 +1,4 @@
-// Serial arms from a URDF (issue 12, item 7): the laws' step costs on the generic model for
+// Serial arms from a URDF: the laws' step costs on the generic model for
 // N = 2, 3 and 7 beside the hand-written two-link arm's (the plant's are in plant_bench.cpp).
 // The two-link chain is the paper's arm built as a chain (tests/support/chain_cases.hpp; equal
 // to TwoLinkPlanarArm to 1e-12), so BM_*<Chain<2>> against BM_*<TwoLinkPlanarArm> is the price

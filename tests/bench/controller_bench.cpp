@@ -1,4 +1,4 @@
-// Controller step() cost: both laws, float and double, 1-link and 2-link (issue 6, item 1).
+// Controller step() cost: both laws, float and double, 1-link and 2-link.
 // Method: law_steps.hpp's loop (the trajectory sample is part of step()), with a fixed
 // measurement 0.05 rad off the trajectory's start.
 #include <benchmark/benchmark.h>

@@ -1,4 +1,4 @@
-// One full firmware tick through the simulated bus (issue 6, item 1): FirmwareLoop::tick() of
+// One full firmware tick through the simulated bus: FirmwareLoop::tick() of
 // the paper scenarios' firmware path (drain the frames the simulated drives and link encoders
 // sent, decode, supervise, step the controller, limit, send the torques), composed exactly as
 // fj-sim composes it (fj::sim::FirmwarePath). Between ticks the rig (plant RK4 x substeps, the

@@ -1,6 +1,6 @@
 // Plant cost (host side, double): the derivative x' = f(x, tau) and one classic RK4 step (four
-// derivatives), 1-link and 2-link (issue 6, item 1), and the serial chains of 2, 3 and 7 joints
-// (issue 12, item 7). Method: the step benchmark integrates the
+// derivatives), 1-link and 2-link, and the serial chains of 2, 3 and 7 joints.
+// Method: the step benchmark integrates the
 // unforced arm from a displaced state (h = 0.1 ms, the scenarios' plant step), so the state
 // moves and the inertia solve sees changing matrices; the derivative benchmark evaluates at that
 // same initial state. Counter: heap allocations per call (must be 0).

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The link encoders on CAN FD frames, on the simulated serialised bus (issue 13, item 4).
+"""The link encoders on CAN FD frames, on the simulated serialised bus.
 
   can_fd_test.py FJ_SIM SCENARIO_DIR
 

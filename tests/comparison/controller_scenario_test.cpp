@@ -1,4 +1,4 @@
-// Scenarios of every controller (issue 7, item 2): the baselines' gains in the controller
+// Scenarios of every controller: the baselines' gains in the controller
 // section (strict keys, core defaults), the --controller override, controller.model_scale, and
 // the trace/summary conventions of the baselines (NaN columns, null k fields).
 #include <gtest/gtest.h>

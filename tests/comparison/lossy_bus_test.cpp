@@ -1,4 +1,4 @@
-// A lossy bus stops no controller that does not diverge (issue 14, item 2): fj-sweep's trials at
+// A lossy bus stops no controller that does not diverge: fj-sweep's trials at
 // 5 % frame loss (every frame, both directions), exact parameters, random encoder resolution and
 // latency, with the loop's default limits (stale_after_s 10 ms, heartbeat_timeout_s 0.75 s) -
 // and the same trials with the former limits in ticks (3 ticks, 250 ticks at 1 kHz), which the

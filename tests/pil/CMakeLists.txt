@@ -162,7 +162,7 @@ if(core STREQUAL "cortex-m4f")
     ${tools}/check_soft_double.py --objdump ${FJ_ARM_OBJDUMP} --image ${pil_img} --root SysTick_Handler)
 endif()
 
-# Serial arms from a URDF (issue 12, item 6): one law's tick on a generated arm
+# Serial arms from a URDF: one law's tick on a generated arm
 # (firmware/include/fj/robots/), cost measured as in the PIL images (run_bench.py: instructions
 # per tick under -icount) and asserted: the worst tick must fit the 1 kHz loop at
 # FJ_BENCH_CLOCK_HZ with 50 % headroom (measured 2026-12-15, worst ticks: M7 iiwa14 adaptive
@@ -218,7 +218,7 @@ foreach(spec ${chain_images})
     --out ${CMAKE_CURRENT_BINARY_DIR}/bench/stack_${core}_${img}.json)
 endforeach()
 
-# The whole firmware loop on a serial arm (issue 12, item 6): FirmwareLoop with the paper's
+# The whole firmware loop on a serial arm: FirmwareLoop with the paper's
 # adaptive law on the generated arm, CANSimple drives and link encoders on the in-memory bus, the
 # simulated arm in the background (chain_pil_main.cpp), compared with the host scenario
 # <robot>-adaptive on fj-sim's firmware path and measured as the paper-case images. The 7-joint

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# fj-sim on serial arms from a URDF (issue 12, item 5): the shipped 3- and 7-joint scenarios
+# fj-sim on serial arms from a URDF: the shipped 3- and 7-joint scenarios
 # track with the laws that have proofs, every controller runs on the 7-joint arm, a scenario
 # rerun from its summary.json (which names the URDF) is bit-identical, `--robot FILE.urdf`
 # replaces the robot, and a robot whose joint count the scenario does not match is refused

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""A 7-joint arm at 1 kHz on the firmware path over several CAN buses (issue 13, item 4).
+"""A 7-joint arm at 1 kHz on the firmware path over several CAN buses.
 
   multi_bus_test.py FJ_SIM SCENARIO_DIR
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Loop jitter, ours and the field's reference side by side (issue 6, item 2).
+# Loop jitter, ours and the field's reference side by side.
 # Runs cyclictest (Debian rt-tests) right before and right after fj-jitter at the same interval,
 # then prints the three side by side with the ratio fj-jitter / cyclictest (tools/bench/jitter_table.py).
 # Usage: tools/bench/jitter_vs_cyclictest.sh RATE_HZ DURATION_S OUT_DIR [FJ_JITTER] [SCENARIO]

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The numpy reference of issue 12's speed goal: paper-case1 written as a plain numpy script.
+"""The numpy reference of the simulator's speed goal: paper-case1 written as a plain numpy script.
 
 The same work as `fj-sim --scenario paper-case1 --path direct`: the paper's two-link arm (the
 scenario's parameters, read with PyYAML), the nonadaptive law (7)-(8) with the energy form of k

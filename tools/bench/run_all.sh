@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs every benchmark of issue 6 against an already built host-release tree and collects them
+# Runs every benchmark against an already built host-release tree and collects them
 # (called by `make bench`, which builds first and runs the cortex presets' bench tests).
 # Env: BENCH_OUT (build/bench), BENCH_JITTER_S (30 s per cyclictest/fj-jitter run),
 #      BENCH_RATES ("1000 10000"), BENCH_MIN_TIME (Google Benchmark --benchmark_min_time, 0.5),

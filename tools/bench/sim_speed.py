@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Simulation speed of fj-sim (issue 6, item 3): real-time factor = simulated s / wall s.
+"""Simulation speed of fj-sim: real-time factor = simulated s / wall s.
 
 Method: each configuration runs REPEATS times and the median of summary.json's wall_time_s is
 kept (fj-sim times simulate() itself: scenario built, loop run, trace recorded; not process start
@@ -8,7 +8,7 @@ simulated durations (does cost grow linearly?); paper-case1 at several plant_sub
 steps per 1 ms control period), via variant YAML files that differ from paper-case1.yaml only in
 that one line.
 
-And against numpy (issue 12's goal of 500x): whole processes, timed from outside (start, YAML,
+And against numpy (the goal: 500x): whole processes, timed from outside (start, YAML,
 run, trace CSV written, exit), of `fj-sim --scenario paper-case1` on the direct and the firmware
 path and of numpy_rk4.py, the same arm, law, rate, substeps and trace in plain numpy. The ratio
 is reported only if numpy's trace matches fj-sim's direct-path trace (link angles within

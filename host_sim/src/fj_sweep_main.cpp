@@ -1,5 +1,6 @@
 // fj-sweep: the Monte Carlo robustness study of issue 7 (docs/comparison.md).
 //   fj-sweep [--controllers A,B] [--trajectories paper,p2p] [--levels 0,0.1,0.3]
+//            [--motor-coulomb-Nm 0,0.2] [--friction-compensation]
 //            [--trials-per-cell N] [--duration S] [--seed S] [--shard I/N] [--out FILE]
 //   fj-sweep --merge OUT SHARD_FILE...
 // Writes one JSON object per trial (JSON lines) for the trials with index = I mod N; --merge
@@ -81,7 +82,13 @@ int main(int argc, char** argv) {
   app.add_option("--losses", cfg.drop_probability_choices, "frame-loss probabilities drawn from")
       ->delimiter(',')
       ->check(CLI::Range(0.0, 1.0));
-  app.add_option("--trials-per-cell", cfg.trials_per_cell, "trials per controller, trajectory, level")
+  app.add_option("--motor-coulomb-Nm", cfg.motor_coulomb_Nm_levels,
+                 "the friction axis: motor Coulomb friction on every joint [N m] (default 0: none)")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1e4));
+  app.add_flag("--friction-compensation", cfg.friction_compensation,
+               "the laws' friction feed-forward, its level off by a factor in [1-l, 1+l] (not the paper's laws)");
+  app.add_option("--trials-per-cell", cfg.trials_per_cell, "trials per controller, trajectory, level, friction")
       ->check(CLI::PositiveNumber);
   app.add_option("--duration", cfg.duration_s, "simulated seconds per trial")->check(CLI::PositiveNumber);
   app.add_option("--seed", cfg.seed, "base seed; trial i uses (seed, i)");

@@ -62,7 +62,7 @@ std::vector<std::string> controller_keys(const std::string& type) {
     return {"Lambda_per_s", "Kv_link_Nms_per_rad", "Kv_motor_Nms_per_rad", "model_scale"};
   if (type == "torque_feedback")
     return {"inertia_ratio", "Kp_Nm_per_rad", "Kd_Nms_per_rad", "offset_gain_per_s", "link_damping_s",
-            "model_scale"};
+            "friction_observer_rad_s", "model_scale"};
   if (type == "adaptive_passivity")  // K and J from the (scaled) model; theta from theta_hat0
     return {"lead_corner_rad_s", "spring_share", "cross_position_per_s", "cross_lead", "adaptation_gain",
             "estimate_filter_rad_s", "motor_bandwidth_rad_s", "theta_hat0", "theta_min", "theta_max",
@@ -96,6 +96,9 @@ ControllerSpec parse_controller(const Reader& r, const YAML::Node& ctl, int dof,
   std::set<std::string> allowed{"type"};
   for (const auto& t : {declared, c.type})
     for (const auto& k : controller_keys(t)) allowed.insert(k);
+  // The motor friction feed-forward: every law built on ModelBasedLaw (not the paper's two).
+  const auto ff_law = [](const std::string& t) { return t != "nonadaptive" && t != "adaptive"; };
+  if (ff_law(declared) || ff_law(c.type)) allowed.insert("friction_compensation");
   for (const auto& kv : ctl) {
     const auto k = kv.first.as<std::string>();
     if (!allowed.count(k)) r.fail("controller." + k, "unknown key");
@@ -182,6 +185,34 @@ ControllerSpec parse_controller(const Reader& r, const YAML::Node& ctl, int dof,
     c.Kd_Nms_per_rad = vector_or(r, ctl, "Kd_Nms_per_rad", dof, d.Kd_Nms_per_rad(0));
     c.offset_gain_per_s = vector_or(r, ctl, "offset_gain_per_s", dof, d.offset_gain_per_s(0));
     c.link_damping_s = vector_or(r, ctl, "link_damping_s", dof, d.link_damping_s(0));
+    c.friction_observer_rad_s = r.vector(ctl, "controller", "friction_observer_rad_s", dof, false);
+    for (double v : c.friction_observer_rad_s)
+      if (!(v >= 0) || !std::isfinite(v)) r.fail("controller.friction_observer_rad_s", "must be >= 0");
+  }
+  if (const YAML::Node fc = ctl["friction_compensation"]; fc && ff_law(c.type)) {
+    const std::string fp = "controller.friction_compensation";
+    if (!fc.IsMap()) r.fail(fp, "expected a mapping");
+    r.check_keys(fc, fp, {"motor_coulomb_Nm", "motor_stribeck_Nm", "motor_stribeck_velocity_rad_s",
+                          "motor_viscous_Nms_per_rad", "smoothing_velocity_rad_s"});
+    FrictionCompensationSpec& f = c.friction_compensation;
+    f.enabled = true;
+    auto non_negative = [&](const char* key) {
+      std::vector<double> v = r.vector(fc, fp, key, dof, false);
+      for (double x : v)
+        if (!(x >= 0) || !std::isfinite(x)) r.fail(fp + "." + key, "must be >= 0");
+      return v;
+    };
+    f.motor_coulomb_Nm = non_negative("motor_coulomb_Nm");
+    f.motor_stribeck_Nm = non_negative("motor_stribeck_Nm");
+    f.motor_stribeck_velocity_rad_s = non_negative("motor_stribeck_velocity_rad_s");
+    f.motor_viscous_Nms_per_rad = non_negative("motor_viscous_Nms_per_rad");
+    f.smoothing_velocity_rad_s = r.number(fc, fp, "smoothing_velocity_rad_s", f.smoothing_velocity_rad_s);
+    if (!(f.smoothing_velocity_rad_s > 0) || !std::isfinite(f.smoothing_velocity_rad_s))
+      r.fail(fp + ".smoothing_velocity_rad_s", "must be > 0");
+    for (std::size_t i = 0; i < f.motor_stribeck_Nm.size(); ++i)
+      if (f.motor_stribeck_Nm[i] > 0 &&
+          (f.motor_stribeck_velocity_rad_s.empty() || !(f.motor_stribeck_velocity_rad_s[i] > 0)))
+        r.fail(fp + ".motor_stribeck_velocity_rad_s", "must be > 0 where motor_stribeck_Nm is");
   }
   if (const YAML::Node ms = ctl["model_scale"]; ms && c.type != "adaptive") {
     const std::string mp = "controller.model_scale";
@@ -264,17 +295,55 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
   // Plant.
   if (const YAML::Node plant = root["plant"]) {
     r.check_keys(plant, "plant",
-                 {"link_viscous_Nms_per_rad", "motor_viscous_Nms_per_rad", "torque_limit_Nm"});
-    s.plant.link_viscous_Nms_per_rad = r.vector(plant, "plant", "link_viscous_Nms_per_rad", dof, false);
-    s.plant.motor_viscous_Nms_per_rad = r.vector(plant, "plant", "motor_viscous_Nms_per_rad", dof, false);
+                 {"link_viscous_Nms_per_rad", "motor_viscous_Nms_per_rad", "torque_limit_Nm",
+                  "motor_coulomb_Nm", "motor_stribeck_Nm", "motor_stribeck_velocity_rad_s",
+                  "link_coulomb_Nm", "link_stribeck_Nm", "link_stribeck_velocity_rad_s",
+                  "friction_smoothing_velocity_rad_s"});
+    auto non_negative = [&](const char* key) {
+      std::vector<double> v = r.vector(plant, "plant", key, dof, false);
+      for (double x : v)
+        if (!(x >= 0)) r.fail(std::string("plant.") + key, "must be >= 0");
+      return v;
+    };
+    s.plant.link_viscous_Nms_per_rad = non_negative("link_viscous_Nms_per_rad");
+    s.plant.motor_viscous_Nms_per_rad = non_negative("motor_viscous_Nms_per_rad");
     if (plant["torque_limit_Nm"] && !plant["torque_limit_Nm"].IsNull())
       s.plant.torque_limit_Nm = r.vector(plant, "plant", "torque_limit_Nm", dof);
-    for (double v : s.plant.link_viscous_Nms_per_rad)
-      if (v < 0) r.fail("plant.link_viscous_Nms_per_rad", "must be >= 0");
-    for (double v : s.plant.motor_viscous_Nms_per_rad)
-      if (v < 0) r.fail("plant.motor_viscous_Nms_per_rad", "must be >= 0");
     for (double v : s.plant.torque_limit_Nm)
       if (!(v > 0)) r.fail("plant.torque_limit_Nm", "must be > 0 (or null for none)");
+    PlantSpec& ps = s.plant;
+    ps.motor_coulomb_Nm = non_negative("motor_coulomb_Nm");
+    ps.motor_stribeck_Nm = non_negative("motor_stribeck_Nm");
+    ps.motor_stribeck_velocity_rad_s = non_negative("motor_stribeck_velocity_rad_s");
+    ps.link_coulomb_Nm = non_negative("link_coulomb_Nm");
+    ps.link_stribeck_Nm = non_negative("link_stribeck_Nm");
+    ps.link_stribeck_velocity_rad_s = non_negative("link_stribeck_velocity_rad_s");
+    ps.friction_smoothing_velocity_rad_s =
+        r.number(plant, "plant", "friction_smoothing_velocity_rad_s", ps.friction_smoothing_velocity_rad_s);
+    if (!(ps.friction_smoothing_velocity_rad_s > 0) || !std::isfinite(ps.friction_smoothing_velocity_rad_s))
+      r.fail("plant.friction_smoothing_velocity_rad_s", "must be > 0");
+    for (const char* side : {"motor", "link"}) {
+      const bool motor = side[0] == 'm';
+      const auto& fs = motor ? ps.motor_stribeck_Nm : ps.link_stribeck_Nm;
+      const auto& vs = motor ? ps.motor_stribeck_velocity_rad_s : ps.link_stribeck_velocity_rad_s;
+      for (std::size_t i = 0; i < fs.size(); ++i)
+        if (fs[i] > 0 && (vs.empty() || !(vs[i] > 0)))
+          r.fail(std::string("plant.") + side + "_stribeck_velocity_rad_s",
+                 std::string("must be > 0 where ") + side + "_stribeck_Nm is");
+    }
+    // The tanh's slope at rest, (F_c + F_s) / v_e, is a damper on the rotor: RK4 is stable on
+    // it while h (F_c + F_s) / (v_e J) < 2.78 (fj/model/joint_friction.hpp).
+    const double h = s.period_s / s.plant_substeps;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(dof); ++i) {
+      const double f = (ps.motor_coulomb_Nm.empty() ? 0 : ps.motor_coulomb_Nm[i]) +
+                       (ps.motor_stribeck_Nm.empty() ? 0 : ps.motor_stribeck_Nm[i]);
+      const double J = i < s.model.motor_inertia_kgm2.size() ? s.model.motor_inertia_kgm2[i] : 0;
+      if (f > 0 && J > 0 && h * f / (ps.friction_smoothing_velocity_rad_s * J) >= 2.5)
+        r.fail("plant.friction_smoothing_velocity_rad_s",
+               "too small for joint " + std::to_string(i + 1) + "'s motor friction: RK4 at " +
+                   std::to_string(h) + " s needs it above " +
+                   std::to_string(h * f / (2.5 * J)) + " rad/s (or more plant_substeps)");
+    }
   }
 
   // Trajectory.
@@ -479,6 +548,19 @@ nlohmann::json to_json(const Scenario& s) {
   if (!s.plant.link_viscous_Nms_per_rad.empty()) plant["link_viscous_Nms_per_rad"] = s.plant.link_viscous_Nms_per_rad;
   if (!s.plant.motor_viscous_Nms_per_rad.empty()) plant["motor_viscous_Nms_per_rad"] = s.plant.motor_viscous_Nms_per_rad;
   plant["torque_limit_Nm"] = s.plant.torque_limit_Nm.empty() ? json(nullptr) : json(s.plant.torque_limit_Nm);
+  {
+    const PlantSpec& ps = s.plant;
+    const std::pair<const char*, const std::vector<double>*> friction[] = {
+        {"motor_coulomb_Nm", &ps.motor_coulomb_Nm},
+        {"motor_stribeck_Nm", &ps.motor_stribeck_Nm},
+        {"motor_stribeck_velocity_rad_s", &ps.motor_stribeck_velocity_rad_s},
+        {"link_coulomb_Nm", &ps.link_coulomb_Nm},
+        {"link_stribeck_Nm", &ps.link_stribeck_Nm},
+        {"link_stribeck_velocity_rad_s", &ps.link_stribeck_velocity_rad_s}};
+    for (const auto& [key, v] : friction)
+      if (!v->empty()) plant[key] = *v;
+    if (ps.has_friction()) plant["friction_smoothing_velocity_rad_s"] = ps.friction_smoothing_velocity_rad_s;
+  }
   json traj = {{"type", s.trajectory.type}};
   if (s.trajectory.type == "sinusoid") {
     traj["offset_rad"] = s.trajectory.offset_rad;
@@ -527,6 +609,17 @@ nlohmann::json to_json(const Scenario& s) {
     // Absent when empty (the model's default Gamma; no projection box), as in the file.
     if (!c.adaptation_gain.empty()) ctl["adaptation_gain"] = c.adaptation_gain;
     if (!c.theta_min.empty()) ctl.update({{"theta_min", c.theta_min}, {"theta_max", c.theta_max}});
+  }
+  if (c.type == "torque_feedback" && !c.friction_observer_rad_s.empty())
+    ctl["friction_observer_rad_s"] = c.friction_observer_rad_s;
+  if (c.friction_compensation.enabled) {
+    const FrictionCompensationSpec& f = c.friction_compensation;
+    json fc = {{"smoothing_velocity_rad_s", f.smoothing_velocity_rad_s}};
+    if (!f.motor_coulomb_Nm.empty()) fc["motor_coulomb_Nm"] = f.motor_coulomb_Nm;
+    if (!f.motor_stribeck_Nm.empty()) fc["motor_stribeck_Nm"] = f.motor_stribeck_Nm;
+    if (!f.motor_stribeck_velocity_rad_s.empty()) fc["motor_stribeck_velocity_rad_s"] = f.motor_stribeck_velocity_rad_s;
+    if (!f.motor_viscous_Nms_per_rad.empty()) fc["motor_viscous_Nms_per_rad"] = f.motor_viscous_Nms_per_rad;
+    ctl["friction_compensation"] = fc;
   }
   if (!c.theta_scale.empty())
     ctl["model_scale"] = {{"theta_scale", c.theta_scale}, {"J_scale", c.J_scale}, {"K_scale", c.K_scale}};

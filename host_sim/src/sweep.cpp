@@ -90,6 +90,7 @@ std::vector<Trial> make_trials(const SweepConfig& cfg) {
       const auto dof = static_cast<std::size_t>(base.model.dof());
       const auto params = static_cast<std::size_t>(base.model.param_count());  // theta's length
       for (double level : cfg.mismatch_levels)
+        for (double friction : cfg.motor_coulomb_Nm_levels)
         for (int rep = 0; rep < cfg.trials_per_cell; ++rep) {
           Trial t;
           t.index = out.size();
@@ -109,6 +110,10 @@ std::vector<Trial> make_trials(const SweepConfig& cfg) {
           t.link_encoder_counts_per_rev = rng.pick(cfg.counts_per_rev_choices);
           t.bus_latency_us = rng.pick(cfg.latency_us_choices);
           t.bus_drop_probability = rng.pick(cfg.drop_probability_choices);
+          t.motor_coulomb_Nm = friction;
+          // Drawn last, and only when used, so that the draws above stay a friction-free sweep's.
+          if (friction > 0 && cfg.friction_compensation && c != "nonadaptive" && c != "adaptive")
+            t.friction_compensation_scale = factors(1).front();
           out.push_back(std::move(t));
         }
     }
@@ -131,6 +136,12 @@ Scenario trial_scenario(const SweepConfig& cfg, const Trial& t) {
   hw.bus_latency_us = t.bus_latency_us;
   hw.bus_drop_probability = t.bus_drop_probability;
   hw.seed = static_cast<double>(t.seed >> 33);  // an integer below 2^31, exact in a double
+  const auto dof = static_cast<std::size_t>(sc.model.dof());
+  if (t.motor_coulomb_Nm > 0) sc.plant.motor_coulomb_Nm.assign(dof, t.motor_coulomb_Nm);
+  if (t.friction_compensation_scale > 0) {
+    sc.controller.friction_compensation.enabled = true;
+    sc.controller.friction_compensation.motor_coulomb_Nm.assign(dof, t.motor_coulomb_Nm * t.friction_compensation_scale);
+  }
   return sc;
 }
 
@@ -147,6 +158,8 @@ nlohmann::json run_trial(const SweepConfig& cfg, const Trial& t) {
       {"link_encoder_counts_per_rev", t.link_encoder_counts_per_rev},
       {"bus_latency_us", t.bus_latency_us},
       {"bus_drop_probability", t.bus_drop_probability},
+      {"motor_coulomb_Nm", t.motor_coulomb_Nm},
+      {"friction_compensation_scale", t.friction_compensation_scale},
       {"duration_s", cfg.duration_s},
       {"settle_s", cfg.settle_s},
   };

@@ -1,6 +1,7 @@
 fj_add_test(fj_closed_loop closed_loop SOURCES lyapunov_run_test.cpp plant_energy_test.cpp firmware_path_test.cpp
             streamed_run_test.cpp cia402_run_test.cpp
-            determinism_test.cpp float_path_test.cpp LIBS fj_sim)
+            determinism_test.cpp float_path_test.cpp plant_friction_test.cpp
+            friction_compensation_test.cpp LIBS fj_sim)
 target_compile_definitions(fj_closed_loop PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
 # The link encoders on CAN FD frames on the serialised simulated bus (fj-sim).

@@ -1,6 +1,6 @@
 # The controller comparison (issue 7, items 2 and 3): fj-sim --controller and the scenarios of
 # every controller, and fj-sweep's sharding.
-fj_add_test(fj_comparison unit SOURCES controller_scenario_test.cpp LIBS fj_sim)
+fj_add_test(fj_comparison unit SOURCES controller_scenario_test.cpp sweep_friction_test.cpp LIBS fj_sim)
 fj_add_test(fj_lossy_bus closed_loop SOURCES lossy_bus_test.cpp LIBS fj_sim)
 target_compile_definitions(fj_lossy_bus PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")

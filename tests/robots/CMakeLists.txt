@@ -5,6 +5,7 @@ find_library(FJ_MUJOCO_LIBRARY NAMES mujoco REQUIRED)
 find_path(FJ_MUJOCO_INCLUDE mujoco/mujoco.h REQUIRED)
 fj_add_test(fj_robots_urdf unit SOURCES urdf_chain_test.cpp physical_consistency_test.cpp LIBS fj_robots)
 fj_add_test(fj_robots_mujoco unit SOURCES mujoco_crosscheck_test.cpp mujoco_elastic_plant_test.cpp
+            mujoco_friction_test.cpp
             LIBS fj_robots ${FJ_MUJOCO_LIBRARY})
 target_include_directories(fj_robots_mujoco SYSTEM PRIVATE ${FJ_MUJOCO_INCLUDE})
 # Every core controller on the 7-joint arm (closed_loop_run.hpp is the baselines' harness).

@@ -4,8 +4,8 @@ fj_add_test(fj_unit_trajectory unit SOURCES trajectory_test.cpp jet_test.cpp sin
   run_time_test.cpp fourier_series_test.cpp
   waypoint_assembler_test.cpp)
 fj_add_test(fj_unit_controller unit SOURCES controller_config_test.cpp controller_no_heap_test.cpp
-            k_state_test.cpp lyapunov_identity_test.cpp LIBS fj_sim)
-fj_add_test(fj_unit_scenario unit SOURCES scenario_test.cpp LIBS fj_sim)
+            k_state_test.cpp lyapunov_identity_test.cpp friction_law_test.cpp LIBS fj_sim)
+fj_add_test(fj_unit_scenario unit SOURCES scenario_test.cpp friction_scenario_test.cpp LIBS fj_sim)
 target_compile_definitions(fj_unit_scenario PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
 

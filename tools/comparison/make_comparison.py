@@ -526,6 +526,50 @@ Frame loss:
 
 {advice(rows, cs, levels, goal)}
 
+## Friction
+
+The same arm with motor Coulomb friction at 3 % of the peak torque: 0.19 / 0.049 N m, where the
+peak, 6.32 / 1.63 N m, is that of the frictionless `passivity_based` run for t ≥ 5 s. The run:
+paper-case1, direct path, 1 kHz, 20 s. Each cell is the rms link error over the last 5 s, worse
+joint, in rad. The columns are:
+- no friction;
+- friction with no compensation;
+- the law's feed-forward from the exact friction model (`controller.friction_compensation`,
+  evaluated at the nominal motor velocity);
+- the feed-forward with the model 30 % low (×0.7) and 30 % high (×1.3);
+- the last column: feed-forward exact / no friction.
+
+The model, its keys, the observer and the tests are described in `friction.md`.
+
+| law | no friction | friction, no compensation | feed-forward exact | feed-forward ×0.7 | feed-forward ×1.3 | feed-forward exact / no friction |
+|---|---|---|---|---|---|---|
+| nonadaptive | 0.0374 | 0.0366 | - | - | - | - |
+| adaptive | 0.112 | 0.112 | - | - | - | - |
+| rigid_ct | diverged | diverged | diverged | diverged | diverged | - |
+| motor_pd | 0.046 | 0.0503 | 0.0459 | 0.0472 | 0.0446 | 1.00 |
+| singular_perturbation | 0.00407 | 0.00292 | 0.00407 | 0.00355 | 0.00468 | 1.00 |
+| feedback_linearization | 0.00156 | 0.124 | 0.00156 | 0.0405 | 0.044 | 1.00 |
+| passivity_based | 2.97e-06 | 0.000372 | 2.97e-06 | 0.00011 | 0.000115 | 1.00 |
+| torque_feedback | 1.85e-06 | 0.00024 | 1.79e-06 | 7.1e-05 | 7.34e-05 | 0.97 |
+| torque_feedback + observer 200 rad/s | 9.35e-07 | 1.85e-06 | 9.36e-07 | 8.33e-07 | 1.37e-06 | 0.51 (observer alone 1.00, ff ×0.7 / ×1.3 0.74) |
+| adaptive_passivity | 0.00289 | 0.0026 | 0.00289 | 0.00277 | 0.00302 | 1.00 |
+
+- **The goal is met.** It was the best law with compensation within 2× of its own frictionless
+  rms. `torque_feedback` with the exact feed-forward reaches 0.97×, and `passivity_based` 1.00×.
+- **A model 30 % off leaves 37–40×** on `passivity_based` and `torque_feedback` with the
+  feed-forward alone. `torque_feedback`'s friction observer needs no model: it reaches 1.00× on
+  its own, and 0.45–0.74× together with the wrong model. In these runs the observer also halves
+  the frictionless error (the "no friction" cell of its row). Its bandwidth is limited by the
+  loop's delay: with 500 µs of CAN latency on the firmware path, 200 rad/s diverges and 150 rad/s
+  runs (`derivation_passivity.md` §2.2).
+- **The paper's two laws have no feed-forward.** Friction barely changes their (large) errors.
+  Friction lowers `singular_perturbation`'s and `adaptive_passivity`'s errors, which are
+  dominated by their own lag and adaptation.
+
+Reproduce with
+`python3 tools/friction/friction_table.py build/host-release/host_sim/fj-sim host_sim/scenarios --observer-rad-s 200`
+(about 10 s).
+
 ## The controllers in scenario files and fj-sim
 
 `controller.type` is one of `nonadaptive`, `adaptive` (the paper's laws, keys as in
@@ -600,7 +644,8 @@ byte-identical to the unsharded run.
 
 Options: `--controllers`, `--trajectories paper,p2p`, `--levels`, `--trials-per-cell`,
 `--duration`, `--seed`, `--settle`, `--fail-error`, and the hardware draws `--counts-per-rev`,
-`--latencies-us`, `--losses`; `fj-sweep --help`. A progress bar goes to
+`--latencies-us`, `--losses`, the friction axis `--motor-coulomb-Nm` with
+`--friction-compensation` (`friction.md`); `fj-sweep --help`. A progress bar goes to
 stderr on a terminal. Tests: `fj_sweep_sharding` (two shards merged equal the unsharded run, byte
 for byte; merge refuses missing or duplicated trials), `fj_sweep_slurm_array`, `fj_lossy_bus`, `fj_comparison` (scenario keys,
 `--controller`, `model_scale`, trial seeding), `fj_sim_controller_option`, and

@@ -126,6 +126,7 @@ struct AdaptivePassivityEvaluation {
   Vec<T, N> e_m_rad = Vec<T, N>::Zero();    // q_m - q_md
   Vec<T, P> dtheta_hat = Vec<T, P>::Zero(); // before projection
   Vec<T, P> ddtheta_f = Vec<T, P>::Zero();
+  Vec<T, N> friction_feedforward_Nm = Vec<T, N>::Zero();  // at q_md' (set_friction_compensation)
   Vec<T, N> tau_Nm = Vec<T, N>::Zero();
 };
 
@@ -207,6 +208,8 @@ class AdaptivePassivityController
     ev.tau_Nm = J.cwiseProduct(ev.ddq_md) + K.cwiseProduct(y.qm_rad - y.ql_rad) -
                 J.cwiseProduct(wm.cwiseAbs2()).cwiseProduct(ev.e_m_rad) -
                 T(2) * J.cwiseProduct(wm).cwiseProduct(de_m);
+    ev.friction_feedforward_Nm = this->friction_feedforward_Nm(ev.dq_md);
+    ev.tau_Nm += ev.friction_feedforward_Nm;
 
     ev.sigma_rad_s = de + gains_.cross_position_per_s * ev.e_l_rad - gains_.cross_lead * ev.lead_rad_s;
     ev.dtheta_hat = -gains_.adaptation_gain.cwiseProduct(w_now.transpose_times(ev.sigma_rad_s));

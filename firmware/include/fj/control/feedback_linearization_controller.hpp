@@ -69,6 +69,9 @@ class FeedbackLinearizationController
     const Vec<T, N> qm_dd =
         e.link.ddq_rad_s2 + (e.link.inertia * e.v + e.link.h_Nm_per_s2).cwiseQuotient(K);
     e.tau_Nm = model_.motor_inertia_kgm2.cwiseProduct(qm_dd) + K.cwiseProduct(y.qm_rad - y.ql_rad);
+    // Motor friction feed-forward (set_friction_compensation) at the nominal motor velocity: this
+    // law has no motor reference velocity, so the desired link velocity's (q_m ~ q_l).
+    e.tau_Nm += this->friction_feedforward_Nm(e.desired.dq_rad_s);
     return e;
   }
 

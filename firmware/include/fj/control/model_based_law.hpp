@@ -14,6 +14,7 @@
 #include "fj/control/measurement.hpp"
 #include "fj/math/checks.hpp"
 #include "fj/model/flexible_joint_model.hpp"
+#include "fj/model/joint_friction.hpp"
 #include "fj/trajectory/desired_trajectory.hpp"
 
 namespace fj {
@@ -50,6 +51,17 @@ class ModelBasedLaw {
   }
   T period_s() const { return period_s_; }
 
+  /// Context: composition, once, before the first step. The motor-side friction model the law's
+  /// evaluate() feeds forward at its nominal motor velocity, never the measured one (the
+  /// measured velocity chatters through the sign function: Kim, Beck, Ott & Albu-Schaeffer
+  /// 2019); the plant's friction shape (fj/model/joint_friction.hpp, docs/friction.md).
+  /// Default none. An invalid model makes the law's configuration invalid (it never commands).
+  void set_friction_compensation(const JointFriction<T, N>& f) {
+    friction_compensation_ = f;
+    config_ = first_error({config_, f.validate()});
+  }
+  const JointFriction<T, N>& friction_compensation() const { return friction_compensation_; }
+
  protected:
   ModelBasedLaw(const Model& model, const DesiredTrajectory<T, N>& trajectory, const Gains& gains,
                 T period_s)
@@ -64,6 +76,13 @@ class ModelBasedLaw {
   ConfigStatus config_;
   KStatus<T> k_status_{};
   Evaluation last_{};
+  JointFriction<T, N> friction_compensation_{};  // coefficients zero: no feed-forward
+
+  // The feed-forward at the law's nominal motor velocity [N m] (zero when none is set).
+  Vec<T, N> friction_feedforward_Nm(const Vec<T, N>& nominal_motor_velocity_rad_s) const {
+    return friction_compensation_.any() ? friction_compensation_.torque_Nm(nominal_motor_velocity_rad_s)
+                                        : Vec<T, N>::Zero();
+  }
 };
 
 }  // namespace fj

@@ -98,6 +98,9 @@ class MotorPdGravityController
     e.gravity_Nm = model_.gravity(e.desired.q_rad);
     e.qm_star_rad = e.desired.q_rad + e.gravity_Nm.cwiseQuotient(model_.stiffness_Nm_per_rad);
     e.tau_Nm = -gains_.Kp * (y.qm_rad - e.qm_star_rad) - gains_.Kd * y.dqm_rad_s + e.gravity_Nm;
+    // Motor friction feed-forward (set_friction_compensation) at the nominal motor velocity: this
+    // law has no motor reference velocity, so the desired link velocity's (q_m ~ q_l).
+    e.tau_Nm += this->friction_feedforward_Nm(e.desired.dq_rad_s);
     return e;
   }
 

@@ -54,6 +54,7 @@ struct PassivityBasedEvaluation {
   Vec<T, N> spring_error_rad = Vec<T, N>::Zero();  // e_m - e_l
   T V = T(0);             // the Lyapunov function above, on the controller's model [J]
   T Vdot_claimed = T(0);  // its rate if the model is exact [W]
+  Vec<T, N> friction_feedforward_Nm = Vec<T, N>::Zero();  // at q_md' (set_friction_compensation)
   Vec<T, N> tau_Nm = Vec<T, N>::Zero();
 };
 
@@ -124,7 +125,9 @@ class PassivityBasedController
     const Vec<T, N> ddq_mr = e.ddq_md - L.cwiseProduct(de_m);
     e.s_m = de_m + L.cwiseProduct(e_m);
     e.spring_error_rad = e_m - e_l;
-    e.tau_Nm = J.cwiseProduct(ddq_mr) + r - gains_.Kv_motor_Nms_per_rad.cwiseProduct(e.s_m);
+    e.friction_feedforward_Nm = this->friction_feedforward_Nm(e.dq_md);
+    e.tau_Nm = J.cwiseProduct(ddq_mr) + r - gains_.Kv_motor_Nms_per_rad.cwiseProduct(e.s_m) +
+               e.friction_feedforward_Nm;
 
     const Vec<T, N> Kz = K.cwiseProduct(e.spring_error_rad);
     e.V = T(0.5) * (e.s_l.dot(lm.inertia * e.s_l) + e.s_m.dot(J.cwiseProduct(e.s_m)) +

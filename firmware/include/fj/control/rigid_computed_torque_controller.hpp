@@ -53,6 +53,9 @@ class RigidComputedTorqueController
     e.de_l = y.dql_rad_s - e.desired.dq_rad_s;
     e.v = e.desired.ddq_rad_s2 - gains_.Kd * e.de_l - gains_.Kp * e.e_l;
     e.tau_Nm = model_.inertia(y.ql_rad) * e.v + bias_force(model_, y.ql_rad, y.dql_rad_s);
+    // Motor friction feed-forward (set_friction_compensation) at the nominal motor velocity: this
+    // law has no motor reference velocity, so the desired link velocity's (q_m ~ q_l).
+    e.tau_Nm += this->friction_feedforward_Nm(e.desired.dq_rad_s);
     return e;
   }
 

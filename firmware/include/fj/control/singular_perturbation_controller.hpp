@@ -77,6 +77,9 @@ class SingularPerturbationController
     e.tau_slow_Nm = total_inertia * v + bias_force(model_, y.ql_rad, y.dql_rad_s);
     e.tau_fast_Nm = -gains_.K_f_Nms_per_rad.cwiseProduct(y.dqm_rad_s - y.dql_rad_s);
     e.tau_Nm = e.tau_slow_Nm + e.tau_fast_Nm;
+    // Motor friction feed-forward (set_friction_compensation) at the nominal motor velocity: this
+    // law has no motor reference velocity, so the desired link velocity's (q_m ~ q_l).
+    e.tau_Nm += this->friction_feedforward_Nm(e.desired.dq_rad_s);
     return e;
   }
 

@@ -29,6 +29,24 @@
 //   - link damping in the motor reference: q_md += c (q_ld' - q_l') (not differentiated: that
 //     would need q_l'').
 // With either on, V above is no longer a Lyapunov function; what they do is measured only.
+//
+// Motor friction (docs/derivation_passivity.md, section 2.2):
+//   - a feed-forward from the model, at the motor reference's velocity q_md' (never the measured
+//     q_m', which chatters through the sign function), added to tau unscaled
+//     (ModelBasedLaw::set_friction_compensation);
+//   - a friction observer (friction_observer_rad_s = w > 0 on a joint): the law integrates a
+//     nominal, frictionless motor J_theta theta_n'' + tau_j = w and its PD acts on theta_n,
+//     theta_n' instead of q_m, q_m'; the real motor is tied to the nominal one by
+//       tau_f^ = J (3 w e' + 3 w^2 e + w^3 int e),   e = theta_n - q_m,
+//     added to tau. Then J e'' = tau_f - tau_ff - tau_f^, so e''' + 3 w e'' + 3 w^2 e' + w^3 e
+//     = (tau_f - tau_ff)' / J: e is the output of a Hurwitz filter (poles at -w) of the friction's
+//     rate, e -> 0 under a constant friction, tau_f^ -> tau_f - tau_ff. The nominal loop
+//     (theta_n, q_l) is the frictionless law's, coupled to the friction only through the port
+//     (theta_n' - q_l', K e): in regulation V above with theta_n for q_m has
+//     V' = -theta_n'Kd theta_n' + (theta_n' - q_l')'K e, so with no residual friction (e = 0) the
+//     frictionless guarantee holds unchanged; with one, what it does is measured.
+//     Discrete time: theta_n exactly over each period with theta_n'' (w and tau_j) held, int e
+//     by Euler; the first step after a restart starts theta_n at the measured motor state.
 #include "fj/config_status.hpp"
 #include "fj/control/desired_regressor.hpp"
 #include "fj/control/model_based_law.hpp"
@@ -54,8 +72,12 @@ struct TorqueFeedbackGains {
   // the offset loop is unstable from gamma ~ 2 (the link mode is damped only through the motor).
   Vec<T, N> offset_gain_per_s = Vec<T, N>::Zero();   // gamma
   Vec<T, N> link_damping_s = Vec<T, N>::Zero();       // c
+  // The friction observer's bandwidth w [rad/s] (>= 0; 0: off on that joint). Measured on
+  // paper-case1 with motor Coulomb friction (docs/friction.md).
+  Vec<T, N> friction_observer_rad_s = Vec<T, N>::Zero();
 
   bool learns_offset() const { return offset_gain_per_s.maxCoeff() > T(0); }
+  bool observes_friction() const { return friction_observer_rad_s.maxCoeff() > T(0); }
 
   ConfigStatus validate() const {
     const bool ratio_ok = all_finite(inertia_ratio) && inertia_ratio.minCoeff() > T(0) &&
@@ -65,7 +87,8 @@ struct TorqueFeedbackGains {
                         check_all_positive(Kp_Nm_per_rad, "gains.Kp_Nm_per_rad"),
                         check_all_positive(Kd_Nms_per_rad, "gains.Kd_Nms_per_rad"),
                         check_all_non_negative(offset_gain_per_s, "gains.offset_gain_per_s"),
-                        check_all_non_negative(link_damping_s, "gains.link_damping_s")});
+                        check_all_non_negative(link_damping_s, "gains.link_damping_s"),
+                        check_all_non_negative(friction_observer_rad_s, "gains.friction_observer_rad_s")});
   }
 };
 
@@ -80,6 +103,18 @@ struct TorqueFeedbackEvaluation {
                           // function only while the reference is at rest
   Vec<T, N> tau_Nm = Vec<T, N>::Zero();
   Vec<T, N> offset_rad = Vec<T, N>::Zero();  // the learned deflection offset o
+  Vec<T, N> friction_feedforward_Nm = Vec<T, N>::Zero();  // the model's, at q_md'
+  Vec<T, N> friction_estimate_Nm = Vec<T, N>::Zero();     // the observer's tau_f^
+  Vec<T, N> observer_error_rad = Vec<T, N>::Zero();       // e = theta_n - q_m
+  Vec<T, N> ddqm_nominal_rad_s2 = Vec<T, N>::Zero();      // theta_n''
+};
+
+// The friction observer's states (TorqueFeedbackController::observer_state).
+template <class T, int N>
+struct TorqueFeedbackObserverState {
+  Vec<T, N> qm_nominal_rad = Vec<T, N>::Zero();        // theta_n
+  Vec<T, N> dqm_nominal_rad_s = Vec<T, N>::Zero();     // theta_n'
+  Vec<T, N> error_integral_rad_s = Vec<T, N>::Zero();  // int (theta_n - q_m) dt
 };
 
 template <FlexibleJointModel Model>
@@ -103,21 +138,29 @@ class TorqueFeedbackController
       : Base(model, trajectory, gains, period_s) {}
 
   // The law's step; with the learned offset on, then (on success) one Euler step of its
-  // parameters, at the rate the same evaluation found.
+  // parameters, at the rate the same evaluation found; with the observer on, its states advance
+  // over one period.
   TorqueCommand<T, N> step(const Measurement& y, const RunTime<T>& t) {
-    if (!gains_.learns_offset()) return Base::step(y, t);
-    OffsetRate rate;
+    if (!gains_.learns_offset() && !gains_.observes_friction()) return Base::step(y, t);
+    if (!primed_ && config_.ok() && y.finite() && t.finite()) observer_ = nominal_at(y);
+    OffsetRate rate = OffsetRate::Zero();
     const TorqueCommand<T, N> cmd = checked_step(
         config_, y, t, [this, &rate](const Measurement& m, const RunTime<T>& at) { return evaluate_with(m, at, &rate); },
         last_);
-    if (cmd.fault == StepFault::kNone) offset_theta_ += period_s_ * rate;
+    if (cmd.fault != StepFault::kNone) return cmd;
+    primed_ = true;
+    if (gains_.learns_offset()) offset_theta_ += period_s_ * rate;
+    if (gains_.observes_friction()) advance_observer(last_);
     return cmd;
   }
   void restart() {
     Base::restart();
     offset_theta_.setZero();
+    observer_ = {};
+    primed_ = false;
   }
   const Mat<T, N, Model::kParams>& offset_parameters() const { return offset_theta_; }
+  const TorqueFeedbackObserverState<T, N>& observer_state() const { return observer_; }
 
   Evaluation evaluate(const Measurement& y, const RunTime<T>& t) const { return evaluate_with(y, t, nullptr); }
 
@@ -143,22 +186,62 @@ class TorqueFeedbackController
     if (gains_.learns_offset()) add_learned_offset(y, d, e, ddq_md_total, rate);
     e.q_md += gains_.link_damping_s.cwiseProduct(d.dq_rad_s - y.dql_rad_s);
 
+    // The motor state the PD acts on: the nominal motor's where the observer is on.
+    const TorqueFeedbackObserverState<T, N> ob = primed_ ? observer_ : nominal_at(y);
+    Vec<T, N> qm = y.qm_rad, dqm = y.dqm_rad_s;
+    const Vec<T, N>& wo = gains_.friction_observer_rad_s;
+    for (int i = 0; i < N; ++i)
+      if (wo(i) > T(0)) {
+        qm(i) = ob.qm_nominal_rad(i);
+        dqm(i) = ob.dqm_nominal_rad_s(i);
+      }
     const Vec<T, N> J_theta = gains_.inertia_ratio.cwiseProduct(J);
-    const Vec<T, N> e_m = y.qm_rad - e.q_md;
-    const Vec<T, N> de_m = y.dqm_rad_s - e.dq_md;
+    const Vec<T, N> e_m = qm - e.q_md;
+    const Vec<T, N> de_m = dqm - e.dq_md;
     const Vec<T, N> w = J_theta.cwiseProduct(ddq_md_total) + e.tau_joint_d_Nm -
                         gains_.Kp_Nm_per_rad.cwiseProduct(e_m) -
                         gains_.Kd_Nms_per_rad.cwiseProduct(de_m);
     const Vec<T, N> gain = J.cwiseQuotient(J_theta);  // J J_theta^-1 >= 1
     e.tau_Nm = gain.cwiseProduct(w) + (Vec<T, N>::Ones() - gain).cwiseProduct(e.tau_joint_Nm);
+    e.friction_feedforward_Nm = this->friction_feedforward_Nm(e.dq_md);
+    e.tau_Nm += e.friction_feedforward_Nm;
+    if (gains_.observes_friction()) {
+      e.ddqm_nominal_rad_s2 = (w - e.tau_joint_Nm).cwiseQuotient(J_theta);
+      for (int i = 0; i < N; ++i) {
+        if (!(wo(i) > T(0))) continue;
+        const T err = ob.qm_nominal_rad(i) - y.qm_rad(i);
+        const T derr = ob.dqm_nominal_rad_s(i) - y.dqm_rad_s(i);
+        e.observer_error_rad(i) = err;
+        e.friction_estimate_Nm(i) =
+            J(i) * (T(3) * wo(i) * derr + T(3) * wo(i) * wo(i) * err +
+                    wo(i) * wo(i) * wo(i) * ob.error_integral_rad_s(i));
+      }
+      e.tau_Nm += e.friction_estimate_Nm;
+    }
 
     const Vec<T, N> defl = y.qm_rad - y.ql_rad;
     e.V_regulation =
         T(0.5) * (y.dql_rad_s.dot(model_.inertia(y.ql_rad) * y.dql_rad_s) +
-                  y.dqm_rad_s.dot(J_theta.cwiseProduct(y.dqm_rad_s)) + defl.dot(K.cwiseProduct(defl)) +
+                  dqm.dot(J_theta.cwiseProduct(dqm)) + defl.dot(K.cwiseProduct(defl)) +
                   e_m.dot(gains_.Kp_Nm_per_rad.cwiseProduct(e_m))) +
-        model_.potential_energy_J(y.ql_rad) - y.qm_rad.dot(model_.gravity(d.q_rad));
+        model_.potential_energy_J(y.ql_rad) - qm.dot(model_.gravity(d.q_rad));
     return e;
+  }
+
+  static TorqueFeedbackObserverState<T, N> nominal_at(const Measurement& y) {
+    TorqueFeedbackObserverState<T, N> s;
+    s.qm_nominal_rad = y.qm_rad;
+    s.dqm_nominal_rad_s = y.dqm_rad_s;
+    return s;
+  }
+
+  // theta_n exactly with theta_n'' held over the period (the drive holds its torque the same
+  // way); int e by Euler (e at the tick).
+  void advance_observer(const Evaluation& e) {
+    const T h = period_s_;
+    observer_.error_integral_rad_s += h * e.observer_error_rad;
+    observer_.qm_nominal_rad += h * observer_.dqm_nominal_rad_s + (h * h / T(2)) * e.ddqm_nominal_rad_s2;
+    observer_.dqm_nominal_rad_s += h * e.ddqm_nominal_rad_s2;
   }
 
   // o = w theta_off per joint and its first two derivatives into q_md, q_md', q_md''; the
@@ -185,6 +268,8 @@ class TorqueFeedbackController
   }
 
   Mat<T, N, Model::kParams> offset_theta_ = Mat<T, N, Model::kParams>::Zero();
+  TorqueFeedbackObserverState<T, N> observer_{};
+  bool primed_ = false;
   using Base::config_;
   using Base::gains_;
   using Base::last_;

@@ -205,7 +205,26 @@ TorqueFeedbackGains<T, N> build_torque_feedback_gains(const ControllerSpec& c) {
   g.Kd_Nms_per_rad = to_vec<T, N>(c.Kd_Nms_per_rad);
   g.offset_gain_per_s = to_vec<T, N>(c.offset_gain_per_s);
   g.link_damping_s = to_vec<T, N>(c.link_damping_s);
+  if (!c.friction_observer_rad_s.empty()) g.friction_observer_rad_s = to_vec<T, N>(c.friction_observer_rad_s);
   return g;
+}
+
+// controller.friction_compensation as the laws' motor friction model, in the scalar T (all
+// zero, no feed-forward, when the section is absent).
+template <class T, int N>
+JointFriction<T, N> build_friction_compensation(const ControllerSpec& c) {
+  JointFriction<T, N> f;
+  const FrictionCompensationSpec& s = c.friction_compensation;
+  if (!s.enabled) return f;
+  auto set = [](Vec<T, N>& out, const std::vector<double>& v) {
+    if (!v.empty()) out = to_vec<T, N>(v);
+  };
+  set(f.coulomb_Nm, s.motor_coulomb_Nm);
+  set(f.stribeck_Nm, s.motor_stribeck_Nm);
+  set(f.stribeck_velocity_rad_s, s.motor_stribeck_velocity_rad_s);
+  set(f.viscous_Nms_per_rad, s.motor_viscous_Nms_per_rad);
+  f.smoothing_velocity_rad_s = static_cast<T>(s.smoothing_velocity_rad_s);
+  return f;
 }
 
 // adaptive_passivity's gains for a model, in the scalar T: the spec's values, the model's
@@ -255,6 +274,17 @@ PlantOptions<double, N> build_plant_options(const PlantSpec& p) {
   if (!p.link_viscous_Nms_per_rad.empty()) o.link_viscous_Nms_per_rad = to_vec<double, N>(p.link_viscous_Nms_per_rad);
   if (!p.motor_viscous_Nms_per_rad.empty()) o.motor_viscous_Nms_per_rad = to_vec<double, N>(p.motor_viscous_Nms_per_rad);
   if (!p.torque_limit_Nm.empty()) o.torque_limit_Nm = to_vec<double, N>(p.torque_limit_Nm);
+  auto set = [](Vec<double, N>& out, const std::vector<double>& v) {
+    if (!v.empty()) out = to_vec<double, N>(v);
+  };
+  set(o.motor_friction.coulomb_Nm, p.motor_coulomb_Nm);
+  set(o.motor_friction.stribeck_Nm, p.motor_stribeck_Nm);
+  set(o.motor_friction.stribeck_velocity_rad_s, p.motor_stribeck_velocity_rad_s);
+  set(o.link_friction.coulomb_Nm, p.link_coulomb_Nm);
+  set(o.link_friction.stribeck_Nm, p.link_stribeck_Nm);
+  set(o.link_friction.stribeck_velocity_rad_s, p.link_stribeck_velocity_rad_s);
+  o.motor_friction.smoothing_velocity_rad_s = p.friction_smoothing_velocity_rad_s;
+  o.link_friction.smoothing_velocity_rad_s = p.friction_smoothing_velocity_rad_s;
   return o;
 }
 

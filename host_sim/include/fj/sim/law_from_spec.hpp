@@ -40,6 +40,11 @@ decltype(auto) with_law(const Scenario& sc, const Model& truth,
   using CModel = typename InScalar<S, Model>::type;
   constexpr bool kDouble = std::is_same_v<S, double>;
   auto checked = [&](auto& c) -> decltype(auto) {
+    // controller.friction_compensation (the laws derived from ModelBasedLaw; the parser refuses
+    // it for the paper's two).
+    if constexpr (requires { c.set_friction_compensation(build_friction_compensation<S, N>(sc.controller)); })
+      if (sc.controller.friction_compensation.enabled)
+        c.set_friction_compensation(build_friction_compensation<S, N>(sc.controller));
     if (!c.config_status().ok())
       throw ScenarioError(sc.name + ": " + c.config_status().field + ": " + describe(c.config_status().error));
     return go(c);

@@ -1,7 +1,9 @@
 #pragma once
-// The flexible-joint arm as a 4n-state ODE, equations (1)-(2) plus optional viscous friction:
-//   M(q_l) q_l'' = K (q_m - q_l) - C(q_l, q_l') q_l' - G(q_l) - D_l q_l'
-//   J q_m''      = tau - K (q_m - q_l) - D_m q_m'
+// The flexible-joint arm as a 4n-state ODE, equations (1)-(2) plus optional joint friction:
+//   M(q_l) q_l'' = K (q_m - q_l) - C(q_l, q_l') q_l' - G(q_l) - D_l q_l' - f_l(q_l')
+//   J q_m''      = tau - K (q_m - q_l) - D_m q_m' - f_m(q_m')
+// f_l, f_m: Coulomb + Stribeck with the sign regularised by tanh (fj/model/joint_friction.hpp,
+// which states the creep velocity it allows and the RK4 step it needs); default none.
 // integrated with classic fixed-step RK4, tau held constant over the step (zero-order hold, as a
 // drive applies a command until the next one). Optional per-joint torque limit (saturation).
 // Host-side: double precision; nothing here runs on the target.
@@ -11,6 +13,7 @@
 #include <Eigen/Cholesky>
 
 #include "fj/model/flexible_joint_model.hpp"
+#include "fj/model/joint_friction.hpp"
 
 namespace fj::sim {
 
@@ -36,6 +39,9 @@ struct PlantOptions {
   Vec<T, N> link_viscous_Nms_per_rad = Vec<T, N>::Zero();
   Vec<T, N> motor_viscous_Nms_per_rad = Vec<T, N>::Zero();
   Vec<T, N> torque_limit_Nm = Vec<T, N>::Constant(std::numeric_limits<T>::infinity());
+  // Coulomb and Stribeck friction on each side (their own viscous term adds to the above).
+  JointFriction<T, N> motor_friction{};
+  JointFriction<T, N> link_friction{};
 };
 
 template <FlexibleJointModel Model>
@@ -46,7 +52,9 @@ class Plant {
   using State = PlantState<T, N>;
   using Vector = Vec<T, N>;
 
-  Plant(const Model& model, const PlantOptions<T, N>& options) : model_(model), opt_(options) {}
+  Plant(const Model& model, const PlantOptions<T, N>& options)
+      : model_(model), opt_(options), motor_friction_(options.motor_friction.any()),
+        link_friction_(options.link_friction.any()) {}
 
   const Model& model() const { return model_; }
   const PlantOptions<T, N>& options() const { return opt_; }
@@ -58,14 +66,16 @@ class Plant {
   // x' for an applied (already saturated) torque.
   State derivative(const State& x, const Vector& tau_Nm) const {
     const Vector spring_Nm = model_.stiffness_Nm_per_rad.cwiseProduct(x.qm_rad - x.ql_rad);
-    const Vector link_rhs = minus_bias(spring_Nm, x.ql_rad, x.dql_rad_s) -
-                            opt_.link_viscous_Nms_per_rad.cwiseProduct(x.dql_rad_s);
+    Vector link_rhs = minus_bias(spring_Nm, x.ql_rad, x.dql_rad_s) -
+                      opt_.link_viscous_Nms_per_rad.cwiseProduct(x.dql_rad_s);
+    if (link_friction_) link_rhs -= opt_.link_friction.torque_Nm(x.dql_rad_s);
+    Vector motor_rhs = tau_Nm - spring_Nm - opt_.motor_viscous_Nms_per_rad.cwiseProduct(x.dqm_rad_s);
+    if (motor_friction_) motor_rhs -= opt_.motor_friction.torque_Nm(x.dqm_rad_s);
     State d;
     d.ql_rad = x.dql_rad_s;
     d.dql_rad_s = model_.inertia(x.ql_rad).llt().solve(link_rhs);
     d.qm_rad = x.dqm_rad_s;
-    d.dqm_rad_s = (tau_Nm - spring_Nm - opt_.motor_viscous_Nms_per_rad.cwiseProduct(x.dqm_rad_s))
-                      .cwiseQuotient(model_.motor_inertia_kgm2);
+    d.dqm_rad_s = motor_rhs.cwiseQuotient(model_.motor_inertia_kgm2);
     return d;
   }
 
@@ -77,6 +87,16 @@ class Plant {
     const State k3 = derivative(x + k2 * (h_s / 2), u);
     const State k4 = derivative(x + k3 * h_s, u);
     return x + (k1 + k2 * T(2) + k3 * T(2) + k4) * (h_s / 6);
+  }
+
+  // The power the friction and viscous terms take out of the arm at x [W] (>= 0: they only
+  // dissipate; energy_J' = q_m' tau - this).
+  T friction_power_W(const State& x) const {
+    T p = x.dql_rad_s.dot(opt_.link_viscous_Nms_per_rad.cwiseProduct(x.dql_rad_s)) +
+          x.dqm_rad_s.dot(opt_.motor_viscous_Nms_per_rad.cwiseProduct(x.dqm_rad_s));
+    if (link_friction_) p += x.dql_rad_s.dot(opt_.link_friction.torque_Nm(x.dql_rad_s));
+    if (motor_friction_) p += x.dqm_rad_s.dot(opt_.motor_friction.torque_Nm(x.dqm_rad_s));
+    return p;
   }
 
   // Total mechanical energy [J]: link and rotor kinetic energy, spring and gravity potential.
@@ -106,6 +126,8 @@ class Plant {
 
   Model model_;
   PlantOptions<T, N> opt_;
+  bool motor_friction_ = false;  // any Coulomb / Stribeck term: without, the frictionless
+  bool link_friction_ = false;   // plant's arithmetic, unchanged
 };
 
 }  // namespace fj::sim

@@ -44,6 +44,24 @@ struct PlantSpec {
   std::vector<double> link_viscous_Nms_per_rad;   // empty: zero
   std::vector<double> motor_viscous_Nms_per_rad;  // empty: zero
   std::vector<double> torque_limit_Nm;            // empty: unlimited
+  // Coulomb and Stribeck friction (fj/model/joint_friction.hpp, docs/friction.md), each side;
+  // empty: zero. N m, N m, rad/s.
+  std::vector<double> motor_coulomb_Nm, motor_stribeck_Nm, motor_stribeck_velocity_rad_s;
+  std::vector<double> link_coulomb_Nm, link_stribeck_Nm, link_stribeck_velocity_rad_s;
+  double friction_smoothing_velocity_rad_s = 1e-3;  // v_e, JointFriction's default
+  bool has_friction() const {
+    return !motor_coulomb_Nm.empty() || !motor_stribeck_Nm.empty() || !link_coulomb_Nm.empty() ||
+           !link_stribeck_Nm.empty();
+  }
+};
+
+// controller.friction_compensation: the law's motor-side friction feed-forward
+// (ModelBasedLaw::set_friction_compensation, docs/friction.md); present: on. Empty: zero.
+struct FrictionCompensationSpec {
+  bool enabled = false;
+  std::vector<double> motor_coulomb_Nm, motor_stribeck_Nm, motor_stribeck_velocity_rad_s,
+      motor_viscous_Nms_per_rad;
+  double smoothing_velocity_rad_s = 1e-3;
 };
 
 struct TrajectorySpec {
@@ -103,6 +121,9 @@ struct ControllerSpec {
   // has no model, its estimates start at theta_hat0, J_hat0, K_hat0 as given (or at the truth's
   // values, `model`).
   std::vector<double> theta_scale, J_scale, K_scale;
+  FrictionCompensationSpec friction_compensation;
+  // torque_feedback's friction observer (docs/derivation_passivity.md, 2.2); per joint, 0: off.
+  std::vector<double> friction_observer_rad_s;
 };
 
 // The controller types of `controller.type` and fj-sim --controller.

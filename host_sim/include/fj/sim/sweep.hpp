@@ -5,7 +5,10 @@
 // (controller.model_scale; the plant keeps the truth), and the simulated hardware's link-encoder
 // resolution, CAN latency and frame-loss probability drawn from fixed choices. Each trial is
 // independent: its random numbers come from (base seed, trial index) alone, so any subset of
-// trials (a shard) gives the same rows as the full run.
+// trials (a shard) gives the same rows as the full run. A friction axis adds motor Coulomb friction
+// to the plant (plant.motor_coulomb_Nm, the same on every joint) and optionally the laws'
+// feed-forward (controller.friction_compensation) with its level scaled by one more factor of
+// the trial's mismatch range.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,6 +29,10 @@ struct SweepConfig {
   std::vector<double> counts_per_rev_choices{4096, 16384, 65536, 1048576};
   std::vector<double> latency_us_choices{0, 100, 250, 500};
   std::vector<double> drop_probability_choices{0, 0.01, 0.05};
+  // The friction axis: motor Coulomb friction [N m] per joint; {0}: none (the trials, their
+  // indices and draws are then those of a sweep without the axis).
+  std::vector<double> motor_coulomb_Nm_levels{0.0};
+  bool friction_compensation = false;  // the feed-forward, on the laws that have it
   double settle_s = 1.0;         // rms/max link error over t >= settle_s (skips the start)
   // failed: rejected by the controller's validation or the boot, stopped (diverged, or the
   // firmware loop left Run), or a settled max |e| above this: a gross failure, not a ranking.
@@ -41,6 +48,8 @@ struct Trial {
   double link_encoder_counts_per_rev = 0;
   double bus_latency_us = 0;
   double bus_drop_probability = 0;
+  double motor_coulomb_Nm = 0;
+  double friction_compensation_scale = 0;  // the feed-forward's level / the truth's; 0: none
 };
 
 // All trials of the sweep in index order (controller, trajectory, level, repetition). Needs the

@@ -8,7 +8,7 @@
 //   - Coulomb in sliding: `frictionloss` F is a dry-friction constraint whose force is clamped to
 //     +-F; while the joint slides its force is exactly F, and ours is F tanh(v / v_e) = F to 1e-40
 //     at |v| > 50 v_e: they agree to the integrators' difference (MuJoCo at 1 ms, ours at 0.1 ms,
-//     which its tanh needs);
+//     the step its tanh needs near rest), measured 5.6e-8 rad, bound 1e-6;
 //   - stuck below the breakaway torque: neither holds exactly (MuJoCo's constraint is soft, ours
 //     is a steep tanh): ours creeps within its stated bound, v_e atanh(tau / F), MuJoCo at its
 //     soft constraint's rate (below), both a thousandth of the sliding motion.

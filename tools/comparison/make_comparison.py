@@ -568,7 +568,7 @@ The model, its keys, the observer and the tests are described in `friction.md`.
 
 Reproduce with
 `python3 tools/friction/friction_table.py build/host-release/host_sim/fj-sim host_sim/scenarios --observer-rad-s 200`
-(about 10 s).
+(about 5 s).
 
 ## The controllers in scenario files and fj-sim
 

@@ -69,8 +69,8 @@ def main():
     SCENARIO_DIR = a.scenario_dir
     base = yaml.safe_load(open(os.path.join(a.scenario_dir, "paper-case1.yaml")))
     fmt = lambda v: "diverged" if math.isinf(v) else f"{v:.3g}"
-    print("| law | no friction | friction, no compensation | feed-forward exact | feed-forward x0.7 "
-          "| feed-forward x1.3 | feed-forward exact / no friction |")
+    print("| law | no friction | friction, no compensation | feed-forward exact | feed-forward ×0.7 "
+          "| feed-forward ×1.3 | feed-forward exact / no friction |")
     print("|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as work:
         rows = []
@@ -97,7 +97,7 @@ def main():
                       for k in (1.0, 0.7, 1.3)]
                 cells += [fmt(r) for r in rs]
                 print(f"| torque_feedback + observer {w:g} rad/s | " + " | ".join(cells) +
-                      f" | {rs[0] / r0:.2f} (observer alone {ro / r0:.2f}, ff x0.7 / x1.3 "
+                      f" | {rs[0] / r0:.2f} (observer alone {ro / r0:.2f}, ff ×0.7 / ×1.3 "
                       f"{max(rs[1], rs[2]) / r0:.2f}) |", flush=True)
 
 if __name__ == "__main__":

@@ -31,9 +31,9 @@ struct JointFriction {
   Vec<T, N> stribeck_Nm = Vec<T, N>::Zero();             // F_s >= 0
   Vec<T, N> stribeck_velocity_rad_s = Vec<T, N>::Zero(); // v_s >= 0 (> 0 where F_s > 0)
   Vec<T, N> viscous_Nms_per_rad = Vec<T, N>::Zero();     // D >= 0
-  // v_e: 1e-3 rad/s by default: at the paper arm's J = 0.05 kg m^2 and 0.1 ms RK4 steps it
-  // allows F_c + F_s up to 1.4 N m (the contract above), and creeps at most 0.55 mrad/s at half
-  // the breakaway torque.
+  // v_e: 1e-3 rad/s by default: at J = 0.05 kg m^2 (the paper arm's joint 2, the iiwa's wrist)
+  // and 0.1 ms RK4 steps it allows F_c + F_s up to 1.25 N m (the scenario loader's margin, 2.5
+  // of the 2.78 above), and creeps at most 0.55 mrad/s at half the breakaway torque.
   T smoothing_velocity_rad_s = T(1e-3);                  // v_e > 0
 
   bool any() const {

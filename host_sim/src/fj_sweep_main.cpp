@@ -1,4 +1,4 @@
-// fj-sweep: the Monte Carlo robustness study of issue 7 (docs/comparison.md).
+// fj-sweep: the Monte Carlo robustness study (docs/comparison.md).
 //   fj-sweep [--controllers A,B] [--trajectories paper,p2p] [--levels 0,0.1,0.3]
 //            [--motor-coulomb-Nm 0,0.2] [--friction-compensation]
 //            [--trials-per-cell N] [--duration S] [--seed S] [--shard I/N] [--out FILE]

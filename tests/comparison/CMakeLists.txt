@@ -1,4 +1,4 @@
-# The controller comparison (issue 7, items 2 and 3): fj-sim --controller and the scenarios of
+# The controller comparison: fj-sim --controller and the scenarios of
 # every controller, and fj-sweep's sharding.
 fj_add_test(fj_comparison unit SOURCES controller_scenario_test.cpp sweep_friction_test.cpp LIBS fj_sim)
 fj_add_test(fj_lossy_bus closed_loop SOURCES lossy_bus_test.cpp LIBS fj_sim)

@@ -1,4 +1,4 @@
-# Serial arms from a URDF (issue 12): the loader's checks, and the generic model against MuJoCo
+# Serial arms from a URDF: the loader's checks, and the generic model against MuJoCo
 # (Debian's libmujoco-dev), the independent engine: M, C q' + g, the base-parameter regressor,
 # fj-dynamics' output, and an open-loop run of the elastic plant.
 find_library(FJ_MUJOCO_LIBRARY NAMES mujoco REQUIRED)
@@ -32,7 +32,7 @@ add_test(NAME fj_sim_robots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_sim_robot_tes
                                     ${PROJECT_SOURCE_DIR}/host_sim/robots ${fj_built_dofs})
 set_tests_properties(fj_sim_robots PROPERTIES LABELS closed_loop)
 fj_tier_needs(closed_loop fj-sim)
-# The 7-joint arm on the firmware path over four CAN buses against one (issue 13, item 4).
+# The 7-joint arm on the firmware path over four CAN buses against one.
 add_test(NAME fj_sim_multi_bus COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multi_bus_test.py
                                        $<TARGET_FILE:fj-sim> ${PROJECT_SOURCE_DIR}/host_sim/scenarios)
 set_tests_properties(fj_sim_multi_bus PROPERTIES LABELS closed_loop TIMEOUT 600)

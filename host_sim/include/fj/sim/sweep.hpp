@@ -1,5 +1,5 @@
 #pragma once
-// fj-sweep's Monte Carlo study (issue 7, item 3): every controller on its shipped scenarios
+// fj-sweep's Monte Carlo study: every controller on its shipped scenarios
 // (host_sim/scenarios/<controller>-<trajectory>.yaml, firmware path), with the controller's model
 // parameters theta, J, K scaled by independent factors drawn uniformly in [1 - level, 1 + level]
 // (controller.model_scale; the plant keeps the truth), and the simulated hardware's link-encoder

@@ -15,6 +15,7 @@
 
 #include "fj/sim/builders.hpp"
 #include "fj/sim/robots/chain_description.hpp"
+#include "fj/sim/robots/identification_regressor.hpp"
 #include "fj/sim/scenario.hpp"
 #include "fj/trajectory/fourier_series.hpp"
 
@@ -123,6 +124,25 @@ TEST(FjExcite, ThreeJointArmWithinLimitsAtRestAndBetterConditionedThanItsStart) 
   std::string bad = scenario;
   bad.replace(bad.find("  b:"), 4, "  c:");
   EXPECT_THROW(parse_scenario(bad, std::string(FJ_SOURCE_DIR) + "/host_sim/scenarios/excite.yaml"), std::exception);
+}
+
+TEST(IdentificationRegressor, ConditionNumberIgnoresColumnUnitsAndSeesCollinearity) {
+  Eigen::MatrixXd A(4, 2);
+  A << 1, 0, 0, 1, 1, 0, 0, 1;  // orthogonal columns
+  EXPECT_NEAR(block_condition_number({A}), 1.0, 1e-12);
+  Eigen::MatrixXd B = A;
+  B.col(1) *= 1e6;  // a parameter in other units: the same number
+  EXPECT_NEAR(block_condition_number({A, B}), 1.0, 1e-9);
+  Eigen::MatrixXd C(4, 2);
+  C << 1, 1, 1, 1.1, 1, 0.9, 1, 1;  // nearly collinear: sqrt((1 + c) / (1 - c)), c the cosine
+  const double c = C.col(0).normalized().dot(C.col(1).normalized());
+  EXPECT_NEAR(block_condition_number({C}), std::sqrt((1 + c) / (1 - c)), 1e-9);
+  EXPECT_FALSE(std::isfinite(block_condition_number({Eigen::MatrixXd::Ones(4, 2)})));
+  // Motor rows: the sign column of K, J, Fc, Fv's regressor.
+  const Eigen::VectorXd v = (Eigen::VectorXd(3) << -0.5, 0.0, 2.0).finished();
+  const Eigen::MatrixXd M = motor_regressor(Eigen::VectorXd::Ones(3), Eigen::VectorXd::Zero(3), v);
+  EXPECT_EQ(M.col(2), (Eigen::VectorXd(3) << -1.0, 0.0, 1.0).finished());
+  EXPECT_EQ(M.col(3), v);
 }
 
 TEST(FjExcite, BadInputExitsTwoWithAMessage) {

@@ -31,6 +31,8 @@
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/any_drive_bus.hpp"
 #include "fj/sim/firmware_path.hpp"
+#include "fj/sim/operator_policy.hpp"
+#include "fj/sim/trace_stream.hpp"
 #include "fj/sim/waypoint_sender.hpp"
 #include "fj/sim/hil/controller_filters.hpp"
 #include "fj/sim/hil/lockstep.hpp"
@@ -144,8 +146,16 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
 
   // Everything the tick path touches is allocated here.
   const std::size_t max_ticks = static_cast<std::size_t>(boot_ticks + duration_ticks) + 16;
-  MeasuredTrace<Controller> trace(max_ticks);
-  SampleStats period_error(max_ticks), exec_time(max_ticks);
+  // The trace goes to DIR/trace.csv row by row (bounded memory); renamed from .part at the end.
+  MeasuredTrace<Controller> trace(0);
+  std::filesystem::create_directories(o.out_dir);
+  const std::string trace_part = o.out_dir + "/trace.csv.part";
+  trace.stream_to(trace_part, sc.period_s);
+  SampleStats period_error(lockstep ? 0 : max_ticks), exec_time(max_ticks);
+  // The scenario's operator (operator_policy.hpp): the same requests on the same ticks as
+  // fj-sim's firmware path; with one, every tick from the first entry into Run is a trace row.
+  fj::sim::OperatorPolicy policy(sc.operator_policy, sc.period_s);
+  fj::sim::ResidentMemorySamples rss(static_cast<std::size_t>(duration_ticks));
 
   fj::sim::hil::RealtimeSetup rt;
   if (o.no_rt) {
@@ -229,12 +239,15 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
       if (fault_log.size() < 16)
         fault_log.push_back({{"t_s", static_cast<double>(now - first_run) * sc.period_s}, {"tick", now}, {"state", "Run"}, {"fault", 0}});
     }
-    if (loop.stats().run_ticks > run_ticks_before) {
-      if (!have_run) {
-        have_run = true;
-        first_run = now;
-        end_tick = now + duration_ticks;
-      }
+    const bool ran = loop.stats().run_ticks > run_ticks_before;
+    if (ran && !have_run) {
+      have_run = true;
+      first_run = now;
+      end_tick = now + duration_ticks;
+    }
+    if (have_run && policy.any()) policy.after_tick(now, loop);
+    if (have_run) rss.tick(static_cast<std::size_t>(now - first_run));
+    if (ran || (have_run && policy.any())) {
       trace.record(static_cast<double>(now - first_run) * sc.period_s, loop, ctrl, k_before);
       if (trace.last_abs_error_rad() > sc.divergence_threshold_rad) {
         diverged = true;
@@ -294,8 +307,9 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
   }
   if (lockstep) report_all(loop.state(), ReportKind::kBye);
 
-  std::filesystem::create_directories(o.out_dir);
-  fj::sim::write_trace_csv(trace.table(), o.out_dir + "/trace.csv");
+  trace.close();
+  std::filesystem::rename(trace_part, o.out_dir + "/trace.csv");
+  rss.finish();
   nlohmann::json s = trace.summary(sc, ctrl, lockstep ? "hil-lockstep" : "hil-realtime", diverged, reason);
   nlohmann::json lj = loop_counters_json(loop);
   lj["mode"] = o.mode;
@@ -341,7 +355,10 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
   lj["run_start_tick"] = have_run ? first_run : 0;
   lj["faults"] = fault_log;
   lj["faults_seen"] = faults_seen;
-  lj["recoveries_requested"] = recoveries_requested;
+  lj["recoveries_requested"] = recoveries_requested + policy.recoveries_requested();
+  lj["resumes_requested"] = policy.resumes_requested();
+  lj["supervisor_transitions"] = loop.supervisor().transitions();
+  lj["resident_memory"] = rss.json();
   lj["interrupted"] = interrupted;
   s["loop"] = lj;
   if (waypoints) {

@@ -42,6 +42,7 @@
 #include "fj/sim/hil/stop_signal.hpp"
 #include "fj/sim/runner.hpp"
 #include "fj/sim/scenario.hpp"
+#include "fj/sim/trace_stream.hpp"
 
 extern char** environ;
 
@@ -124,47 +125,85 @@ nlohmann::json load_json(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
-// fj-sim's trace from the plant's truth and the controller's values, joined by tick.
-fj::sim::TraceTable merge_lockstep(const fj::sim::TraceTable& ctl, const fj::sim::TraceTable& plant, int n,
-                                   double period_s, std::uint64_t run_start_tick) {
-  fj::sim::TraceTable out;
+// fj-sim's trace from the plant's truth and the controller's values, joined by tick, as a
+// streaming merge: both files are read row by row and the joined rows written as they are made
+// (bounded memory at any run length). Returns the joined rows' tracking metrics (exact:
+// StreamingTrackingMetrics) and row count.
+struct MergedTrace {
+  std::size_t rows = 0;
+  fj::sim::TrackingMetrics metrics;
+};
+MergedTrace merge_lockstep(const std::string& ctl_path, const std::string& plant_path, const std::string& out_path,
+                           int n, double period_s, std::uint64_t run_start_tick) {
   auto names = [&](const char* base) {
     std::vector<std::string> v;
     for (int i = 1; i <= n; ++i) v.push_back(std::string(base) + "_" + std::to_string(i));
     return v;
   };
-  out.columns = {"t"};
+  std::vector<std::string> columns = {"t"};
   for (const char* base : {"qld", "ql", "dql", "qm", "dqm", "qmd", "tau", "sl", "sm"})
-    for (auto& c : names(base)) out.columns.push_back(c);
-  out.columns.push_back("k");
-  for (auto& c : names("el")) out.columns.push_back(c);
-  out.columns.push_back("energy_J");
-  if (plant.rows() == 0) return out;
-  const auto first_plant_tick = static_cast<std::int64_t>(plant.at(0, plant.column("tick")));
-  const std::size_t c_t = ctl.column("t");
-  for (std::size_t r = 0; r < ctl.rows(); ++r) {
-    const double t = ctl.at(r, c_t);
-    const std::int64_t tick = static_cast<std::int64_t>(run_start_tick) + std::llround(t / period_s);
-    const std::int64_t pr = tick - first_plant_tick;
-    if (pr < 0 || static_cast<std::size_t>(pr) >= plant.rows()) break;  // the plant stopped first
-    const auto prow = static_cast<std::size_t>(pr);
-    if (static_cast<std::int64_t>(plant.at(prow, plant.column("tick"))) != tick)
-      throw std::runtime_error("plant trace: ticks are not consecutive");
-    for (const auto& col : out.columns) {
-      double v = 0;
-      if (col.rfind("ql_", 0) == 0 || col.rfind("dql_", 0) == 0 || col.rfind("qm_", 0) == 0 ||
-          col.rfind("dqm_", 0) == 0 || col == "energy_J") {
-        v = plant.at(prow, plant.column(col));
-      } else if (col.rfind("el_", 0) == 0) {
-        const std::string j = col.substr(3);
-        v = plant.at(prow, plant.column("ql_" + j)) - ctl.at(r, ctl.column("qld_" + j));
-      } else {
-        v = ctl.at(r, ctl.column(col));
-      }
-      out.data.push_back(v);
+    for (auto& c : names(base)) columns.push_back(c);
+  columns.push_back("k");
+  for (auto& c : names("el")) columns.push_back(c);
+  columns.push_back("energy_J");
+  fj::sim::TraceReader ctl(ctl_path), plant(plant_path);
+  // Per output column: where its value comes from (plant column, controller column, or el_j =
+  // plant ql_j - controller qld_j).
+  struct Source {
+    int from_plant = -1, from_ctl = -1;
+  };
+  std::vector<Source> src(columns.size());
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::string& col = columns[c];
+    if (col.rfind("ql_", 0) == 0 || col.rfind("dql_", 0) == 0 || col.rfind("qm_", 0) == 0 ||
+        col.rfind("dqm_", 0) == 0 || col == "energy_J") {
+      src[c].from_plant = static_cast<int>(plant.column(col));
+    } else if (col.rfind("el_", 0) == 0) {
+      src[c].from_plant = static_cast<int>(plant.column("ql_" + col.substr(3)));
+      src[c].from_ctl = static_cast<int>(ctl.column("qld_" + col.substr(3)));
+    } else {
+      src[c].from_ctl = static_cast<int>(ctl.column(col));
     }
   }
-  return out;
+  const std::size_t c_t = ctl.column("t"), p_tick = plant.column("tick");
+  std::size_t c_el = 0, c_tau = 0;
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (columns[c] == "el_1") c_el = c;
+    if (columns[c] == "tau_1") c_tau = c;
+  }
+  fj::sim::TraceWriter out;
+  out.open(out_path, columns);
+  fj::sim::StreamingTrackingMetrics metrics(n, period_s, fj::sim::kTrackingWindow_s, 0, c_el, c_tau);
+  std::vector<double> row(columns.size());
+  bool have_plant = plant.next();
+  std::int64_t plant_tick = have_plant ? static_cast<std::int64_t>(plant.row()[p_tick]) : 0;
+  auto advance_plant = [&] {
+    const std::int64_t before = plant_tick;
+    have_plant = plant.next();
+    if (!have_plant) return;
+    plant_tick = static_cast<std::int64_t>(plant.row()[p_tick]);
+    if (plant_tick != before + 1) throw std::runtime_error("plant trace: ticks are not consecutive");
+  };
+  while (have_plant && ctl.next()) {
+    const std::int64_t tick = static_cast<std::int64_t>(run_start_tick) + std::llround(ctl.row()[c_t] / period_s);
+    if (tick < plant_tick) break;  // before the plant's first row: nothing to join
+    while (have_plant && plant_tick < tick) advance_plant();
+    if (!have_plant) break;  // the plant stopped first
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const Source& sc = src[c];
+      if (sc.from_plant >= 0 && sc.from_ctl >= 0) {
+        row[c] = plant.row()[static_cast<std::size_t>(sc.from_plant)] - ctl.row()[static_cast<std::size_t>(sc.from_ctl)];
+      } else if (sc.from_plant >= 0) {
+        row[c] = plant.row()[static_cast<std::size_t>(sc.from_plant)];
+      } else {
+        row[c] = ctl.row()[static_cast<std::size_t>(sc.from_ctl)];
+      }
+    }
+    out.row(row.data());
+    metrics.add(row.data());
+  }
+  out.close();
+  return {out.rows(), metrics.result()};
 }
 
 int run(const HilCli& o) {
@@ -197,7 +236,7 @@ int run(const HilCli& o) {
   plant_args.insert(plant_args.end(), o.plant_options.begin(), o.plant_options.end());
   if (lockstep) {
     ctl_args = with(ctl_args, {"--lockstep-timeout", timeout});
-    plant_args = with(plant_args, {"--lockstep-timeout", timeout});
+    plant_args = with(plant_args, {"--lockstep-timeout", timeout, "--expected-run-s", std::to_string(sc.duration_s)});
   }
   fj::sim::hil::install_stop_handlers();
 
@@ -271,21 +310,21 @@ int run(const HilCli& o) {
   try {
     const nlohmann::json cs = load_json(out + "/controller/summary.json");
     const nlohmann::json ps = load_json(out + "/plant/plant_summary.json");
-    const fj::sim::TraceTable ct = fj::sim::read_trace_csv(out + "/controller/trace.csv");
     const int n = sc.model.dof();
-    fj::sim::TraceTable tr = ct;
     s = cs;
     if (lockstep) {
-      const fj::sim::TraceTable pt = fj::sim::read_trace_csv(out + "/plant/plant_trace.csv");
-      tr = merge_lockstep(ct, pt, n, sc.period_s, cs["loop"]["run_start_tick"].get<std::uint64_t>());
-      const fj::sim::TrackingMetrics m = fj::sim::tracking_metrics(tr, n, sc.period_s);
-      s["rms_error_rad"] = m.rms_error_rad;
-      s["max_abs_error_rad"] = m.max_abs_error_rad;
-      s["max_abs_torque_Nm"] = m.max_abs_torque_Nm;
-      s["ticks"] = tr.rows();
-      s["simulated_s"] = static_cast<double>(tr.rows()) * sc.period_s;
+      const MergedTrace tr = merge_lockstep(out + "/controller/trace.csv", out + "/plant/plant_trace.csv",
+                                            out + "/trace.csv", n, sc.period_s,
+                                            cs["loop"]["run_start_tick"].get<std::uint64_t>());
+      s["rms_error_rad"] = tr.metrics.rms_error_rad;
+      s["max_abs_error_rad"] = tr.metrics.max_abs_error_rad;
+      s["max_abs_torque_Nm"] = tr.metrics.max_abs_torque_Nm;
+      s["ticks"] = tr.rows;
+      s["simulated_s"] = static_cast<double>(tr.rows) * sc.period_s;
       s["trace"] = "plant truth joined by tick with the controller's values";
     } else {
+      (void)fj::sim::read_trace_csv(out + "/controller/trace.csv");  // checked, as before
+      fs::copy_file(out + "/controller/trace.csv", out + "/trace.csv", fs::copy_options::overwrite_existing);
       s["trace"] = "measured by the controller";
     }
     const auto& l = cs["loop"];
@@ -301,13 +340,13 @@ int run(const HilCli& o) {
                      {"max_bridged_age_ticks", l["max_bridged_age_ticks"]},
                      {"bus_frames_dropped", lockstep ? ps["frames_dropped_in_run"] : ps["frames_dropped"]}};
     s["plant"] = ps;
-    fj::sim::write_trace_csv(tr, out + "/trace.csv");
   } catch (const std::exception& e) {
     if (error.empty()) error = e.what();
   }
   s["path"] = lockstep ? "hil-lockstep" : "hil-realtime";
   s["hil"] = {{"mode", o.mode}, {"iface", iface}, {"controller_exit", ctl.exit_code()},
-              {"plant_exit", plant.exit_code()}, {"interrupt_sent", interrupted}};
+              {"plant_exit", plant.exit_code()}, {"interrupt_sent", interrupted},
+              {"vmrss_kib_after_join", fj::sim::resident_memory_kib()}};
   s["hil_error"] = error;
   s["wall_time_s"] = wall_s;
   std::ofstream js(out + "/summary.json");

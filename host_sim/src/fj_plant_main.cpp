@@ -51,6 +51,7 @@
 #include "fj/sim/hil/stop_signal.hpp"
 #include "fj/sim/runner.hpp"
 #include "fj/sim/scenario.hpp"
+#include "fj/sim/trace_stream.hpp"
 
 namespace {
 
@@ -62,6 +63,7 @@ struct PlantCli {
   double rate_hz = 0;  // 0: the scenario's period
   std::string scenario;
   double duration_s = 0;
+  double expected_run_s = 0;  // lockstep: the run's length (resident memory sampled at 10 %)
   std::string out_dir = ".";
   std::int64_t seed = -1;  // -1: the scenario's hardware.seed
   double drop_rate = -1;   // -1: the scenario's
@@ -127,8 +129,11 @@ struct PlantSide {
     for (const char* base : {"ql", "dql", "qm", "dqm", "tau"})
       for (int i = 1; i <= kN; ++i) tr.columns.push_back(std::string(base) + "_" + std::to_string(i));
     tr.columns.push_back("energy_J");
-    tr.data.reserve(max_rows * tr.columns.size());
+    (void)max_rows;
+    row.reserve(tr.columns.size());
   }
+  // The truth trace goes to `path` row by row (bounded memory at any run length).
+  void stream_to(const std::string& path) { writer.open(path, tr.columns); }
 
   static std::vector<std::unique_ptr<fj::sim::SimCanBus>> make_sims(const fj::sim::FirmwarePathConfig<N>& c) {
     std::vector<std::unique_ptr<fj::sim::SimCanBus>> b;
@@ -203,14 +208,16 @@ struct PlantSide {
   }
   // One row of truth: tick, time since release, the state and the drives' applied torque.
   void record(std::int64_t tick, double t_s) {
-    if (tr.data.size() + tr.columns.size() > tr.data.capacity()) return;
     const auto& x = rig.state();
     const auto tau = rig.applied_torque_Nm();
-    tr.data.push_back(static_cast<double>(tick));
-    tr.data.push_back(t_s);
+    row.clear();
+    row.push_back(static_cast<double>(tick));
+    row.push_back(t_s);
     for (const auto* v : {&x.ql_rad, &x.dql_rad_s, &x.qm_rad, &x.dqm_rad_s, &tau})
-      for (int i = 0; i < kN; ++i) tr.data.push_back((*v)(i));
-    tr.data.push_back(rig.plant().energy_J(x));
+      for (int i = 0; i < kN; ++i) row.push_back((*v)(i));
+    row.push_back(rig.plant().energy_J(x));
+    writer.row(row.data());
+    rss.tick(static_cast<std::size_t>(++rows - 1));
   }
   void release() {
     released = true;
@@ -235,7 +242,11 @@ struct PlantSide {
   fj::sim::SimCanEndpoint& injector;
   fj::sim::FaultSchedule faults;
   std::optional<fj::sim::WaypointSender<kN>> stream;
-  fj::sim::TraceTable tr;
+  fj::sim::TraceTable tr;  // the columns
+  fj::sim::TraceWriter writer;
+  std::vector<double> row;
+  std::size_t rows = 0;
+  fj::sim::ResidentMemorySamples rss{0};
   std::uint64_t to_can = 0, to_can_busy = 0, to_can_error = 0, from_can = 0, into_sim_busy = 0;
   bool released = false;
 };
@@ -440,7 +451,13 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in, const Model& truth) {
   const double horizon_s = o.duration_s > 0 ? o.duration_s : 600.0;
   const auto max_ticks = static_cast<std::size_t>(horizon_s / sc.period_s) + 16;
   PlantSide<Model> p(sc, cfg, truth, max_ticks);
-  SampleStats period_error(max_ticks);
+  SampleStats period_error(lockstep ? 0 : max_ticks);
+  std::filesystem::create_directories(o.out_dir);
+  const std::string trace_part = o.out_dir + "/plant_trace.csv.part";
+  p.stream_to(trace_part);
+  // RSS at 10 % of the run (its rows) and at the end.
+  const double rss_run_s = o.expected_run_s > 0 ? o.expected_run_s : o.duration_s > 0 ? o.duration_s : sc.duration_s;
+  p.rss = fj::sim::ResidentMemorySamples(static_cast<std::size_t>(std::llround(rss_run_s / sc.period_s)));
 
   const std::vector<std::string> ifaces = split_interfaces(o.iface);
   if (const std::string why = check_interfaces(sc.name, cfg.bus_count, ifaces); !why.empty())
@@ -461,8 +478,9 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in, const Model& truth) {
   const LoopResult r = lockstep ? run_lockstep(o, sc, cfg.period_us, node0, p, socks, max_ticks)
                                 : run_realtime(o, sc, cfg.period_us, node0, p, socks, period_error);
 
-  std::filesystem::create_directories(o.out_dir);
-  fj::sim::write_trace_csv(p.tr, o.out_dir + "/plant_trace.csv");
+  p.writer.close();
+  std::filesystem::rename(trace_part, o.out_dir + "/plant_trace.csv");
+  p.rss.finish();
   std::uint64_t link_dropped = 0, drive_dropped = 0, bridge_dropped = 0;
   std::uint64_t socket_rx_overruns = 0;
   for (std::size_t b = 0; b < p.bus_count(); ++b) {
@@ -499,6 +517,8 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in, const Model& truth) {
       {"host_frames_dropped", bridge_dropped},
       {"socket_rx_overruns", socket_rx_overruns},
       {"faults_injected", p.faults.injected()},
+      {"trace_rows", p.rows},
+      {"resident_memory", p.rss.json()},
       {"sched_fifo", rt.fifo},
       {"memory_locked", rt.locked},
   };
@@ -552,6 +572,10 @@ int main(int argc, char** argv) {
   app.add_option("--rate-hz", o.rate_hz, "control rate [Hz] the rig publishes at (default: the scenario's)")
       ->check(CLI::PositiveNumber);
   app.add_option("--scenario", o.scenario, "scenario name or file")->required();
+  app.add_option("--expected-run-s", o.expected_run_s,
+                 "lockstep: the run's length [s] (fj-hil passes it), for the resident-memory sample at 10 % "
+                 "(default: --duration, else the scenario's duration_s)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--duration", o.duration_s, "exit after this many seconds (0: on SIGTERM)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o.out_dir, "output directory (created)");

@@ -90,13 +90,15 @@ int main(int argc, char** argv) {
     sc.trace_every = trace_every;
     sc.window_s = window_s;
     std::filesystem::create_directories(out_dir);
+    // Rows go to trace.csv as they are made (bounded memory at any run length; the same bytes
+    // and the same summary as a trace kept in memory).
+    sc.trace_stream_path = out_dir + "/trace.csv";
 
     const bool tty = isatty(STDERR_FILENO) != 0;
     const auto t0 = std::chrono::steady_clock::now();
     fj::sim::RunResult r = fj::sim::simulate(sc, tty ? fj::sim::ProgressFn(draw_progress) : nullptr);
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    fj::sim::write_trace_csv(r.trace, out_dir + "/trace.csv");
     fj::sim::write_trace_csv(r.windows, out_dir + "/windows.csv");
     nlohmann::json summary = r.summary;
     summary["summary_version"] = 1;

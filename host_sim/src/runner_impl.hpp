@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include "fj/control/feedback_linearization_controller.hpp"
@@ -16,6 +17,7 @@
 #include "fj/sim/law_from_spec.hpp"
 #include "fj/sim/lyapunov.hpp"
 #include "fj/sim/runner.hpp"
+#include "fj/sim/trace_stream.hpp"
 #include "fj/sim/waypoint_sender.hpp"
 
 namespace fj::sim::detail {
@@ -263,7 +265,21 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   const double T = sc.period_s;
   const auto ticks = static_cast<std::size_t>(std::llround(sc.duration_s / T));
   const std::size_t keep_every = std::max<std::size_t>(1, sc.trace_every);
-  out.trace.data.reserve((ticks / keep_every + 1) * cols.size());
+  // Streamed (Scenario::trace_stream_path): rows to the file as they are made, the metrics
+  // from every row as tracking_metrics would compute them over the whole trace.
+  const bool streamed = !sc.trace_stream_path.empty();
+  TraceWriter writer;
+  std::optional<StreamingTrackingMetrics> streamed_metrics;
+  if (streamed) {
+    writer.open(sc.trace_stream_path, cols);
+    const auto at = [&](const std::string& c) {
+      return static_cast<std::size_t>(std::find(cols.begin(), cols.end(), c) - cols.begin());
+    };
+    streamed_metrics.emplace(N, T, kErrorWindow_s, 0, at("el_1"), at("tau_1"));
+  } else {
+    out.trace.data.reserve((ticks / keep_every + 1) * cols.size());
+  }
+  ResidentMemorySamples rss(ticks);
   std::size_t ticks_run = 0;
   WindowMetrics<N> windows(T, sc.window_s > 0 ? sc.window_s : kTrackingWindow_s);
 
@@ -329,7 +345,13 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       row.push_back(Probe<Controller>::Vdot_claimed(ctrl));
     }
     row.push_back(plant.energy_J(x));
-    if (i % keep_every == 0) out.trace.data.insert(out.trace.data.end(), row.begin(), row.end());
+    if (streamed) {
+      if (i % keep_every == 0) writer.row(row.data());
+      streamed_metrics->add(row.data());
+    } else if (i % keep_every == 0) {
+      out.trace.data.insert(out.trace.data.end(), row.begin(), row.end());
+    }
+    rss.tick(i);
     ++ticks_run;
     windows.add(i, x.ql_rad - q_ld, tau);
 
@@ -352,7 +374,11 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
 
   const TraceTable& tr = out.trace;
   // A thinned trace (trace_every > 1) holds too few rows: every tick's metrics instead.
-  const TrackingMetrics m = keep_every == 1 ? tracking_metrics(tr, N, T, kErrorWindow_s) : windows.trailing();
+  const TrackingMetrics m = keep_every != 1 ? windows.trailing()
+                            : streamed      ? streamed_metrics->result()
+                                            : tracking_metrics(tr, N, T, kErrorWindow_s);
+  if (streamed) writer.close();
+  rss.finish();
   const auto& rms = m.rms_error_rad;
   const auto& maxe = m.max_abs_error_rad;
   const auto& maxtau = m.max_abs_torque_Nm;
@@ -379,6 +405,10 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   if constexpr (!kPaper)
     for (const char* key : {"min_abs_k", "k_final", "k_zero_events", "k_energy_deficit"})
       out.summary[key] = nullptr;
+  if (streamed) {
+    out.summary["trace_rows"] = writer.rows();
+    out.summary["resident_memory"] = rss.json();
+  }
   path.summarize(out.summary);
   if (sender) out.summary["stream"] = sender->summary();
   return out;

@@ -270,7 +270,8 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
 
   r.check_keys(root, "",
                {"name", "description", "duration_s", "control", "model", "plant", "trajectory",
-                "controller", "initial_state", "divergence_threshold_rad", "path", "hardware", "faults"});
+                "controller", "initial_state", "divergence_threshold_rad", "path", "hardware", "faults",
+                "operator"});
   Scenario s;
   s.name = r.text(root, "", "name");
   s.description = r.text(root, "", "description", std::string{});
@@ -507,7 +508,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     const std::string fp = "faults";
     r.check_keys(fl, fp,
                  {"silence_at_s", "silence_for_s", "reboot_drive", "reboot_at_s", "glitch_encoder",
-                  "glitch_at_s", "glitch_frames", "malformed_at_s"});
+                  "glitch_at_s", "glitch_frames", "malformed_at_s", "random"});
     auto& f = s.faults;
     auto joint = [&](const char* key) {
       const double v = r.number(fl, fp, key, -1.0);
@@ -536,6 +537,45 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
       r.fail(fp + ".reboot_at_s", "reboot_drive and reboot_at_s go together");
     if ((f.glitch_encoder >= 0) != (f.glitch_at_s >= 0))
       r.fail(fp + ".glitch_at_s", "glitch_encoder and glitch_at_s go together");
+    if (const YAML::Node rn = fl["random"]) {
+      const std::string rp = fp + ".random";
+      r.check_keys(rn, rp, {"seed", "interval_s", "loss_burst_s", "kinds", "max_garbage_frames"});
+      auto& rf = f.random;
+      const double seed = r.number(rn, rp, "seed");
+      if (!(seed >= 0 && seed < 9007199254740992.0) || std::floor(seed) != seed)
+        r.fail(rp + ".seed", "must be an integer in 0..2^53");
+      rf.seed = static_cast<std::uint64_t>(seed);
+      const std::vector<double> iv = r.vector(rn, rp, "interval_s", 2);
+      if (!(iv[0] > 0 && iv[1] >= iv[0]))
+        r.fail(rp + ".interval_s", "must be [min, max] with 0 < min <= max (seconds between faults)");
+      rf.min_interval_s = iv[0];
+      rf.max_interval_s = iv[1];
+      rf.loss_burst_s = r.number(rn, rp, "loss_burst_s", rf.loss_burst_s);
+      if (!(rf.loss_burst_s > 0)) r.fail(rp + ".loss_burst_s", "must be > 0");
+      const double mg = r.number(rn, rp, "max_garbage_frames", 4.0);
+      if (mg < 1 || mg > 64 || std::floor(mg) != mg) r.fail(rp + ".max_garbage_frames", "must be an integer in 1..64");
+      rf.max_garbage_frames = static_cast<int>(mg);
+      const YAML::Node kinds = r.child(rn, rp, "kinds", true);
+      if (!kinds.IsSequence() || kinds.size() == 0)
+        r.fail(rp + ".kinds", "expected a non-empty list of loss_burst, drive_reboot, garbage_frames");
+      for (std::size_t i = 0; i < kinds.size(); ++i) {
+        const std::string k = kinds[i].IsScalar() ? kinds[i].Scalar() : std::string{};
+        if (k == "loss_burst") rf.loss_burst = true;
+        else if (k == "drive_reboot") rf.drive_reboot = true;
+        else if (k == "garbage_frames") rf.garbage_frames = true;
+        else r.fail(rp + ".kinds[" + std::to_string(i) + "]", "'" + k + "': expected loss_burst, drive_reboot or garbage_frames");
+      }
+    }
+  }
+  if (const YAML::Node op = root["operator"]) {
+    r.check_keys(op, "operator", {"resume_after_s", "recover_after_s"});
+    auto after = [&](const char* key) {
+      const double v = r.number(op, "operator", key, -1.0);
+      if (v < 0 && v != -1.0) r.fail(std::string("operator.") + key, "must be >= 0 (omit the key: never)");
+      return v;
+    };
+    s.operator_policy.resume_after_s = after("resume_after_s");
+    s.operator_policy.recover_after_s = after("recover_after_s");
   }
   return s;
 }
@@ -665,6 +705,18 @@ nlohmann::json to_json(const Scenario& s) {
   if (f.glitch_at_s >= 0)
     faults.update({{"glitch_encoder", f.glitch_encoder}, {"glitch_at_s", f.glitch_at_s}, {"glitch_frames", f.glitch_frames}});
   if (f.malformed_at_s >= 0) faults["malformed_at_s"] = f.malformed_at_s;
+  if (f.random.any()) {
+    json kinds = json::array();
+    if (f.random.loss_burst) kinds.push_back("loss_burst");
+    if (f.random.drive_reboot) kinds.push_back("drive_reboot");
+    if (f.random.garbage_frames) kinds.push_back("garbage_frames");
+    faults["random"] = {{"seed", f.random.seed}, {"interval_s", {f.random.min_interval_s, f.random.max_interval_s}},
+                        {"loss_burst_s", f.random.loss_burst_s}, {"kinds", kinds},
+                        {"max_garbage_frames", f.random.max_garbage_frames}};
+  }
+  json op = json::object();
+  if (s.operator_policy.resume_after_s >= 0) op["resume_after_s"] = s.operator_policy.resume_after_s;
+  if (s.operator_policy.recover_after_s >= 0) op["recover_after_s"] = s.operator_policy.recover_after_s;
   json out{
       {"path", s.path},
       {"hardware", hw},
@@ -690,6 +742,7 @@ nlohmann::json to_json(const Scenario& s) {
         {"dqm_rad_s", s.initial.dqm_rad_s}}}};
   out["model"].erase(s.model.type == "serial_chain" ? "links" : "urdf");
   if (!faults.empty()) out["faults"] = faults;
+  if (!op.empty()) out["operator"] = op;
   return out;
 }
 

@@ -14,6 +14,9 @@ if(NOT TARGET fj-hil)
 endif()
 # The lockstep frames' codecs and layout check (label unit: no bus needed).
 fj_add_test(fj_hil_lockstep unit SOURCES lockstep_codec_test.cpp LIBS fj_hil)
+# The soak's host-side parts: random fault expansion, operator policy, their scenario keys, the
+# streamed trace against the in-memory one (label unit: no bus needed).
+fj_add_test(fj_hil_soak_parts unit SOURCES soak_parts_test.cpp LIBS fj_sim)
 add_test(NAME fj_hil_tools_every_law
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/every_law_test.sh $<TARGET_FILE:fj-controller> $<TARGET_FILE:fj-plant>)
 # Label hil (the HIL tools' tier) though it needs no bus: so that host-asan's unit build does not
@@ -22,6 +25,10 @@ set_tests_properties(fj_hil_tools_every_law PROPERTIES LABELS hil TIMEOUT 120)
 set(FJ_WITH_VCAN ${PROJECT_SOURCE_DIR}/toolchain/with-vcan)
 set(FJ_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with python3-can and python3-canmatrix")
 set(fj_hil_runs ${CMAKE_CURRENT_BINARY_DIR}/runs)
+# The lockstep soak at a small size (tools/bench/hil_soak.sh; its fj-hil run is made in
+# hil_runs' boot): 3 s of paper-case1 with a random fault every 0.4-0.6 s (seed 5: two drive
+# reboots, one loss burst, two garbage-frame bursts, and the loop back in Run at the end).
+set(fj_hil_soak_args --out ${fj_hil_runs}/soak --duration 3 --interval 0.4,0.6 --seed 5)
 
 # The CiA 402 candump (hil_cia402_candump, below) is captured in the same guest boot.
 set(fj_cia402_candump_args --fj-hil $<TARGET_FILE:fj-hil> --scenarios ${PROJECT_SOURCE_DIR}/host_sim/scenarios
@@ -50,6 +57,10 @@ foreach(check case1 repeat case2 cia402 streamed canfd 10khz silence reboot glit
   set_tests_properties(hil_${check} PROPERTIES LABELS hil TIMEOUT 120 SKIP_RETURN_CODE 77
                        FIXTURES_REQUIRED fj_hil_runs)
 endforeach()
+
+add_test(NAME hil_soak
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/bench/hil_soak.sh --phase check --bin $<TARGET_FILE_DIR:fj-hil> ${fj_hil_soak_args})
+set_tests_properties(hil_soak PROPERTIES LABELS hil TIMEOUT 120 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED fj_hil_runs)
 
 # fj-replay end to end (no bus needed; label hil, the HIL tools' tier, so that host-asan's unit
 # build does not compile fj-replay): a candump -L log written from the DBC through the loop.

@@ -21,6 +21,7 @@
 #                                  sigint: SIGINT to fj-controller once it reports 1500
 #                                  ticks of Run (fj-hil reads the REPORTs off the bus), 30 s run
 #   lockstep/dead-plant, dead-controller   one side exits after tick 600 without a word
+#   soak/                          the lockstep soak at 3 s (tools/bench/hil_soak.sh --phase run)
 #   realtime/clean, realtime/silence   the wall-clock mode (100 Hz in a guest, 1 kHz on a host)
 # Every scenario file used is written to OUT/scenarios/ so the checks (check_hil.py, on the
 # host afterwards) run fj-sim's firmware path on exactly the same file. This script fails only
@@ -117,6 +118,11 @@ hil lockstep/sigint case1 --duration 30 --interrupt-after-ticks 1500
 # within --lockstep-timeout with exit 3 and say why; fj-hil exits 1.
 hil lockstep/dead-plant case1 --duration 5 --plant-option=--crash-after-ticks=600
 hil lockstep/dead-controller case1 --duration 5 --controller-option=--crash-after-ticks=600
+# The lockstep soak at a small size (tools/bench/hil_soak.sh --phase run; hil_soak checks it):
+# random faults every 0.4-0.6 s and the operator that resumes and recovers, 3 s.
+"$(dirname "$0")/../../tools/bench/hil_soak.sh" --phase run --bin "$bin" --out "$out/soak" --duration 3 \
+    --interval 0.4,0.6 --seed 5 || status=1
+[ -s "$out/soak/hil/summary.json" ] || { echo "soak: FAILED, no summary.json"; status=1; }
 hil realtime/clean rt --mode realtime --duration 5 "${rt_extra[@]}"
 # The silence ends the run (--exit-on-stop), however far the plant's time lags the wall clock.
 hil realtime/silence rt-silence --mode realtime --duration 60 --controller-option=--exit-on-stop \

@@ -3,7 +3,8 @@
 # (called by `make bench`, which builds first and runs the cortex presets' bench tests).
 # Env: BENCH_OUT (build/bench), BENCH_JITTER_S (30 s per cyclictest/fj-jitter run),
 #      BENCH_RATES ("1000 10000"), BENCH_MIN_TIME (Google Benchmark --benchmark_min_time, 0.5),
-#      BENCH_RUN_NAME (bench-<UTC date-time>), BENCH_LONG_S (86400: the float/double long run).
+#      BENCH_RUN_NAME (bench-<UTC date-time>), BENCH_LONG_S (86400: the float/double long run),
+#      BENCH_SOAK_S (600: the lockstep HIL soak with random faults, ~15 min of wall time).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=${BENCH_OUT:-build/bench}
@@ -35,6 +36,9 @@ echo "== bench: a day of paper-case1 in float and double (fj-sim --scalar; long_
 echo "== bench: a run from Python against the same run of fj-sim (python_cost.py)"
 /usr/bin/python3 tools/bench/python_cost.py --fj-sim "$bin/host_sim/fj-sim" --python-dir "$bin/python" \
   --out "$out/python"
+
+echo "== bench: the lockstep HIL soak, random faults (hil_soak.sh; ${BENCH_SOAK_S:-600} s at 1 kHz)"
+tools/bench/hil_soak.sh --bin "$bin/host_sim" --out "$out/hil_soak" --duration "${BENCH_SOAK_S:-600}"
 
 echo "== bench: collect"
 /usr/bin/python3 tools/bench/collect.py --dir "$out" --run-name "$run_name" --load-start "$load_start" \

@@ -29,6 +29,7 @@
 #include "fj/sim/fault_schedule.hpp"
 #include "fj/sim/firmware_path_config.hpp"
 #include "fj/sim/hardware_rig.hpp"
+#include "fj/sim/operator_policy.hpp"
 #include "fj/sim/scenario.hpp"
 #include "fj/sim/sim_can_bus.hpp"
 #include "fj/sim/waypoint_sender.hpp"
@@ -106,6 +107,7 @@ class FirmwarePath {
         rig_(buses_of_joints(buses_, cfg_), Plant<Model>(truth, build_plant_options<kN>(sc.plant)),
              build_initial_state<kN>(sc.initial), cfg_.rig),
         injector_(fault_bus().attach("injector")), faults_(sc.faults, sc.period_s),
+        policy_(sc.operator_policy, sc.period_s),
         drives_(Drives::for_rig(cfg_.rig)), loop_(loop_options(cfg_.loop), ctrl, drives_, can_) {
     hal::route_drives(can_, drives_, cfg_.bus_of_joint);
     if (const ConfigStatus st = can_.config_status(); !st.ok())
@@ -146,12 +148,18 @@ class FirmwarePath {
   const PlantState<double, kN>& state() const { return rig_.state(); }
   const Plant<Model>& plant() const { return rig_.plant(); }
 
-  // One firmware tick at the next tick number.
-  void tick() { loop_.tick(k_++); }
+  // One firmware tick at the next tick number (then the scenario's operator, if any).
+  void tick() {
+    loop_.tick(k_);
+    if (policy_.any()) policy_.after_tick(k_, loop_);
+    ++k_;
+  }
 
+  // Without an operator (scenario `operator`), the run ends when the loop leaves Run; with
+  // one, it goes on, each tick's torque what the loop sent (zero in SafeStop and Fault).
   std::string control(Controller&, std::size_t i, double t, Vec<double, kN>& tau_Nm) {
     if (i > 0) tick();
-    if (loop_.state() != LoopState::kRun) {
+    if (loop_.state() != LoopState::kRun && !policy_.any()) {
       const Fault f = loop_.latched_fault();
       return "firmware loop left Run at t=" + std::to_string(t) + ": " + describe(loop_.state()) +
              ", fault " + std::to_string(static_cast<int>(f)) + " (" + describe(f) + ")";
@@ -214,6 +222,11 @@ class FirmwarePath {
         {"buses", per_bus},
     };
     if (faults_.any()) s["firmware"]["faults_injected"] = faults_.injected();
+    if (policy_.any()) {
+      s["firmware"]["resumes_requested"] = policy_.resumes_requested();
+      s["firmware"]["recoveries_requested"] = policy_.recoveries_requested();
+      s["firmware"]["supervisor_transitions"] = loop_.supervisor().transitions();
+    }
   }
 
   using Drives = AnyDriveBus<N>;
@@ -267,6 +280,7 @@ class FirmwarePath {
   HardwareRig<Model> rig_;
   SimCanEndpoint& injector_;
   FaultSchedule faults_;
+  OperatorPolicy policy_;
   Drives drives_;
   Loop loop_;
   std::optional<WaypointAssembler<typename Controller::T, kN>> assembler_;

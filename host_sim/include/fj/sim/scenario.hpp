@@ -3,6 +3,7 @@
 // from a YAML file in host_sim/scenarios/ (or from the `params` of a summary.json, which is the
 // same schema written as JSON). Host-side only: uses std::vector/std::string and throws
 // ScenarioError with a one-line message naming the file and the key.
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -182,6 +183,23 @@ struct HardwareSpec {
 // path), each at a time counted from the run's start (the tick that entered Run is 0 s) and
 // applied on the control period that contains it (tick = round(at_s / period_s)), after that
 // tick's commands and before the rig advances. A negative time: not injected.
+// Random faults (faults.random): a repeatable list expanded from `seed` by FaultSchedule
+// (fault_schedule.hpp) with its own integer generator, so every build and machine injects the
+// same fault on the same tick. The gap to the next fault is uniform in whole ticks over
+// [min_interval_s, max_interval_s]; each fault's kind is drawn from the enabled kinds:
+// loss_burst (the fault bus silent for loss_burst_s), drive_reboot (a random joint's drive),
+// garbage_frames (1..max_garbage_frames frames of random id, DLC and payload from the injector;
+// the ids are feedback ids the loop decodes, so the frames reach its decoders).
+struct RandomFaultSpec {
+  std::uint64_t seed = 1;
+  double min_interval_s = -1;  // < 0: off
+  double max_interval_s = -1;
+  double loss_burst_s = 0.05;
+  bool loss_burst = false, drive_reboot = false, garbage_frames = false;
+  int max_garbage_frames = 4;
+  bool any() const { return min_interval_s > 0 && (loss_burst || drive_reboot || garbage_frames); }
+};
+
 struct FaultSpec {
   double silence_at_s = -1;   // bus silence: every frame whose transmission starts in the window is lost
   double silence_for_s = 0;
@@ -191,7 +209,21 @@ struct FaultSpec {
   double glitch_at_s = -1;
   int glitch_frames = 1;
   double malformed_at_s = -1; // one Get_Encoder_Estimates of drive 0 with DLC 4 (must be 8)
-  bool any() const { return silence_at_s >= 0 || reboot_at_s >= 0 || glitch_at_s >= 0 || malformed_at_s >= 0; }
+  RandomFaultSpec random;
+  bool any() const {
+    return silence_at_s >= 0 || reboot_at_s >= 0 || glitch_at_s >= 0 || malformed_at_s >= 0 || random.any();
+  }
+};
+
+// The operator of a long run (key `operator`; firmware path and fj-controller, through
+// OperatorPolicy in operator_policy.hpp): request_resume() once the loop has been in SafeStop
+// for resume_after_s, request_recovery() once it has been in Fault for recover_after_s (each
+// repeated after as long again while the state lasts). Negative: never. With either set, a run
+// goes on through SafeStop and Fault, and every tick from the first entry into Run is a trace row.
+struct OperatorSpec {
+  double resume_after_s = -1;
+  double recover_after_s = -1;
+  bool any() const { return resume_after_s >= 0 || recover_after_s >= 0; }
 };
 
 struct Scenario {
@@ -217,6 +249,10 @@ struct Scenario {
   double window_s = 0;
   HardwareSpec hardware;
   FaultSpec faults;
+  OperatorSpec operator_policy;  // key `operator`
+  // fj-sim: write the trace's rows to this file as they are made (bounded memory);
+  // RunResult::trace then holds the columns only. Empty: the trace is kept in memory.
+  std::string trace_stream_path;
 };
 
 // Resolves NAME to host_sim/scenarios/NAME.yaml (directory from $FJ_SCENARIO_DIR, else the

@@ -4,11 +4,15 @@
 // (last_measurement(): link and motor angles and velocities as decoded from CAN) and from the
 // controller's evaluation of the same tick. Columns: t, qld_*, ql_*, dql_*, qm_*, dqm_*, qmd_*,
 // tau_*, sl_*, sm_*, k, el_* (= measured ql - qld). Rows go into a buffer reserved up front:
-// record() does not allocate while the capacity lasts (later rows are counted, not stored).
+// record() does not allocate while the capacity lasts (later rows are counted, not stored);
+// or, after stream_to(FILE), into FILE as they are made (bounded memory at any run length,
+// the same bytes as write_trace_csv of the buffer, the same summary metrics).
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +21,7 @@
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/runner.hpp"
 #include "fj/sim/scenario.hpp"
+#include "fj/sim/trace_stream.hpp"
 
 namespace fj::sim::hil {
 
@@ -45,25 +50,36 @@ class MeasuredTrace {
     add("el");
     width_ = table_.columns.size();
     table_.data.reserve(max_rows * width_);
+    row_.reserve(width_);
   }
+
+  // From now on, rows go to `path` (written by close()'s time); the buffer is released.
+  void stream_to(const std::string& path, double period_s) {
+    writer_.open(path, table_.columns);
+    metrics_.emplace(N, period_s, kTrackingWindow_s, 0, 1 + 9 * N + 1, 1 + 6 * N);  // t, el_1, tau_1
+    table_.data = {};
+    table_.data.shrink_to_fit();
+  }
+  void close() { writer_.close(); }
 
   /// Context: loop, after a tick in which the loop ran the controller. `k_before`: the
   /// controller's k before that tick (as fj-sim records it). No allocation within capacity.
   template <class Loop>
   void record(double t_s, const Loop& loop, const Controller& ctrl, double k_before) {
-    if (table_.data.size() + width_ > table_.data.capacity()) {
+    if (!writer_.is_open() && table_.data.size() + width_ > table_.data.capacity()) {
       ++rows_not_stored_;
       return;
     }
     const auto& y = loop.last_measurement();
     const auto& ev = ctrl.last();
+    row_.clear();
     auto push = [&](const auto& v) {
-      for (Eigen::Index i = 0; i < v.size(); ++i) table_.data.push_back(static_cast<double>(v(i)));
+      for (Eigen::Index i = 0; i < v.size(); ++i) row_.push_back(static_cast<double>(v(i)));
     };
     auto push_nan = [&] {
-      for (int i = 0; i < N; ++i) table_.data.push_back(kNaN);
+      for (int i = 0; i < N; ++i) row_.push_back(kNaN);
     };
-    table_.data.push_back(t_s);
+    row_.push_back(t_s);
     push(ev.desired.q_rad);
     push(y.ql_rad);
     push(y.dql_rad_s);
@@ -83,29 +99,37 @@ class MeasuredTrace {
     if constexpr (requires { ev.s_m_hat; }) push(ev.s_m_hat);
     else if constexpr (requires { ev.s_m; }) push(ev.s_m);
     else push_nan();
-    table_.data.push_back(kPaperLaw ? k_before : kNaN);
+    row_.push_back(kPaperLaw ? k_before : kNaN);
     push(y.ql_rad - ev.desired.q_rad);
     const double e = (y.ql_rad - ev.desired.q_rad).cwiseAbs().maxCoeff();
     last_abs_error_rad_ = e;
+    if (writer_.is_open()) {
+      writer_.row(row_.data());
+      metrics_->add(row_.data());
+    } else {
+      table_.data.insert(table_.data.end(), row_.begin(), row_.end());
+    }
   }
 
   double last_abs_error_rad() const { return last_abs_error_rad_; }
+  // The rows in memory (none once streamed).
   const TraceTable& table() const { return table_; }
+  std::size_t rows() const { return metrics_ ? metrics_->rows() : table_.rows(); }
   std::size_t rows_not_stored() const { return rows_not_stored_; }
 
   /// fj-sim's summary keys computed from the measured trace (the tracking metrics of
   /// runner.hpp), with `path` ("hil", "replay").
   nlohmann::json summary(const Scenario& sc, const Controller& ctrl, const char* path, bool diverged,
                          const std::string& reason) const {
-    const TrackingMetrics m = tracking_metrics(table_, N, sc.period_s);
+    const TrackingMetrics m = metrics_ ? metrics_->result() : tracking_metrics(table_, N, sc.period_s);
     const auto& ks = ctrl.k_status();
     nlohmann::json s = {
         {"scenario", sc.name},
         {"controller", sc.controller.type},
         {"path", path},
         {"duration_s", sc.duration_s},
-        {"simulated_s", static_cast<double>(table_.rows()) * sc.period_s},
-        {"ticks", table_.rows()},
+        {"simulated_s", static_cast<double>(rows()) * sc.period_s},
+        {"ticks", rows()},
         {"error_window_s", kTrackingWindow_s},
         {"rms_error_rad", m.rms_error_rad},
         {"max_abs_error_rad", m.max_abs_error_rad},
@@ -126,6 +150,9 @@ class MeasuredTrace {
 
  private:
   TraceTable table_;
+  TraceWriter writer_;
+  std::optional<StreamingTrackingMetrics> metrics_;
+  std::vector<double> row_;
   std::size_t width_ = 0;
   std::size_t rows_not_stored_ = 0;
   double last_abs_error_rad_ = 0;

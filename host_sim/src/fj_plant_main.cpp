@@ -447,8 +447,10 @@ int run(const PlantCli& o, const fj::sim::Scenario& sc_in, const Model& truth) {
     if (const std::string why = check_lockstep_layout(cfg.rig.layout, cfg.rig.drive_protocol); !why.empty())
       throw fj::sim::ScenarioError(why);
 
-  // Preallocated: truth trace and timing samples for the whole run (or 10 min without --duration).
-  const double horizon_s = o.duration_s > 0 ? o.duration_s : 600.0;
+  // Preallocated: timing samples for the whole run (or 10 min without --duration); the lockstep
+  // loop's bound: --expected-run-s plus 60 s for boot (fj-controller's --boot-timeout, 5 s by
+  // default) and the parting ticks.
+  const double horizon_s = o.expected_run_s > 0 ? o.expected_run_s + 60.0 : o.duration_s > 0 ? o.duration_s : 600.0;
   const auto max_ticks = static_cast<std::size_t>(horizon_s / sc.period_s) + 16;
   PlantSide<Model> p(sc, cfg, truth, max_ticks);
   SampleStats period_error(lockstep ? 0 : max_ticks);

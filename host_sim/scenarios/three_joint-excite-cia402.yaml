@@ -2,8 +2,8 @@
 # run: CiA 402 drives with 2^17-count motor encoders behind 100:1 gears, 2^17-count link
 # encoders, 500 us of bus latency and 1 % of the frames lost (an ideal-bitrate wire: at 1 Mbit/s
 # three CiA 402 joints and their link encoders load the bus to 99.9 % and the feedback goes
-# stale), and a controller whose model is 30 % off (K, J and every link parameter). The log
-# fj-identify reads is this run's trace (docs/identification.md).
+# stale), motor Coulomb friction, and a controller whose model is 30 % off (K, J and every link
+# parameter). The log fj-identify reads is this run's trace (docs/identification.md).
 name: three_joint-excite-cia402
 description: three_joint-excite through CiA 402 drives, 500 us latency, 1 % loss, model 30 % off
 duration_s: 10
@@ -19,6 +19,7 @@ model:
 plant:
   torque_limit_Nm: null
   motor_viscous_Nms_per_rad: [0.5, 1.0, 0.3]
+  motor_coulomb_Nm: [1.0, 2.0, 0.5]   # 1 to 2 % of the peak torques (Gaz et al. 2019's range)
 trajectory:
   type: sinusoid
   offset_rad: [0, -0.8, 1.2]

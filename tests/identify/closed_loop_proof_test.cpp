@@ -1,5 +1,6 @@
 // The closed-loop proof at a reduced size (3-joint arm, 10 s of excitation): the controller
-// starts from a model 30 % off (K, J and every link parameter, three_joint-excite-cia402), the
+// starts from a model 30 % off (K, J and every link parameter, three_joint-excite-cia402; the
+// plant has motor Coulomb and viscous friction), the
 // excitation runs on the firmware path (CiA 402 drives, 2^17-count encoders, 500 us latency,
 // 1 % frame loss), fj-identify reads the quantised log, and three_joint-move on the same
 // hardware is tracked with the identified model against the exact one.
@@ -26,6 +27,7 @@ namespace id = fj::sim::identify;
 constexpr int kProofJoints = 3;
 const double kProofK[kProofJoints] = {3000, 5000, 2000};
 const double kProofJ[kProofJoints] = {1.14, 4.75, 0.862};
+const double kProofFc[kProofJoints] = {1.0, 2.0, 0.5};
 
 std::string proof_arm() { return std::string(FJ_ROBOT_DIR) + "/three_joint_arm.urdf"; }
 
@@ -119,13 +121,18 @@ TEST(ClosedLoopProof, IdentifiesFromAMismatchedFirmwarePathRunAndTracksWithinOne
                 r.deflection_rms_counts(i), K.value, 100 * (K.value / kProofK[i] - 1), J.value,
                 100 * (J.value / kProofJ[i] - 1));
     // The goal: within 2 % where the spring deflects by 20 counts rms or more (every joint here:
-    // measured 0.08 % and 0.06 % at worst), else within 5 % or not identified.
+    // measured 0.04 % and 0.07 % at worst), else within 5 % or not identified.
     const double tol = r.deflection_rms_counts(i) >= 20 ? 0.02 : 0.05;
     if (K.identified || r.deflection_rms_counts(i) >= 20) {
       EXPECT_NEAR(K.value / kProofK[i], 1.0, tol);
     }
     EXPECT_TRUE(J.identified) << J.reason;
     EXPECT_NEAR(J.value / kProofJ[i], 1.0, 0.02);
+    // Coulomb friction within 10 % (measured 1.4 % at worst, joint 2).
+    const id::Estimate& Fc = r.motor_coulomb_friction_Nm[static_cast<std::size_t>(i)];
+    std::printf("joint %d: Coulomb %.4g N m (%.2g %%)\n", i + 1, Fc.value, 100 * (Fc.value / kProofFc[i] - 1));
+    EXPECT_TRUE(Fc.identified) << Fc.reason;
+    EXPECT_NEAR(Fc.value / kProofFc[i], 1.0, 0.1);
   }
 
   // Track three_joint-move on the same hardware: exact model, the excitation's 30 % error, and

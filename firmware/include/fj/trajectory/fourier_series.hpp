@@ -116,8 +116,15 @@ struct FourierSeries {
   // periods (64 shift-and-subtract steps).
   std::uint64_t phase_step(std::uint32_t period_ns) const {
     if (period_ns != step_period_ns_ || !(period_s == step_cycle_s_)) {
-      const T ns = period_s * T(1e9);
-      step_q64_ = ns >= T(1) && ns < T(9.2e18) ? cycle_step_q64(static_cast<std::uint64_t>(ns + T(0.5)), period_ns) : 0;
+      // Whole seconds and nanoseconds apart: a float or double to 64-bit integer conversion is
+      // a soft-double library call on the M4F (libgcc's __aeabi_f2ulz), a 32-bit one is not.
+      std::uint64_t cycle_ns = 0;
+      if (period_s > T(0) && period_s < T(1e9)) {
+        const auto whole_s = static_cast<std::uint32_t>(period_s);
+        const auto frac_ns = static_cast<std::uint32_t>((period_s - static_cast<T>(whole_s)) * T(1e9) + T(0.5));
+        cycle_ns = std::uint64_t{whole_s} * 1000000000u + frac_ns;
+      }
+      step_q64_ = cycle_step_q64(cycle_ns, period_ns);
       step_cycle_s_ = period_s;
       step_period_ns_ = period_ns;
     }

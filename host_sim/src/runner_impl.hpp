@@ -210,7 +210,7 @@ class DirectPath {
   DirectPath(const Scenario& sc, const Model& truth)
       : plant_(truth, build_plant_options<N>(sc.plant)), x_(build_initial_state<N>(sc.initial)),
         h_(sc.period_s / sc.plant_substeps), substeps_(sc.plant_substeps),
-        period_ns_(whole_period_ns(sc.period_s)) {}
+        period_ns_(whole_period_ns(sc.period_s)), external_torques_(sc.external_torques) {}
 
   const PlantState<double, N>& state() const { return x_; }
   const Plant<Model>& plant() const { return plant_; }
@@ -227,11 +227,12 @@ class DirectPath {
     if (cmd.fault != StepFault::kNone)
       return std::string("controller fault at t=") + std::to_string(t) + ": " + describe(cmd.fault);
     tau_Nm = cmd.tau_Nm.template cast<double>();
+    external_Nm_ = external_torque_at<N>(external_torques_, t);
     return {};
   }
 
   void advance(const Vec<double, N>& tau_Nm) {
-    for (int j = 0; j < substeps_; ++j) x_ = plant_.step(x_, tau_Nm, h_);
+    for (int j = 0; j < substeps_; ++j) x_ = plant_.step(x_, tau_Nm, h_, external_Nm_);
   }
 
   void summarize(nlohmann::json& s) const { s["path"] = "direct"; }
@@ -242,6 +243,8 @@ class DirectPath {
   double h_;
   int substeps_;
   std::uint32_t period_ns_;
+  std::vector<ExternalTorqueSpec> external_torques_;
+  Vec<double, N> external_Nm_ = Vec<double, N>::Zero();  // held over the coming period
 };
 
 template <class Model, class Controller, class Path>
@@ -261,6 +264,8 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   append(cols, Probe<Controller>::extra_columns());
   append(cols, indexed("el", N));
   for (const char* c : {"tau_l", "V", "Vdot_claimed", "energy_J"}) cols.push_back(c);
+  // The true external torque the plant holds over the row's period (scenario external_torques).
+  if (!sc.external_torques.empty()) append(cols, indexed("tau_ext", N));
 
   const double T = sc.period_s;
   const auto ticks = static_cast<std::size_t>(std::llround(sc.duration_s / T));
@@ -345,6 +350,7 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       row.push_back(Probe<Controller>::Vdot_claimed(ctrl));
     }
     row.push_back(plant.energy_J(x));
+    if (!sc.external_torques.empty()) push(row, external_torque_at<N>(sc.external_torques, t));
     if (streamed) {
       if (i % keep_every == 0) writer.row(row.data());
       streamed_metrics->add(row.data());

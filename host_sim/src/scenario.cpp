@@ -269,7 +269,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
   if (root.IsMap() && root["params"] && root["summary_version"]) root = root["params"];
 
   r.check_keys(root, "",
-               {"name", "description", "duration_s", "control", "model", "plant", "trajectory",
+               {"name", "description", "duration_s", "control", "model", "plant", "trajectory", "external_torques",
                 "controller", "initial_state", "divergence_threshold_rad", "path", "hardware", "faults",
                 "operator"});
   Scenario s;
@@ -577,6 +577,25 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     s.operator_policy.resume_after_s = after("resume_after_s");
     s.operator_policy.recover_after_s = after("recover_after_s");
   }
+  if (const YAML::Node ev = root["external_torques"]) {
+    if (!ev.IsSequence()) r.fail("external_torques", "expected a list of {joint, torque_Nm, start_s, duration_s}");
+    for (std::size_t i = 0; i < ev.size(); ++i) {
+      const std::string ep = "external_torques[" + std::to_string(i) + "]";
+      if (!ev[i].IsMap()) r.fail(ep, "expected {joint, torque_Nm, start_s, duration_s}");
+      r.check_keys(ev[i], ep, {"joint", "torque_Nm", "start_s", "duration_s"});
+      ExternalTorqueSpec e;
+      const double joint = r.number(ev[i], ep, "joint");
+      if (!(joint >= 0 && joint < dof) || std::floor(joint) != joint)
+        r.fail(ep + ".joint", "must be a joint index in [0, " + std::to_string(dof - 1) + "] (0-based)");
+      e.joint = static_cast<int>(joint);
+      e.torque_Nm = r.number(ev[i], ep, "torque_Nm");
+      e.start_s = r.number(ev[i], ep, "start_s");
+      if (!(e.start_s >= 0)) r.fail(ep + ".start_s", "must be >= 0");
+      e.duration_s = r.number(ev[i], ep, "duration_s");
+      if (!(e.duration_s > 0)) r.fail(ep + ".duration_s", "must be > 0");
+      s.external_torques.push_back(e);
+    }
+  }
   return s;
 }
 
@@ -741,6 +760,12 @@ nlohmann::json to_json(const Scenario& s) {
         {"qm_rad", s.initial.qm_rad},
         {"dqm_rad_s", s.initial.dqm_rad_s}}}};
   out["model"].erase(s.model.type == "serial_chain" ? "links" : "urdf");
+  if (!s.external_torques.empty()) {
+    json ev = json::array();
+    for (const ExternalTorqueSpec& e : s.external_torques)
+      ev.push_back({{"joint", e.joint}, {"torque_Nm", e.torque_Nm}, {"start_s", e.start_s}, {"duration_s", e.duration_s}});
+    out["external_torques"] = ev;
+  }
   if (!faults.empty()) out["faults"] = faults;
   if (!op.empty()) out["operator"] = op;
   return out;

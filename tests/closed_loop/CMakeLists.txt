@@ -4,6 +4,9 @@ fj_add_test(fj_closed_loop closed_loop SOURCES lyapunov_run_test.cpp plant_energ
             friction_compensation_test.cpp LIBS fj_sim)
 target_compile_definitions(fj_closed_loop PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
+fj_add_test(fj_closed_loop_observer closed_loop SOURCES momentum_observer_test.cpp LIBS fj_sim fj_sim_chains)
+target_compile_definitions(fj_closed_loop_observer PRIVATE
+  FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
 # The link encoders on CAN FD frames on the serialised simulated bus (fj-sim).
 add_test(NAME fj_sim_can_fd COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/can_fd_test.py
                                     $<TARGET_FILE:fj-sim> ${PROJECT_SOURCE_DIR}/host_sim/scenarios)

@@ -8,6 +8,9 @@ fj_add_test(fj_unit_controller unit SOURCES controller_config_test.cpp controlle
 fj_add_test(fj_unit_scenario unit SOURCES scenario_test.cpp friction_scenario_test.cpp LIBS fj_sim)
 target_compile_definitions(fj_unit_scenario PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
+fj_add_test(fj_unit_observer unit SOURCES momentum_observer_unit_test.cpp LIBS fj_sim)
+target_compile_definitions(fj_unit_observer PRIVATE
+  FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
 
 add_test(NAME fj_sim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_sim_cli_test.sh $<TARGET_FILE:fj-sim>)
 set_tests_properties(fj_sim_cli PROPERTIES LABELS unit)

@@ -110,6 +110,7 @@ class FirmwarePath {
         policy_(sc.operator_policy, sc.period_s),
         drives_(Drives::for_rig(cfg_.rig)), loop_(loop_options(cfg_.loop), ctrl, drives_, can_) {
     hal::route_drives(can_, drives_, cfg_.bus_of_joint);
+    external_torques_ = sc.external_torques;
     if (const ConfigStatus st = can_.config_status(); !st.ok())
       throw ScenarioError(sc.name + ": hardware." + st.field + ": " + describe(st.error));
     if constexpr (!std::is_same_v<S, double>) {
@@ -165,6 +166,7 @@ class FirmwarePath {
              ", fault " + std::to_string(static_cast<int>(f)) + " (" + describe(f) + ")";
     }
     tau_Nm = loop_.last_torque_Nm().template cast<double>();
+    rig_.set_external_torque(external_torque_at<kN>(external_torques_, t));
     return {};
   }
 
@@ -286,6 +288,7 @@ class FirmwarePath {
   std::optional<WaypointAssembler<typename Controller::T, kN>> assembler_;
   Tick k_ = 0;
   Tick boot_ticks_ = 0;
+  std::vector<ExternalTorqueSpec> external_torques_;
 };
 
 }  // namespace fj::sim

@@ -129,6 +129,8 @@ class HardwareRig {
   // sitting on its brakes and release it at the exact initial state. A modelling device, not a
   // brake model: the held state keeps its velocities, and the drives' torques act on nothing.
   void set_brake(bool engaged) { braked_ = engaged; }
+  // The external link-side torque (Plant::step's tau_ext) held from now on; initially zero.
+  void set_external_torque(const Vector& tau_ext_Nm) { external_Nm_ = tau_ext_Nm; }
   bool braked() const { return braked_; }
 
   const ConfigStatus& config_status() const { return config_; }
@@ -189,6 +191,7 @@ class HardwareRig {
   std::array<std::optional<SimLinkEncoder>, kJoints> encoders_;
   std::uint64_t now_us_;
   bool braked_ = false;
+  Vector external_Nm_ = Vector::Zero();
 };
 
 template <FlexibleJointModel Model, class Bus>
@@ -269,7 +272,7 @@ void HardwareRig<Model, Bus>::advance(std::uint64_t dt_us) {
       // us / 1e6 is the correctly rounded step, the same double as the direct path's
       // period_s / plant_substeps for the usual values (0.001 / 10 == 100 / 1e6).
       const double h_s = static_cast<double>(end_us - begin_us) / 1e6;
-      state_ = plant_.step(state_, applied_torque_Nm(), h_s);
+      state_ = plant_.step(state_, applied_torque_Nm(), h_s, external_Nm_);
     }
     now_us_ = end_us;
     // The bus must be at end_us before the nodes send, so their frames are ready at end_us;

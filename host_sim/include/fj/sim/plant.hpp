@@ -1,6 +1,7 @@
 #pragma once
-// The flexible-joint arm as a 4n-state ODE, equations (1)-(2) plus optional joint friction:
-//   M(q_l) q_l'' = K (q_m - q_l) - C(q_l, q_l') q_l' - G(q_l) - D_l q_l' - f_l(q_l')
+// The flexible-joint arm as a 4n-state ODE, equations (1)-(2) plus optional joint friction and
+// an external joint torque tau_ext on the link side (a contact; default zero):
+//   M(q_l) q_l'' = K (q_m - q_l) - C(q_l, q_l') q_l' - G(q_l) - D_l q_l' - f_l(q_l') + tau_ext
 //   J q_m''      = tau - K (q_m - q_l) - D_m q_m' - f_m(q_m')
 // f_l, f_m: Coulomb + Stribeck with the sign regularised by tanh (fj/model/joint_friction.hpp,
 // which states the creep velocity it allows and the RK4 step it needs); default none.
@@ -63,10 +64,11 @@ class Plant {
     return tau_Nm.cwiseMax(-opt_.torque_limit_Nm).cwiseMin(opt_.torque_limit_Nm);
   }
 
-  // x' for an applied (already saturated) torque.
-  State derivative(const State& x, const Vector& tau_Nm) const {
+  // x' for an applied (already saturated) torque and an external link-side torque.
+  State derivative(const State& x, const Vector& tau_Nm) const { return derivative(x, tau_Nm, Vector::Zero()); }
+  State derivative(const State& x, const Vector& tau_Nm, const Vector& external_Nm) const {
     const Vector spring_Nm = model_.stiffness_Nm_per_rad.cwiseProduct(x.qm_rad - x.ql_rad);
-    Vector link_rhs = minus_bias(spring_Nm, x.ql_rad, x.dql_rad_s) -
+    Vector link_rhs = minus_bias(spring_Nm + external_Nm, x.ql_rad, x.dql_rad_s) -
                       opt_.link_viscous_Nms_per_rad.cwiseProduct(x.dql_rad_s);
     if (link_friction_) link_rhs -= opt_.link_friction.torque_Nm(x.dql_rad_s);
     Vector motor_rhs = tau_Nm - spring_Nm - opt_.motor_viscous_Nms_per_rad.cwiseProduct(x.dqm_rad_s);
@@ -79,13 +81,14 @@ class Plant {
     return d;
   }
 
-  // One RK4 step of length h_s with tau held.
-  State step(const State& x, const Vector& tau_Nm, T h_s) const {
+  // One RK4 step of length h_s with tau (and tau_ext, not saturated) held.
+  State step(const State& x, const Vector& tau_Nm, T h_s) const { return step(x, tau_Nm, h_s, Vector::Zero()); }
+  State step(const State& x, const Vector& tau_Nm, T h_s, const Vector& external_Nm) const {
     const Vector u = saturate(tau_Nm);
-    const State k1 = derivative(x, u);
-    const State k2 = derivative(x + k1 * (h_s / 2), u);
-    const State k3 = derivative(x + k2 * (h_s / 2), u);
-    const State k4 = derivative(x + k3 * h_s, u);
+    const State k1 = derivative(x, u, external_Nm);
+    const State k2 = derivative(x + k1 * (h_s / 2), u, external_Nm);
+    const State k3 = derivative(x + k2 * (h_s / 2), u, external_Nm);
+    const State k4 = derivative(x + k3 * h_s, u, external_Nm);
     return x + (k1 + k2 * T(2) + k3 * T(2) + k4) * (h_s / 6);
   }
 

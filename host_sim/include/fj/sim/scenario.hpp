@@ -11,6 +11,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "fj/sim/external_torques.hpp"
 #include "fj/sim/hardware_defaults.hpp"
 
 namespace fj::sim {
@@ -238,6 +239,8 @@ struct Scenario {
   TrajectorySpec trajectory;
   ControllerSpec controller;
   InitialStateSpec initial;
+  // external_torques: link-side joint torque events (external_torques.hpp); empty: none.
+  std::vector<ExternalTorqueSpec> external_torques;
   std::string path = "direct";  // "direct" | "firmware" (fj-sim --path overrides)
   // The controller's (and on the firmware path the loop's) scalar: "double", or "float" as on
   // the Cortex-M4F (fj-sim --scalar); the plant is double either way.

@@ -280,7 +280,15 @@ IdentifyResult identify(const ChainDescription& robot, const JointLog& log, cons
     }
     r.stiffness_Nm_per_rad.push_back(k);
     Estimate j = judge(sol.x(col_J(i)), sol.std(col_J(i)), mr, false);
-    if (cnt[static_cast<std::size_t>(N + i)] == 0) {
+    if (r.deflection_rms_counts(i) < opt.min_deflection_counts) {
+      // The deflection is below the link encoder's resolution, so K d is not measured and J
+      // absorbs the link inertia the spring carries (measured on the iiwa's joint 7, 0.3 counts
+      // rms: J 6 % high at 0.2 % std).
+      j.identified = false;
+      j.reason = "not separable from the link's inertia: the spring's deflection stays within " +
+                 num(r.deflection_rms_counts(i)) + " link-encoder counts rms (fewer than " +
+                 num(opt.min_deflection_counts) + "), so K is not identified";
+    } else if (cnt[static_cast<std::size_t>(N + i)] == 0) {
       j.identified = false;
       j.reason = "the motor never moves faster than " + num(opt.min_motor_velocity_rad_s) + " rad/s";
     } else if (j.identified && !(j.value > 0.0)) {

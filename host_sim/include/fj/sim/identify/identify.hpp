@@ -39,8 +39,9 @@ struct IdentifyOptions {
   double torque_delay_s = 0.0;          // tau acts this long after it was commanded
   // The logged torque is held from its sample to the next (a zero-order hold, as drives and
   // fj-sim apply it): on average it acts half a sample late, added to torque_delay_s. Measured on
-  // three_joint-move's unquantised trace: without it a spurious motor Coulomb friction of
-  // 0.005 N m (50 std) and K off by 0.04 %; with it both within 1e-6 relative.
+  // three_joint-move's unquantised trace: without it a spurious motor Coulomb friction of 0.002
+  // to 0.012 N m (20 to 90 std) and J of joint 2 0.09 % high; with it none, and K and J within
+  // 1e-6 relative.
   bool torque_zero_order_hold = true;
   double gravity_m_s2 = 9.81;           // along -z of the URDF's base frame
   double smoothing_velocity_rad_s = 1e-3;  // v_e of s(v), the plant's default

@@ -48,7 +48,10 @@ add_custom_target(fj_pil_scenarios DEPENDS ${gen_dir}/paper_scenarios.hpp)
 # stack test against budgets.json.
 # Reviewed at 1152: AdaptiveController::evaluate on the M7 (double) measured 1048 B once the
 # regressor became a call on the model (serial chains carry kinematics); it was below 1024 before.
-set(FJ_STACK_USAGE_WARN_BYTES 1152)
+# Reviewed at 1280: ControllerFor<double, kAdaptive>::make (controller_setup.hpp, start-up, not
+# the tick) measured 1224 B on the M7 once DesiredTrajectory carries the Fourier excitation
+# reference (2 joints x 8 harmonics x 2 coefficient sets in double: 256 B, built, then copied).
+set(FJ_STACK_USAGE_WARN_BYTES 1280)
 
 function(fj_add_target_image name)
   cmake_parse_arguments(A "" "MAIN_STACK_BYTES;STACK_WARN_BYTES" "SOURCES;DEFINES" ${ARGN})

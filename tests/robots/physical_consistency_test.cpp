@@ -167,14 +167,25 @@ int run_dynamics(const std::string& args, std::string* err) {
 }
 
 TEST(FjDynamics, RefusesAnInconsistentUrdfUnlessAllowedThenWarns) {
-  const std::string path =
-      write_urdf("cli_neg", arm("1", "ixx=\"-0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.2\" iyz=\"0\" izz=\"0.2\""));
+  // The shipped 3-joint arm with link_2's ixx negative: every build's fj-dynamics reads 3 joints
+  // (host-asan's only 3 and 7).
+  std::ifstream in(kRobots + "/three_joint_arm.urdf");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const std::string good = "ixx=\"0.13\"";
+  ASSERT_NE(urdf.find(good), std::string::npos);
+  urdf.replace(urdf.find(good), good.size(), "ixx=\"-0.1\"");
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "fj_consistency_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "cli_neg.urdf").string();
+  std::ofstream(path) << urdf;
   std::string err;
-  EXPECT_EQ(run_dynamics("--robot " + path + " --q 0,0 --dq 0,0", &err), 2);
-  EXPECT_NE(err.find("link 'l2'"), std::string::npos) << err;
-  EXPECT_EQ(run_dynamics("--robot " + path + " --q 0,0 --dq 0,0 --allow-inconsistent", &err), 0);
+  EXPECT_EQ(run_dynamics("--robot " + path + " --q 0,0,0 --dq 0,0,0", &err), 2);
+  EXPECT_NE(err.find("link 'link_2'"), std::string::npos) << err;
+  EXPECT_EQ(run_dynamics("--robot " + path + " --q 0,0,0 --dq 0,0,0 --allow-inconsistent", &err), 0) << err;
   EXPECT_NE(err.find("warning"), std::string::npos) << err;
-  EXPECT_NE(err.find("link 'l2'"), std::string::npos) << err;
+  EXPECT_NE(err.find("link 'link_2'"), std::string::npos) << err;
 }
 
 }  // namespace consistency_test

@@ -120,11 +120,29 @@ class Walker {
   std::set<std::string> visited_;
 };
 
+// urdfdom's tree holds shared_ptrs both ways: a link owns its child links and joints, and a
+// joint whose parent is its child puts a link among its own child links, a cycle that never
+// frees (LeakSanitizer: 600 bytes per such file). Clearing every link's child lists and parent
+// joint when the model is dropped breaks every cycle.
+struct CycleBreaker {
+  urdf::ModelInterfaceSharedPtr model;
+  ~CycleBreaker() {
+    if (!model) return;
+    for (auto& entry : model->links_) {
+      if (!entry.second) continue;
+      entry.second->child_links.clear();
+      entry.second->child_joints.clear();
+      entry.second->parent_joint.reset();
+    }
+  }
+};
+
 }  // namespace
 
 ChainDescription load_urdf_chain(const std::string& path, const UrdfLoadOptions& options) {
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such file");
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
+  const CycleBreaker release{model};
   if (!model || !model->getRoot()) throw std::runtime_error(path + ": not a valid URDF (urdfdom rejected it)");
   ChainDescription d;
   d.name = model->getName();

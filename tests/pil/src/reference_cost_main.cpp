@@ -42,12 +42,15 @@ std::uint32_t counts_of(F&& f) {
   return (start - end) & fj::board::kSysTickMaxReload;
 }
 
+// At namespace scope, not in main's frame: each DesiredTrajectory holds every reference kind
+// (about 700 B in double on the M7, over the images' per-function stack limit for two).
+const fj::DesiredTrajectory<T, 2> sinusoid = fj::paper_trajectory<T>();
+const fj::DesiredTrajectory<T, 2> move = rest_to_rest();
+
 }  // namespace
 
 int main() {
   auto& c = fj::board::console();
-  const fj::DesiredTrajectory<T, 2> sinusoid = fj::paper_trajectory<T>();
-  const fj::DesiredTrajectory<T, 2> move = rest_to_rest();
   fj::board::systick_start(fj::board::kSysTickMaxReload + 1);
   for (const std::uint64_t ticks : {1000ull, 1000000ull, 100000000ull, 10000000000ull}) {
     const std::uint32_t exact = counts_of([&](int i) {

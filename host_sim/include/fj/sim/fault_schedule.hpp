@@ -146,7 +146,7 @@ hal::CanFrame garbage_frame(FaultRng& rng, const protocol::BusLayout<N>& layout,
   }
   f.dlc = static_cast<std::uint8_t>(rng.below(9));
   const std::uint64_t bytes = rng.next();
-  for (std::size_t b = 0; b < 8; ++b) f.data[b] = b < f.dlc ? static_cast<std::uint8_t>(bytes >> (8 * b)) : 0;
+  for (std::size_t b = 0; b < 8; ++b) f.data[b] = b < f.dlc ? static_cast<std::uint8_t>(bytes >> (8 * b)) : std::uint8_t{0};
   return f;
 }
 

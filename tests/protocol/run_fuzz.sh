@@ -14,24 +14,10 @@ max_time=${4:-60}
 cxx=${FJ_FUZZ_CXX:-clang++}
 seed=${FJ_FUZZ_SEED:-1}
 
-missing() {
-  if [ "${CI:-}" = true ]; then echo "FAIL (CI=true: nothing may be missing): $*"; exit 1; fi
-  echo "SKIPPED: $*"; exit 77
-}
+. "$(dirname "$0")/fuzz_common.sh"
 
-command -v "$cxx" >/dev/null 2>&1 ||
-  missing "$cxx not found (Debian packages clang and libclang-rt-14-dev, toolchain/setup.sh)"
 mkdir -p "$work/corpus"
-
-# Is libFuzzer's runtime there? Probe with an empty target, so a missing runtime skips while a
-# compile error in our own target fails.
-probe="$work/probe.cpp"
-printf '%s\n' '#include <cstddef>' '#include <cstdint>' \
-  'extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }' > "$probe"
-if ! "$cxx" -std=c++20 -fsanitize=fuzzer,address,undefined "$probe" -o "$work/probe" 2> "$work/probe.log"; then
-  sed 's/^/  /' "$work/probe.log" | head -5
-  missing "$cxx cannot link -fsanitize=fuzzer,address,undefined (is libclang-rt-14-dev installed?)"
-fi
+fuzz_probe "(is libclang-rt-14-dev installed?)"
 
 # Every HAL and protocol header, as the firmware builds them, under clang's strict warnings too
 # (the main build checks them with g++).
@@ -65,17 +51,4 @@ seed_frame tpdo2_2    '\x82\x02\x00\x00\x00\x08\x00\x00\x02\x00\x00\xf8\xff\xff'
 seed_frame hb_cia1    '\x01\x07\x00\x00\x00\x01\x05\x00\x00\x00\x00\x00\x00\x00'
 
 echo "fuzz: running (runs=$runs, max_total_time=${max_time}s, seed=$seed)"
-export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-status=0
-"$work/fuzz_frame_decoder" -runs="$runs" -max_total_time="$max_time" -seed="$seed" \
-  -max_len=32 -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus" \
-  > "$work/fuzz.log" 2>&1 || status=$?
-grep -E "invariant violated|ERROR:|runtime error" "$work/fuzz.log" | head -5 || true
-tail -8 "$work/fuzz.log"
-# libFuzzer's own crash exit code is 77, ctest's skip code here: map every failure to 1.
-if [ "$status" -ne 0 ]; then
-  echo "FAIL: the fuzz target exited with $status; log and crashing input in $work/"
-  exit 1
-fi
-echo "fuzz: OK, no crash and no invariant violation"
+fuzz_run fuzz "$work/fuzz_frame_decoder" 32 "$work/corpus" "" "no crash and no invariant violation"

@@ -16,24 +16,12 @@ max_time=${4:-600}
 cxx=${FJ_FUZZ_CXX:-clang++}
 seed=${FJ_FUZZ_SEED:-1}
 
-missing() {
-  if [ "${CI:-}" = true ]; then echo "FAIL (CI=true: nothing may be missing): $*"; exit 1; fi
-  echo "SKIPPED: $*"; exit 77
-}
+. "$(dirname "$0")/fuzz_common.sh"
 
-command -v "$cxx" >/dev/null 2>&1 ||
-  missing "$cxx not found (Debian packages clang and libclang-rt-14-dev, toolchain/setup.sh)"
 mkdir -p "$work/obj"
-
-probe="$work/probe.cpp"
-printf '%s\n' '#include <cstddef>' '#include <cstdint>' '#include <yaml-cpp/yaml.h>' \
-  '#include <urdf_parser/urdf_parser.h>' '#include <console_bridge/console.h>' '#include <nlohmann/json.hpp>' \
-  'extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }' > "$probe"
-if ! "$cxx" -std=c++20 -fsanitize=fuzzer,address,undefined "$probe" -lyaml-cpp -lurdfdom_model -lconsole_bridge \
-     -o "$work/probe" 2> "$work/probe.log"; then
-  sed 's/^/  /' "$work/probe.log" | head -5
-  missing "$cxx cannot link a libFuzzer target with yaml-cpp, urdfdom and console_bridge (libclang-rt-14-dev, libyaml-cpp-dev, liburdfdom-dev, nlohmann-json3-dev)"
-fi
+fuzz_probe "with yaml-cpp, urdfdom and console_bridge (libclang-rt-14-dev, libyaml-cpp-dev, liburdfdom-dev, nlohmann-json3-dev)" \
+  "yaml-cpp/yaml.h urdf_parser/urdf_parser.h console_bridge/console.h nlohmann/json.hpp" \
+  "-lyaml-cpp -lurdfdom_model -lconsole_bridge"
 
 flags=(-std=c++20 -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
        -I"$src/host_sim/include" -I"$src/host_sim/src" -I"$src/hal/include" -I"$src/hal/backends/odrive/include"
@@ -62,29 +50,8 @@ for f in "$src"/host_sim/scenarios/*.yaml; do { printf '\x00'; cat "$f"; } > "$c
 for f in "$src"/host_sim/robots/*.urdf; do { printf '\x01'; cat "$f"; } > "$corpus/$(basename "$f")"; done
 
 echo "fuzz-loaders: running (runs=$runs, max_total_time=${max_time}s, seed=$seed)"
-export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-# urdfdom (the system's library, not ours) leaks the links of a URDF whose joint names a link as
-# its own parent (a shared_ptr cycle in its tree): not counted against the loaders.
+# Leaks inside urdfdom (the system's library, not ours) are not counted against the loaders.
 echo 'leak:liburdfdom_model' > "$work/lsan.supp"
 export LSAN_OPTIONS="suppressions=$work/lsan.supp"
 export TMPDIR=$work
-status=0
-start=$(date +%s)
-"$work/fuzz_scenario_loader" -runs="$runs" -max_total_time="$max_time" -seed="$seed" \
-  -max_len=12000 -print_final_stats=1 -artifact_prefix="$work/" "$corpus" \
-  > "$work/fuzz.log" 2>&1 || status=$?
-elapsed=$(( $(date +%s) - start ))
-grep -E "^note:|invariant violated|ERROR:|runtime error" "$work/fuzz.log" | head -8 || true
-tail -6 "$work/fuzz.log"
-done_runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/fuzz.log" | tail -1)
-echo "fuzz-loaders: ${done_runs:-?} executions in ${elapsed} s"
-if [ "$status" -ne 0 ]; then
-  echo "FAIL: the fuzz target exited with $status; log and failing input in $work/"
-  ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* 2>/dev/null | head -3 || true
-  exit 1
-fi
-if [ "${done_runs:-0}" -lt "$runs" ]; then
-  echo "NOTE: stopped by max_total_time (${max_time} s) before $runs executions: a slow machine"
-fi
-echo "fuzz-loaders: OK, every bad file was an error message"
+fuzz_run fuzz-loaders "$work/fuzz_scenario_loader" 12000 "$corpus" "^note:|" "every bad file was an error message"

@@ -22,25 +22,10 @@ seed=${FJ_FUZZ_SEED:-1}
 py=${FJ_FUZZ_PYTHON:-python3}
 here=$src/tests/protocol
 
-missing() {
-  if [ "${CI:-}" = true ]; then echo "FAIL (CI=true: nothing may be missing): $*"; exit 1; fi
-  echo "SKIPPED: $*"; exit 77
-}
+. "$(dirname "$0")/fuzz_common.sh"
 
-command -v "$cxx" >/dev/null 2>&1 ||
-  missing "$cxx not found (Debian packages clang and libclang-rt-14-dev, toolchain/setup.sh)"
-command -v "$py" >/dev/null 2>&1 || missing "$py not found (the seed converter)"
-mkdir -p "$work"
-
-# Is libFuzzer's runtime there? Probe with an empty target, so a missing runtime skips while a
-# compile error in our own target fails.
-probe="$work/probe.cpp"
-printf '%s\n' '#include <cstddef>' '#include <cstdint>' \
-  'extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }' > "$probe"
-if ! "$cxx" -std=c++20 -fsanitize=fuzzer,address,undefined "$probe" -o "$work/probe" 2> "$work/probe.log"; then
-  sed 's/^/  /' "$work/probe.log" | head -5
-  missing "$cxx cannot link -fsanitize=fuzzer,address,undefined (is libclang-rt-14-dev installed?)"
-fi
+fuzz_probe "(is libclang-rt-14-dev installed?)"
+command -v "$py" >/dev/null 2>&1 || fuzz_missing "$py not found (the seed converter)"
 
 # Built as the firmware is (-fno-exceptions -fno-rtti; UBSan's vptr check, which needs RTTI,
 # is then off). For speed (1e6 inputs in 100 s here, 10,000/s): no coverage feedback from the
@@ -102,25 +87,4 @@ done
 printf '\x00\x00\x42\xd3\x84\x12\xef\x84\x00\x00' > "$corpus/stale_recovery"
 
 echo "fuzz-loop: running (runs=$runs, max_total_time=${max_time}s, seed=$seed, $(ls "$corpus" | wc -l) seeds)"
-export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-status=0
-start=$(date +%s)
-"$work/fuzz_firmware_loop" -runs="$runs" -max_total_time="$max_time" -seed="$seed" \
-  -max_len=1536 -print_final_stats=1 -artifact_prefix="$work/" "$corpus" \
-  > "$work/fuzz.log" 2>&1 || status=$?
-elapsed=$(( $(date +%s) - start ))
-grep -E "invariant violated|ERROR:|runtime error" "$work/fuzz.log" | head -5 || true
-tail -8 "$work/fuzz.log"
-done_runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/fuzz.log" | tail -1)
-echo "fuzz-loop: ${done_runs:-?} executions in ${elapsed} s"
-# libFuzzer's own crash exit code is 77, ctest's skip code here: map every failure to 1.
-if [ "$status" -ne 0 ]; then
-  echo "FAIL: the fuzz target exited with $status; log and failing input in $work/"
-  ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* 2>/dev/null | head -3 || true
-  exit 1
-fi
-if [ "${done_runs:-0}" -lt "$runs" ]; then
-  echo "NOTE: stopped by max_total_time (${max_time} s) before $runs executions: a slow machine"
-fi
-echo "fuzz-loop: OK, no crash and no invariant violation"
+fuzz_run fuzz-loop "$work/fuzz_firmware_loop" 1536 "$corpus" "" "no crash and no invariant violation"

@@ -13,6 +13,7 @@
 #include "fj/hal/sample.hpp"
 #include "fj/hal/tick.hpp"
 #include "fj/protocol/bus_layout.hpp"
+#include "fj/protocol/canopen_boot_table.hpp"
 #include "fj/protocol/byte_order.hpp"
 #include "fj/protocol/cia402.hpp"
 #include "fj/protocol/cia402_drive_bus.hpp"

@@ -36,6 +36,19 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# The demo's packages (toolchain/setup.sh demo) are REQUIRED; a package only a test tier or a
+# tool beyond fj-sim needs is optional, so host-release configures for `make demo` without it.
+# fj_missing_package(PKG DEBIAN LABELS WHAT): PKG is absent, so WHAT is not built. A warning
+# at configure, and a failing test named setup.missing.PKG in the tiers LABELS, so make test
+# (toolchain/setup.sh test installs every package) cannot pass with a tier left out.
+function(fj_missing_package pkg debian labels what)
+  message(WARNING "${pkg} not found (Debian ${debian}): ${what} not built. "
+                  "`toolchain/setup.sh test` installs it (make test does).")
+  set_property(GLOBAL APPEND PROPERTY FJ_MISSING_PACKAGES ${pkg})
+  set_property(GLOBAL PROPERTY FJ_MISSING_${pkg}_LABELS "${labels}")
+  set_property(GLOBAL PROPERTY FJ_MISSING_${pkg}_TEXT "${pkg} not found (Debian ${debian}): ${what} not built; run toolchain/setup.sh test")
+endfunction()
+
 add_subdirectory(hal)
 add_subdirectory(firmware)
 
@@ -45,6 +58,13 @@ if(FJ_BUILD_HOST)
   add_subdirectory(host_sim/python)
   enable_testing()
   add_subdirectory(tests)
+  get_property(fj_missing GLOBAL PROPERTY FJ_MISSING_PACKAGES)
+  foreach(pkg ${fj_missing})
+    get_property(labels GLOBAL PROPERTY FJ_MISSING_${pkg}_LABELS)
+    get_property(text GLOBAL PROPERTY FJ_MISSING_${pkg}_TEXT)
+    add_test(NAME setup.missing.${pkg} COMMAND sh -c "echo \"$1\" >&2; exit 1" sh "${text}")
+    set_tests_properties(setup.missing.${pkg} PROPERTIES LABELS "${labels}")
+  endforeach()
 endif()
 
 # Bare-metal builds (presets cortex-m4f, cortex-m7; FJ_BUILD_HOST=OFF): the QEMU MPS2 board

@@ -9,17 +9,28 @@ PYTHON ?= /usr/bin/python3
 DEMO_DIR := build/demo
 SIM := build/host-release/host_sim/fj-sim
 
-.PHONY: setup demo figures test build bench clean
+.PHONY: setup setup-demo tools demo figures test build bench clean
 
+# toolchain/setup.sh's groups: test (every tier's packages) for make test, bench and build;
+# demo (fj-sim and the figures only) for make demo.
 setup:
-	bash toolchain/setup.sh
+	bash toolchain/setup.sh test
+
+setup-demo:
+	bash toolchain/setup.sh demo
 
 # The host-release build preset builds what its tiers test (make test); every tool on top.
-build: setup
+# With only the demo's packages the tools that need a test package (fj-excite: NLopt,
+# fj-identify: Ceres) are left out, and configure names each missing package.
+tools:
 	cmake --preset host-release
 	cmake --build --preset host-release -j $(JOBS) --target fj_tools
 
-demo: build
+build: setup
+	@$(MAKE) --no-print-directory tools
+
+demo: setup-demo
+	@$(MAKE) --no-print-directory tools
 	@mkdir -p $(DEMO_DIR)
 	build/host-release/host_sim/fj-sim --scenario paper-case1 --out $(DEMO_DIR)/paper-case1
 	build/host-release/host_sim/fj-sim --scenario paper-case2 --out $(DEMO_DIR)/paper-case2

@@ -29,9 +29,13 @@ target_link_libraries(fj-dynamics PRIVATE fj_robots CLI11::CLI11 nlohmann_json::
 add_executable(fj-chain-header src/fj_chain_header_main.cpp)
 target_link_libraries(fj-chain-header PRIVATE fj_robots CLI11::CLI11 fj_warnings)
 # Excitation trajectories for identification (docs/identification.md): NLopt's COBYLA.
-find_package(NLopt REQUIRED)
-add_executable(fj-excite src/fj_excite_main.cpp)
-target_link_libraries(fj-excite PRIVATE fj_robots NLopt::nlopt CLI11::CLI11 nlohmann_json::nlohmann_json fj_warnings)
+find_package(NLopt QUIET)
+if(NLopt_FOUND)
+  add_executable(fj-excite src/fj_excite_main.cpp)
+  target_link_libraries(fj-excite PRIVATE fj_robots NLopt::nlopt CLI11::CLI11 nlohmann_json::nlohmann_json fj_warnings)
+else()
+  fj_missing_package(NLopt libnlopt-dev unit "fj-excite and its tests")
+endif()
 
 # The runner on serial chains: one translation unit per joint count, so they build in parallel.
 # FJ_SERIAL_CHAIN_DOFS picks the counts fj-sim runs: by default those of the shipped arms (3 and
@@ -124,22 +128,30 @@ target_link_libraries(fj-sweep PRIVATE fj_sim CLI11::CLI11 fj_warnings)
 # Identification from a position log: fj-identify and the library its tests call
 # (docs/identification.md). Ceres fits the consistent inertials; tinyxml (urdfdom's XML parser)
 # writes the URDF.
-find_package(Ceres REQUIRED)
-find_library(FJ_TINYXML_LIBRARY NAMES tinyxml REQUIRED)
-add_library(fj_identify STATIC src/identify/log.cpp src/identify/filter.cpp src/identify/identify.cpp
-                               src/identify/consistent_fit.cpp src/identify/output.cpp)
-target_include_directories(fj_identify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fj_identify PUBLIC fj_robots nlohmann_json::nlohmann_json
-                      PRIVATE Ceres::ceres yaml-cpp ${FJ_TINYXML_LIBRARY} fj_warnings)
-add_executable(fj-identify src/fj_identify_main.cpp)
-target_link_libraries(fj-identify PRIVATE fj_identify CLI11::CLI11 fj_warnings)
+find_package(Ceres QUIET)
+if(Ceres_FOUND)
+  find_library(FJ_TINYXML_LIBRARY NAMES tinyxml REQUIRED)
+  add_library(fj_identify STATIC src/identify/log.cpp src/identify/filter.cpp src/identify/identify.cpp
+                                 src/identify/consistent_fit.cpp src/identify/output.cpp)
+  target_include_directories(fj_identify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(fj_identify PUBLIC fj_robots nlohmann_json::nlohmann_json
+                        PRIVATE Ceres::ceres yaml-cpp ${FJ_TINYXML_LIBRARY} fj_warnings)
+  add_executable(fj-identify src/fj_identify_main.cpp)
+  target_link_libraries(fj-identify PRIVATE fj_identify CLI11::CLI11 fj_warnings)
+else()
+  fj_missing_package(Ceres libceres-dev closed_loop "fj-identify and its tests")
+endif()
 
 # Every command-line tool (`make build`, `make demo`). The host-release build preset, which make
 # test uses, builds the targets of the tiers that preset tests and fj-jitter (which no test
 # runs, so that make test compiles it); fj-dynamics, fj-chain-header and fj-stream it leaves to
 # host-asan, which builds and tests them (CMakePresets.json; 47 s of compile at -O2).
-set(fj_tools fj-dynamics fj-chain-header fj-sim fj-jitter fj-sweep fj-identify)
-list(APPEND fj_tools fj-excite)
+set(fj_tools fj-dynamics fj-chain-header fj-sim fj-jitter fj-sweep)
+foreach(t fj-identify fj-excite)
+  if(TARGET ${t})
+    list(APPEND fj_tools ${t})
+  endif()
+endforeach()
 if(TARGET fj-controller)
   list(APPEND fj_tools fj-controller fj-plant fj-hil fj-replay fj-stream)
 endif()

@@ -1,4 +1,11 @@
-find_package(GTest REQUIRED)
+find_package(GTest QUIET)
+if(NOT GTest_FOUND)
+  fj_missing_package(GTest "libgtest-dev libgmock-dev" "unit;closed_loop;hil;cluster;python;socketcan"
+                     "the test tiers")
+  add_custom_target(fj_preset_host_release)
+  add_custom_target(fj_preset_host_asan)
+  return()
+endif()
 include(GoogleTest)
 
 # Shared test support: the operator-new trap and helpers. Linked into every test binary.

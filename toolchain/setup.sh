@@ -1,12 +1,27 @@
 #!/usr/bin/env bash
-# Installs, from Debian's packages, whatever the build and tests need and the machine lacks.
+# Installs, from Debian's packages, whatever a group needs and the machine lacks.
 # Idempotent: a package already installed is left alone; nothing runs apt when nothing is missing.
-# Usage: toolchain/setup.sh [group...]   groups: core (default), all
+# Usage: toolchain/setup.sh [demo|test]
+#   demo  what `make demo` needs: the compiler, CMake, Eigen, the YAML, JSON, CLI and URDF
+#         libraries that fj-sim links, python3 with numpy and matplotlib for the figures.
+#   test  (default; `make test`, `make bench`, `.ci/run`) the demo's packages and every test
+#         tier's: GoogleTest, Google Benchmark, NLopt, Ceres, MuJoCo, pybind11, the CAN tools, the
+#         ARM toolchain and QEMU, User-Mode Linux, Slurm; and the QEMU guest's kernel.
 set -euo pipefail
 
-core_pkgs=(cmake make g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-           libbenchmark-dev rt-tests
-           libgtest-dev libgmock-dev python3 python3-matplotlib python3-numpy
+group=${1:-test}
+case "$group" in
+  demo|test) ;;
+  *) echo "setup: unknown group '$group' (groups: demo, test)" >&2; exit 2 ;;
+esac
+
+# fj-sim and the figures (host-release configures with only these: the test tiers' packages
+# are optional there, CMake names each one that is missing).
+demo_pkgs=(cmake make g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+           liburdfdom-dev python3 python3-matplotlib python3-numpy)
+
+# The test tiers (group test only from here): GoogleTest, Google Benchmark and cyclictest.
+core_pkgs=(libbenchmark-dev rt-tests libgtest-dev libgmock-dev
            python3-dev pybind11-dev python3-pytest python3-yaml)
 # (python3-dev, pybind11-dev: the `flexjoint` Python package; python3-pytest: its tests.)
 # The CAN tests: clang and its libFuzzer runtime for the frame decoders' fuzz run
@@ -24,15 +39,18 @@ mcu_pkgs=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newl
 # The sweep as a Slurm job array on a single-node cluster started by the test
 # (tools/slurm/single_node.sh).
 cluster_pkgs=(slurm-wlm munge)
-# Serial arms from a URDF: urdfdom parses the URDF, MuJoCo is the independent
+# Serial arms from a URDF: urdfdom (a demo package) parses the URDF, MuJoCo is the independent
 # dynamics engine the generic model is checked against; NLopt optimises fj-excite's
 # excitation trajectories.
-robot_pkgs=(liburdfdom-dev libmujoco-dev libnlopt-dev)
+robot_pkgs=(libmujoco-dev libnlopt-dev)
 # fj-identify: Ceres fits the physically consistent (log-Cholesky) inertials to the estimate.
 identify_pkgs=(libceres-dev)
 
-want=("${core_pkgs[@]}" "${can_pkgs[@]}" "${mcu_pkgs[@]}" "${cluster_pkgs[@]}" "${robot_pkgs[@]}"
-      "${identify_pkgs[@]}")
+want=("${demo_pkgs[@]}")
+if [ "$group" = test ]; then
+  want+=("${core_pkgs[@]}" "${can_pkgs[@]}" "${mcu_pkgs[@]}" "${cluster_pkgs[@]}" "${robot_pkgs[@]}"
+         "${identify_pkgs[@]}")
+fi
 
 missing=()
 for p in "${want[@]}"; do
@@ -46,13 +64,16 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 updated=0
 if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup: all ${#want[@]} packages present"
+  echo "setup: all ${#want[@]} packages of group $group present"
 else
   echo "setup: installing ${missing[*]}"
   $SUDO apt-get update -qq
   updated=1
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# The demo needs nothing more.
+[ "$group" = test ] || exit 0
 
 # The guest kernel for toolchain/vm-run: Debian's current amd64 kernel package (the one
 # linux-image-amd64 depends on), unpacked with dpkg -x into a cache directory: nothing on the

@@ -2,6 +2,9 @@
 # simulator, identified and checked against the truth, on a trajectory it never saw too; the
 # tool's refusals of bad logs. Label closed_loop: the tests run the closed loop to make their logs
 # (host-release, about 1 s of CPU).
+if(NOT TARGET fj_identify)
+  return()  # Ceres missing: named at configure, and by the failing test setup.missing.Ceres
+endif()
 fj_add_test(fj_identify_test closed_loop SOURCES identify_test.cpp filter_test.cpp closed_loop_proof_test.cpp
             LIBS fj_identify fj_sim fj_sim_chains)
 target_compile_definitions(fj_identify_test PRIVATE FJ_ROBOT_DIR="${PROJECT_SOURCE_DIR}/host_sim/robots"

@@ -168,8 +168,8 @@ endif()
 # Serial arms from a URDF: one law's tick on a generated arm
 # (firmware/include/fj/robots/), cost measured as in the PIL images (run_bench.py: instructions
 # per tick under -icount) and asserted: the worst tick must fit the 1 kHz loop at
-# FJ_BENCH_CLOCK_HZ with 50 % headroom (measured 2026-12-15, worst ticks: M7 iiwa14 adaptive
-# 167,440, a 1194 Hz limit; M4F three_joint adaptive 41,480, 2025 Hz). -icount counts are
+# FJ_BENCH_CLOCK_HZ with 50 % headroom (the worst ticks: the fj-chain-* rows of the Target cost
+# table of the latest make bench run, docs/benchmarks.md). -icount counts are
 # deterministic, so the verdict does not depend on the machine. robot:joints:law (law 0
 # adaptive, 1 passivity_based, 2 adaptive_passivity). The 7-joint arm on the M7 (double), the
 # 3-joint one on the M4F (float); each image is 10-30 s of compile (2026-12-24). Flash, RAM

@@ -274,7 +274,6 @@ class FirmwarePath {
     return a;
   }
   SimCanBus& fault_bus() { return *buses_.at(cfg_.bus_of_joint[0]); }
-  const SimCanBus& fault_bus() const { return *buses_.at(cfg_.bus_of_joint[0]); }
 
   FirmwarePathConfig<N> cfg_;
   std::vector<std::unique_ptr<SimCanBus>> buses_;

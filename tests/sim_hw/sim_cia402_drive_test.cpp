@@ -461,12 +461,12 @@ TEST(SimCia402Drive, MalformedFramesForThisNodeAreCountedAndNeverApplied) {
   const hal::CanFrame own_tpdo1 = c4::encode_tpdo1(kCia402SimNode, {});  // a clashing node
   hal::CanFrame own_tpdo1_rtr = own_tpdo1;
   own_tpdo1_rtr.flags = hal::kCanFlagRtr;
-  hal::CanFrame sdo = good;
-  sdo.id = 0x600 + kCia402SimNode;
-  sdo.dlc = 8;
+  hal::CanFrame own_sdo_response = good;  // SDO requests are answered (sim_cia402_sdo_test.cpp)
+  own_sdo_response.id = 0x580 + kCia402SimNode;
+  own_sdo_response.dlc = 8;
   for (const hal::CanFrame& f :
        {short_dlc, long_dlc, rtr, extended, other_node, sync_dlc2, sync_241, nmt_dlc1,
-        nmt_bad_command, nmt_node_200, own_tpdo1, own_tpdo1_rtr, sdo})
+        nmt_bad_command, nmt_node_200, own_tpdo1, own_tpdo1_rtr, own_sdo_response})
     b.deliver(f);
   EXPECT_TRUE(b.take().empty());  // none of them was a SYNC
   EXPECT_EQ(b.sync_tpdo1().statusword, 0x0237);

@@ -62,22 +62,63 @@
 //     request). Other nodes' frames, 29-bit and error frames are ignored without counting.
 //   - While booting (after reboot() or NMT reset node, for boot_time_us) the drive is silent,
 //     not ready to switch on, and discards every frame that arrived before the boot finished.
+//   - Object dictionary and SDO server (CiA 301). The dictionary's table is
+//     options.object_dictionary (by default the drive's own, fj/sim/sim_cia402_od.hpp, equal to
+//     host_sim/drives/flexjoint_cia402_sim.eds). After every boot (and at NMT reset
+//     communication, for the communication objects 0x1000-0x1FFF) the values are the table's
+//     defaults, then, unless options.factory_defaults, the configuration docs/drives.md once
+//     had users store with the vendor's tool: 0x6060 = 10, 0x1017 = heartbeat_period_us,
+//     0x6076 = torque_scale, 0x1400 sub 5 = rpdo_timeout_us (kept in microseconds). SDO requests
+//     (0x600 + node, DLC 8) are answered on 0x580 + node in pre-operational and operational
+//     (not in stopped, nor while booting): expedited and segmented upload and download; block
+//     transfers and unknown command specifiers abort 0x05040001, a segment with the wrong toggle
+//     0x05030000, a segment outside a transfer 0x05040001, a segmented transfer idle for
+//     sdo_timeout_us 0x05040000. Checks on a write, in order: the object (0x06020000 no object,
+//     0x06090011 no sub-index), the access (0x06010002 read-only, const included; reading a
+//     write-only object 0x06010001), the size (0x06070010), the EDS limits (0x06090031 too high,
+//     0x06090032 too low), then what this drive implements (0x06090030 invalid value: a mode
+//     other than 0 and 10, a PDO COB-ID other than the pre-defined one, a 29-bit COB-ID, or a
+//     changed COB-ID of a valid PDO). PDO mapping follows CiA 301's procedure: a mapping object
+//     is written only while its PDO is invalid (else 0x08000022), entries only while sub 0 is 0
+//     (else 0x08000022); an entry must name a mappable object of the right direction and length
+//     (0x06040041); sub 0 = n > 0 must make the mapping flexjoint's (else 0x06040043: this
+//     drive implements one mapping per PDO, that of fj/protocol/cia402.hpp). A PDO is sent or
+//     accepted only while its COB-ID is valid and its mapping is that one (else an RPDO counts
+//     as rpdos_disabled); TPDOs go out at every n-th SYNC for transmission type n (1..240).
+//     Writing 0x1017, 0x6076, 0x1400 sub 5 changes the heartbeat, the torque scale and the RPDO
+//     timeout at once; writing 0x6040 steps the state machine as an applied RPDO does. Torque is
+//     applied only in mode 10 (0x6060). 0x1001, 0x603F, 0x6041, 0x6061, 0x6064, 0x606C, 0x6077
+//     read the drive's live values.
+//   - Injected faults (options.faults): a wrong identity (0x1018 sub 2 reads the product code
+//     + 1), one object read-only (its writes abort 0x06010002), a drive silent to SDO (requests
+//     counted as sdo_ignored, never answered).
 // Deterministic (times come from the caller, in microseconds; received frames' timestamp_ticks
 // are their arrival times in us), heap-free and exception-free, for host and MCU images alike.
 #include <cstdint>
 #include <limits>
+#include <span>
 
 #include "fj/config_status.hpp"
 #include "fj/hal/can_bus.hpp"
 #include "fj/protocol/cia402.hpp"
 #include "fj/protocol/drive_conversion.hpp"
 #include "fj/protocol/reject_counters.hpp"
+#include "fj/sim/canopen_od.hpp"
+#include "fj/sim/sim_cia402_od.hpp"
 
 namespace fj::sim {
 
 // EMCY error codes (CiA 301 / 402) this drive raises on its own.
 inline constexpr std::uint16_t kEmcyErrorReset = 0x0000;   // error reset / no error
 inline constexpr std::uint16_t kEmcyRpdoTimeout = 0x8250;  // RPDO timeout
+
+// Faults a scenario injects into one drive (faults.cia402_* keys).
+struct SimCia402DriveFaults {
+  bool wrong_identity = false;        // 0x1018 sub 2 reads kSimProductCode + 1 (another product)
+  bool sdo_silent = false;            // SDO requests are never answered
+  std::uint16_t read_only_index = 0;  // nonzero: writing (index, sub) aborts 0x06010002
+  std::uint8_t read_only_subindex = 0;
+};
 
 struct SimCia402DriveOptions {
   // Motor rev per joint rev (and the joint offset): joint-side rad <-> motor rev, joint-side
@@ -90,6 +131,15 @@ struct SimCia402DriveOptions {
   std::uint32_t rpdo_timeout_us = 0;            // 0: off
   // Silence after reboot; as SimDrive, it only has to exceed the host's heartbeat timeout.
   std::uint32_t boot_time_us = 1'000'000;
+  // The object dictionary's entries (kept by the caller, at most canopen::kMaxObjectEntries).
+  std::span<const canopen::ObjectEntry> object_dictionary{canopen::kSimCia402Objects};
+  // true: every boot starts from the dictionary's defaults only (heartbeat off, no mode, rated
+  // torque 1000 mN m), as a drive reset to factory defaults or a spare: the master configures
+  // it by SDO. false: heartbeat_period_us, torque_scale, rpdo_timeout_us and mode 10 are the
+  // drive's stored parameters (see above).
+  bool factory_defaults = false;
+  std::uint32_t sdo_timeout_us = 1'000'000;  // a segmented SDO transfer idle this long aborts
+  SimCia402DriveFaults faults{};
 
   ConfigStatus validate() const;
 };
@@ -113,6 +163,11 @@ struct SimCia402DriveCounters {
   std::uint64_t rpdo_timeouts = 0;
   std::uint64_t errors_raised = 0;  // inject_error() calls and RPDO timeouts
   std::uint64_t frames_discarded_booting = 0;
+  std::uint64_t rpdos_disabled = 0;   // RPDO1 while its COB-ID is invalid or its mapping not ours
+  std::uint64_t sdo_requests = 0;     // answered (a confirmation or an abort)
+  std::uint64_t sdo_aborts_sent = 0;  // of which aborts (the latest: last_sdo_abort())
+  std::uint64_t sdo_ignored = 0;      // not answered: stopped, or faults.sdo_silent
+  std::uint64_t sdo_writes = 0;       // objects written by SDO
 };
 
 class SimCia402Drive {
@@ -161,6 +216,16 @@ class SimCia402Drive {
   const protocol::RejectCounters& rx_counters() const { return rx_counters_; }
   const SimCia402DriveCounters& counters() const { return counters_; }
   const SimCia402DriveOptions& options() const { return options_; }
+  const canopen::ObjectDictionary& object_dictionary() const { return od_; }
+  // What an SDO upload of (index, sub) returns now (live values included); nullopt-like: false
+  // if the entry is absent or not a number.
+  bool read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& raw) const;
+  std::uint32_t last_sdo_abort() const { return last_sdo_abort_; }
+  std::uint32_t heartbeat_period_us() const { return heartbeat_period_us_; }
+  std::uint32_t rpdo_timeout_us() const { return rpdo_timeout_us_; }
+  std::int8_t mode_of_operation() const;
+  bool rpdo1_enabled() const;  // COB-ID valid, flexjoint's mapping
+  bool tpdo_enabled(int k) const;  // k = 0: TPDO1, 1: TPDO2
 
  private:
   void handle(const hal::CanFrame& f, std::uint64_t at_us);
@@ -178,6 +243,22 @@ class SimCia402Drive {
   void observe_time(std::uint64_t now_us);
   void send_emcy(std::uint16_t code);
   void send(const hal::CanFrame& f);
+  // Object dictionary and SDO server.
+  void load_boot_values(bool communication_only);
+  std::uint32_t live_value(int i) const;
+  std::uint32_t write_object(int i, std::uint32_t raw);  // 0 or the abort code
+  std::uint32_t write_mapping(int i, std::uint32_t raw);
+  std::uint32_t write_cob_id(int i, std::uint32_t raw);
+  bool pdo_enabled(std::uint16_t comm, std::uint16_t map, std::uint32_t cob_base,
+                   const std::uint32_t (&mapping)[2]) const;
+  void on_sdo(const hal::CanFrame& f, std::uint64_t at_us);
+  void sdo_initiate_download(const hal::CanFrame& f);
+  void sdo_download_segment(const hal::CanFrame& f);
+  void sdo_initiate_upload(const hal::CanFrame& f);
+  void sdo_upload_segment(const hal::CanFrame& f);
+  void sdo_check_timeout(std::uint64_t at_us);
+  void sdo_reply(const std::uint8_t (&data)[8]);
+  void sdo_abort(std::uint16_t index, std::uint8_t sub, std::uint32_t code);
 
   hal::CanBus* can_;
   std::uint8_t node_id_;
@@ -201,6 +282,23 @@ class SimCia402Drive {
   std::uint64_t next_heartbeat_us_ = 0;
   protocol::RejectCounters rx_counters_;
   SimCia402DriveCounters counters_;
+  canopen::ObjectDictionary od_;
+  std::uint32_t heartbeat_period_us_ = 0;
+  std::uint32_t rpdo_timeout_us_ = 0;
+  protocol::cia402::TorqueScale torque_scale_{1000};
+  std::uint32_t tpdo_syncs_[2] = {0, 0};  // SYNCs since each TPDO was last sent
+  std::uint32_t last_sdo_abort_ = 0;
+  // The segmented SDO transfer in progress, if any.
+  enum class SdoPhase : std::uint8_t { kIdle, kDownload, kUpload };
+  SdoPhase sdo_phase_ = SdoPhase::kIdle;
+  int sdo_entry_ = -1;
+  std::uint16_t sdo_index_ = 0;
+  std::uint8_t sdo_sub_ = 0;
+  bool sdo_toggle_ = false;
+  std::uint32_t sdo_size_ = 0;  // upload: total; download: indicated (0: not indicated)
+  std::uint32_t sdo_done_ = 0;  // bytes transferred so far
+  std::uint8_t sdo_buf_[4] = {};
+  std::uint64_t sdo_last_us_ = 0;
 };
 
 }  // namespace fj::sim

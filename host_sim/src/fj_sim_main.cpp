@@ -4,6 +4,7 @@
 //                        feedback_linearization|passivity_based|torque_feedback|
 //                        adaptive_passivity]
 //          [--robot FILE.urdf] [--scalar double|float] [--trace-every K] [--window-s S]
+//          [--delay-compensation none|predict]
 // Writes DIR/windows.csv too: rms and max |e_l| per joint over each consecutive S seconds
 // (default 5), every tick.
 // A progress bar goes to stderr when it is a terminal; otherwise the tool is quiet. Bad options
@@ -73,6 +74,11 @@ int main(int argc, char** argv) {
   double window_s = 0;
   app.add_option("--window-s", window_s, "the windows of windows.csv [s] (default 5)")
       ->check(CLI::PositiveNumber);
+  std::string delay;
+  app.add_option("--delay-compensation", delay,
+                 "the firmware loop's transport-delay compensation, overrides the scenario's "
+                 "hardware.delay_compensation (docs/delay.md)")
+      ->check(CLI::IsMember({"none", "predict"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -86,6 +92,7 @@ int main(int argc, char** argv) {
     fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(scenario_arg), controller, robot);
     if (duration_s > 0) sc.duration_s = duration_s;
     if (!path.empty()) sc.path = path;
+    if (!delay.empty()) sc.hardware.delay_compensation = delay;
     sc.scalar = scalar;
     sc.trace_every = trace_every;
     sc.window_s = window_s;

@@ -247,6 +247,20 @@ class DirectPath {
   Vec<double, N> external_Nm_ = Vec<double, N>::Zero();  // held over the coming period
 };
 
+// Row i's reference: `law_q` (what the law sampled), or, where the path's law runs off the
+// tick (FirmwarePath::law_time_shifted), the trajectory sampled at tick i.
+template <class Path, class Controller, class V>
+Vec<double, Controller::N> reference_at_row(const Path& path, const Controller& ctrl, std::size_t i,
+                                            const V& law_q) {
+  if constexpr (requires { path.law_time_shifted(); }) {
+    if (path.law_time_shifted()) {
+      using S = typename Controller::T;
+      return ctrl.trajectory().sample(RunTime<S>::of_ticks(i, path.period_ns())).q_rad.template cast<double>();
+    }
+  }
+  return law_q.template cast<double>();
+}
+
 template <class Model, class Controller, class Path>
 RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& path,
               const ProgressFn& progress, WaypointSender<Model::kDof>* sender) {
@@ -314,10 +328,12 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       break;
     }
     const auto& ev = ctrl.last();
-    const Vec<double, N> q_ld = ev.desired.q_rad.template cast<double>();
+    // The reference at the row's time t: the law's own sample, unless the law ran at another
+    // instant (delay compensation steps it at the instant its command acts).
+    const Vec<double, N> q_ld = reference_at_row(path, ctrl, i, ev.desired.q_rad);
     row.clear();
     row.push_back(t);
-    push(row, ev.desired.q_rad);
+    push(row, q_ld);
     push(row, x.ql_rad);
     push(row, x.dql_rad_s);
     push(row, x.qm_rad);

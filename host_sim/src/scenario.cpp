@@ -429,7 +429,8 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
                   "bus_latency_us", "bus_latency_jitter_us", "bus_drop_probability", "seed",
                   "watchdog_timeout_us", "loop_torque_limit_Nm", "loop_torque_slew_Nm_per_s",
                   "stale_after_s", "heartbeat_timeout_s", "max_deflection_rad", "max_start_offset_rad", "start_blend_s", "drive_protocol",
-                  "cia402_rated_torque_mNm", "cia402_counts_per_rev", "bus_of_joint", "planner_bus", "link_encoder_frames", "bus_data_bitrate_bps"});
+                  "cia402_rated_torque_mNm", "cia402_counts_per_rev", "bus_of_joint", "planner_bus", "link_encoder_frames", "bus_data_bitrate_bps",
+                  "delay_compensation", "link_age_ticks", "motor_age_ticks", "command_delay_us", "prediction_substeps"});
     auto& h = s.hardware;
     h.gear_ratio = r.vector(hw, hp, "gear_ratio", dof, false);
     h.link_encoder_counts_per_rev = r.vector(hw, hp, "link_encoder_counts_per_rev", dof, false);
@@ -503,6 +504,20 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
         r.fail("hardware.bus_of_joint", "bus " + std::to_string(b) + " carries no joint (number the buses 0, 1, ... without gaps)");
     if (!(h.planner_bus >= 0 && h.planner_bus <= largest) || std::floor(h.planner_bus) != h.planner_bus)
       r.fail("hardware.planner_bus", "must be the index of a bus of bus_of_joint");
+    h.delay_compensation = r.text(hw, hp, "delay_compensation", std::string("none"));
+    if (h.delay_compensation != "none" && h.delay_compensation != "predict")
+      r.fail("hardware.delay_compensation", "must be 'none' or 'predict'");
+    h.link_age_ticks = r.number(hw, hp, "link_age_ticks", -1.0);
+    h.motor_age_ticks = r.number(hw, hp, "motor_age_ticks", -1.0);
+    for (double v : {h.link_age_ticks, h.motor_age_ticks})
+      if (v != -1.0 && (!(v >= 0 && v <= 3) || std::floor(v) != v))
+        r.fail("hardware.link_age_ticks", "feedback ages must be whole ticks in [0, 3] (omit for the protocol's)");
+    h.command_delay_us = r.number(hw, hp, "command_delay_us", -1.0);
+    if (h.command_delay_us != -1.0 && !(h.command_delay_us >= 0 && h.command_delay_us < s.period_s * 1e6))
+      r.fail("hardware.command_delay_us", "must be in [0, period) (omit for the wire's)");
+    h.prediction_substeps = r.number(hw, hp, "prediction_substeps", 4.0);
+    if (!(h.prediction_substeps >= 1 && h.prediction_substeps <= 16) || std::floor(h.prediction_substeps) != h.prediction_substeps)
+      r.fail("hardware.prediction_substeps", "must be an integer in [1, 16]");
   }
   if (const YAML::Node fl = root["faults"]) {
     const std::string fp = "faults";
@@ -702,6 +717,8 @@ nlohmann::json to_json(const Scenario& s) {
              {"seed", h.seed},
              {"watchdog_timeout_us", h.watchdog_timeout_us},
              {"drive_protocol", h.drive_protocol},
+             {"delay_compensation", h.delay_compensation},
+             {"prediction_substeps", h.prediction_substeps},
              {"cia402_rated_torque_mNm", h.cia402_rated_torque_mNm},
              {"cia402_counts_per_rev", h.cia402_counts_per_rev},
              {"loop_torque_slew_Nm_per_s", h.loop_torque_slew_Nm_per_s},
@@ -713,6 +730,9 @@ nlohmann::json to_json(const Scenario& s) {
   if (!h.link_encoder_counts_per_rev.empty()) hw["link_encoder_counts_per_rev"] = h.link_encoder_counts_per_rev;
   if (!h.link_encoder_noise_counts.empty()) hw["link_encoder_noise_counts"] = h.link_encoder_noise_counts;
   if (!h.loop_torque_limit_Nm.empty()) hw["loop_torque_limit_Nm"] = h.loop_torque_limit_Nm;
+  if (h.link_age_ticks >= 0) hw["link_age_ticks"] = h.link_age_ticks;
+  if (h.motor_age_ticks >= 0) hw["motor_age_ticks"] = h.motor_age_ticks;
+  if (h.command_delay_us >= 0) hw["command_delay_us"] = h.command_delay_us;
   if (!h.max_deflection_rad.empty()) hw["max_deflection_rad"] = h.max_deflection_rad;
   if (!h.max_start_offset_rad.empty()) hw["max_start_offset_rad"] = h.max_start_offset_rad;
   if (h.start_blend_s > 0) hw["start_blend_s"] = h.start_blend_s;

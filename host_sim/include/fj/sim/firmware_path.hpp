@@ -23,12 +23,14 @@
 #include <nlohmann/json.hpp>
 
 #include "fj/hal/multi_can_bus.hpp"
+#include "fj/loop/delay_compensated_controller.hpp"
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/any_drive_bus.hpp"
 #include "fj/sim/builders.hpp"
 #include "fj/sim/fault_schedule.hpp"
 #include "fj/sim/firmware_path_config.hpp"
 #include "fj/sim/hardware_rig.hpp"
+#include "fj/sim/law_from_spec.hpp"
 #include "fj/sim/operator_policy.hpp"
 #include "fj/sim/scenario.hpp"
 #include "fj/sim/sim_can_bus.hpp"
@@ -72,6 +74,11 @@ HardwareParams<N> hardware_params(const HardwareSpec& h) {
   p.planner_bus = h.planner_bus;
   p.link_encoder_can_fd = h.link_encoder_frames == "can_fd";
   p.bus_data_bitrate_bps = h.bus_data_bitrate_bps;
+  p.delay_compensation = h.delay_compensation == "predict" ? DelayCompensation::kPredict : DelayCompensation::kNone;
+  p.link_age_ticks = h.link_age_ticks;
+  p.motor_age_ticks = h.motor_age_ticks;
+  p.command_delay_us = h.command_delay_us;
+  p.prediction_substeps = h.prediction_substeps;
   return p;
 }
 
@@ -108,8 +115,15 @@ class FirmwarePath {
              build_initial_state<kN>(sc.initial), cfg_.rig),
         injector_(fault_bus().attach("injector")), faults_(sc.faults, sc.period_s),
         policy_(sc.operator_policy, sc.period_s),
-        drives_(Drives::for_rig(cfg_.rig)), loop_(loop_options(cfg_.loop), ctrl, drives_, can_) {
+        drives_(Drives::for_rig(cfg_.rig)),
+        predictor_(InScalar<S, Model>::of(build_controller_model(truth, sc.controller)),
+                   cast_delay_options(cfg_.delay), static_cast<S>(sc.period_s)),
+        compensated_(ctrl, predictor_), loop_(loop_options(cfg_.loop), compensated_, drives_, can_) {
     hal::route_drives(can_, drives_, cfg_.bus_of_joint);
+    // The predictor learns the torque in force from the loop (after its limiter).
+    compensated_.take_applied_torque(loop_.last_torque_Nm());
+    if (const ConfigStatus st = predictor_.check_period_ns(whole_period_ns(sc.period_s)); !st.ok())
+      throw ScenarioError(sc.name + ": " + st.field + ": " + describe(st.error));
     external_torques_ = sc.external_torques;
     if (const ConfigStatus st = can_.config_status(); !st.ok())
       throw ScenarioError(sc.name + ": hardware." + st.field + ": " + describe(st.error));
@@ -177,6 +191,10 @@ class FirmwarePath {
     rig_.advance(cfg_.period_us);
   }
   Tick next_tick() const { return k_; }
+  // Whether the law steps at an instant other than the tick (delay compensation with a command
+  // delay), and the period in ns its run time counts.
+  bool law_time_shifted() const { return predictor_.active() && predictor_.target_substeps() != 0; }
+  std::uint32_t period_ns() const { return whole_period_ns(static_cast<double>(cfg_.period_us) * 1e-6); }
   std::uint64_t period_us() const { return cfg_.period_us; }
 
   void summarize(nlohmann::json& s) const {
@@ -200,6 +218,15 @@ class FirmwarePath {
                          {"wire_busy_us", sb.wire_busy_us()}, {"load_percent", load}});
     }
     s["path"] = "firmware";
+    const auto& d = predictor_.options();
+    std::vector<double> command_delay_s;
+    for (int j = 0; j < kN; ++j) command_delay_s.push_back(static_cast<double>(d.command_delay_s(j)));
+    s["delay_compensation"] = {{"mode", describe(d.mode)},
+                               {"link_age_ticks", d.link_age_ticks},
+                               {"motor_age_ticks", d.motor_age_ticks},
+                               {"command_delay_s", command_delay_s},
+                               {"prediction_substeps", d.substeps},
+                               {"horizon_substeps", predictor_.horizon_substeps()}};
     s["firmware"] = {
         {"drive_protocol", describe(cfg_.rig.drive_protocol)},
         {"boot_ticks", boot_ticks_},
@@ -232,7 +259,9 @@ class FirmwarePath {
   }
 
   using Drives = AnyDriveBus<N>;
-  using Loop = FirmwareLoop<Controller, Drives>;
+  using Predictor = DelayPredictor<typename InScalar<S, Model>::type>;
+  using LoopController = DelayCompensatedController<Controller, Predictor>;
+  using Loop = FirmwareLoop<LoopController, Drives>;
   using Buses = hal::MultiCanBus<hardware_defaults::kMaxBuses>;
   Loop& loop() { return loop_; }
   HardwareRig<Model>& rig() { return rig_; }
@@ -243,6 +272,15 @@ class FirmwarePath {
   const Buses& buses() const { return can_; }
 
  private:
+  static DelayOptions<S, kN> cast_delay_options(const DelayOptions<double, kN>& d) {
+    DelayOptions<S, kN> o;
+    o.mode = d.mode;
+    o.link_age_ticks = d.link_age_ticks;
+    o.motor_age_ticks = d.motor_age_ticks;
+    o.command_delay_s = d.command_delay_s.template cast<S>();
+    o.substeps = d.substeps;
+    return o;
+  }
   // The loop options in the loop's scalar (every real rounded once from the double).
   static LoopOptions<S, N> loop_options(const LoopOptions<double, N>& d) {
     if constexpr (std::is_same_v<S, double>) {
@@ -283,6 +321,8 @@ class FirmwarePath {
   FaultSchedule faults_;
   OperatorPolicy policy_;
   Drives drives_;
+  Predictor predictor_;
+  LoopController compensated_;
   Loop loop_;
   std::optional<WaypointAssembler<typename Controller::T, kN>> assembler_;
   Tick k_ = 0;

@@ -4,12 +4,14 @@
 // parsed YAML (firmware_path.hpp) and the PIL image from its generated constexpr scenario
 // (tests/pil/gen_scenario_header.py writes a designated initializer with only the keys the YAML
 // sets), so both run the same firmware configuration and the defaults live only here.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 
+#include "fj/loop/delay_predictor.hpp"
 #include "fj/loop/loop_options.hpp"
 #include "fj/protocol/link_encoder_config.hpp"
 #include "fj/sim/hardware_defaults.hpp"
@@ -60,6 +62,13 @@ struct HardwareParams {
   double planner_bus = 0.0;
   bool link_encoder_can_fd = false;   // link encoder states as CAN FD frames with BRS
   double bus_data_bitrate_bps = 0.0;  // their data phase; 0: bus_bitrate_bps
+  // Transport-delay compensation (fj/loop/delay_predictor.hpp). The ages and the command delay
+  // below 0 are derived from the protocol and the wire (firmware_path_config).
+  DelayCompensation delay_compensation = DelayCompensation::kNone;
+  double link_age_ticks = -1.0;
+  double motor_age_ticks = -1.0;
+  double command_delay_us = -1.0;
+  double prediction_substeps = 4.0;
 
   // True for the wire StaticCanBus models: no serialisation, latency or loss.
   constexpr bool ideal_wire() const {
@@ -79,7 +88,55 @@ struct FirmwarePathConfig {
   std::array<std::uint8_t, N> bus_of_joint{};
   std::uint8_t planner_bus = 0;
   std::size_t bus_count = 1;
+  DelayOptions<double, static_cast<int>(N)> delay{};
 };
+
+// The transport delay the firmware path has, as DelayOptions: what a tick reads and when its
+// command acts (hardware_rig.hpp's data flow).
+//   - Link encoders and CANSimple drives publish at the end of a period. On the ideal wire the
+//     tick at t reads the state at t (age 0); on a serialised wire the frames are on the bus
+//     while the tick runs, and the next tick reads them (age 1).
+//   - CiA 402: the drive answers the SYNC of tick t with the state it sampled there; the tick at
+//     t has already drained the bus, so the motor state is one period old on any wire.
+//   - The command: on the ideal wire it acts at once. On a serialised wire it acts at the first
+//     plant substep after its frame has reached the drive. Measured on the simulated 1 Mbit/s
+//     bus with CANSimple, two joints per bus (paper-case1 and iiwa14-four-buses): the first
+//     joint's torque acts 300 us after the tick, the second's 500 us (each Set_Input_Torque
+//     waits behind its drive's encoder frame: about 200 us per joint, one frame time of each),
+//     scaled here by 1 Mbit/s over the bitrate, plus the wire's latency. CiA 402 drives apply the
+//     torque at the SYNC, which follows every RPDO of its bus: all joints of a bus at the last
+//     one's time. hardware.command_delay_us overrides it for every joint.
+// Ages and delays below 0 in h are derived; others taken as given (clipped to the period).
+inline constexpr double kSerialCommandDelayFirst_us = 300.0;   // at 1 Mbit/s
+inline constexpr double kSerialCommandDelayPerJoint_us = 200.0;
+template <std::size_t N>
+DelayOptions<double, static_cast<int>(N)> derive_delay_options(const HardwareParams<N>& h, double period_s) {
+  DelayOptions<double, static_cast<int>(N)> d;
+  d.mode = h.delay_compensation;
+  const bool ideal = h.ideal_wire();
+  const bool cia402 = h.drive_protocol == DriveProtocol::kCia402;
+  d.link_age_ticks = static_cast<std::uint32_t>(h.link_age_ticks >= 0 ? h.link_age_ticks : (ideal ? 0 : 1));
+  d.motor_age_ticks =
+      static_cast<std::uint32_t>(h.motor_age_ticks >= 0 ? h.motor_age_ticks : (ideal && !cia402 ? 0 : 1));
+  const double scale = h.bus_bitrate_bps > 0 ? 1e6 / h.bus_bitrate_bps : 0.0;
+  for (std::size_t j = 0; j < N; ++j) {
+    // The joint's rank on its bus, and the bus's joint count.
+    std::size_t rank = 0, on_bus = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      if (h.bus_of_joint[i] != h.bus_of_joint[j]) continue;
+      if (i < j) ++rank;
+      ++on_bus;
+    }
+    const double last = static_cast<double>(cia402 ? on_bus - 1 : rank);
+    const double c_us = h.command_delay_us >= 0 ? h.command_delay_us
+                        : ideal ? 0.0
+                                : scale * (kSerialCommandDelayFirst_us + kSerialCommandDelayPerJoint_us * last) +
+                                      h.bus_latency_us;
+    d.command_delay_s(static_cast<int>(j)) = std::min(c_us * 1e-6, 0.999 * period_s);
+  }
+  d.substeps = static_cast<std::uint32_t>(h.prediction_substeps);
+  return d;
+}
 
 // The period as a whole number of microseconds, or 0 if it is not one (the firmware path's
 // clock counts microseconds).
@@ -147,6 +204,7 @@ FirmwarePathConfig<N> firmware_path_config(const HardwareParams<N>& h, double pe
   c.loop.link_velocity = h.link_velocity;
   c.loop.motor_velocity = h.motor_velocity;
   c.loop.estimator_bandwidth_rad_s = h.estimator_bandwidth_rad_s;
+  c.delay = derive_delay_options<N>(h, period_s);
   return c;
 }
 

@@ -178,6 +178,14 @@ struct HardwareSpec {
   // switch, the data phase at bus_data_bitrate_bps (0: at bus_bitrate_bps).
   std::string link_encoder_frames = "classic";
   double bus_data_bitrate_bps = 0;
+  // Transport-delay compensation of the firmware loop (docs/delay.md): "none" | "predict". The
+  // feedback ages (whole ticks) and the command delay [us] default (-1) to the protocol's and
+  // the wire's (firmware_path_config.hpp derive_delay_options).
+  std::string delay_compensation = "none";
+  double link_age_ticks = -1;
+  double motor_age_ticks = -1;
+  double command_delay_us = -1;
+  double prediction_substeps = 4;
 };
 
 // Faults injected into the simulated hardware (firmware path and fj-plant; ignored by the direct

@@ -207,10 +207,25 @@ class DirectPath {
  public:
   static constexpr int N = Model::kDof;
   bool stepped_before_first_row() const { return false; }
+  using Monitor = InteractionMonitor<typename InScalar<typename Controller::T, Model>::type>;
   DirectPath(const Scenario& sc, const Model& truth)
       : plant_(truth, build_plant_options<N>(sc.plant)), x_(build_initial_state<N>(sc.initial)),
         h_(sc.period_s / sc.plant_substeps), substeps_(sc.plant_substeps),
-        period_ns_(whole_period_ns(sc.period_s)), external_torques_(sc.external_torques) {}
+        period_ns_(whole_period_ns(sc.period_s)), external_torques_(sc.external_torques),
+        walls_(sc.joint_walls) {
+    if (sc.interaction.enabled) {
+      using CS = typename Controller::T;
+      const auto model = InScalar<CS, Model>::of(build_controller_model(truth, sc.controller));
+      monitor_.emplace(model, build_interaction_options<CS, N>(sc.interaction, sc.period_s, model));
+      if (!monitor_->valid()) throw ScenarioError(sc.name + ": interaction: invalid options");
+    }
+  }
+  // The collision monitor of scenario `interaction`, or null; its ticks count from the run's tick 0.
+  const Monitor* interaction() const { return monitor_ ? &*monitor_ : nullptr; }
+  Tick run_tick0() const { return 0; }
+  // The walls' torque at the current state; the largest |wall torque| per joint at any plant step.
+  Vec<double, N> wall_torque_Nm() const { return fj::sim::wall_torque_Nm<N>(walls_, x_.ql_rad, x_.dql_rad_s); }
+  const Vec<double, N>& peak_wall_torque_Nm() const { return peak_wall_Nm_; }
 
   const PlantState<double, N>& state() const { return x_; }
   const Plant<Model>& plant() const { return plant_; }
@@ -226,13 +241,22 @@ class DirectPath {
     const auto cmd = ctrl.step(y, at);
     if (cmd.fault != StepFault::kNone)
       return std::string("controller fault at t=") + std::to_string(t) + ": " + describe(cmd.fault);
-    tau_Nm = cmd.tau_Nm.template cast<double>();
+    tau_Nm = monitor_ ? monitor_->react(y, cmd.tau_Nm, i).template cast<double>() : cmd.tau_Nm.template cast<double>();
     external_Nm_ = external_torque_at<N>(external_torques_, t);
     return {};
   }
 
+  // The walls' torque is held over each plant step (at its value at the step's start).
   void advance(const Vec<double, N>& tau_Nm) {
-    for (int j = 0; j < substeps_; ++j) x_ = plant_.step(x_, tau_Nm, h_, external_Nm_);
+    for (int j = 0; j < substeps_; ++j) {
+      if (walls_.empty()) {
+        x_ = plant_.step(x_, tau_Nm, h_, external_Nm_);
+        continue;
+      }
+      const Vec<double, N> wall = wall_torque_Nm();
+      peak_wall_Nm_ = peak_wall_Nm_.cwiseMax(wall.cwiseAbs());
+      x_ = plant_.step(x_, tau_Nm, h_, external_Nm_ + wall);
+    }
   }
 
   void summarize(nlohmann::json& s) const { s["path"] = "direct"; }
@@ -245,6 +269,9 @@ class DirectPath {
   std::uint32_t period_ns_;
   std::vector<ExternalTorqueSpec> external_torques_;
   Vec<double, N> external_Nm_ = Vec<double, N>::Zero();  // held over the coming period
+  std::vector<JointWallSpec> walls_;
+  Vec<double, N> peak_wall_Nm_ = Vec<double, N>::Zero();
+  std::optional<Monitor> monitor_;
 };
 
 // Row i's reference: `law_q` (what the law sampled), or, where the path's law runs off the
@@ -279,7 +306,16 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
   append(cols, indexed("el", N));
   for (const char* c : {"tau_l", "V", "Vdot_claimed", "energy_J"}) cols.push_back(c);
   // The true external torque the plant holds over the row's period (scenario external_torques).
-  if (!sc.external_torques.empty()) append(cols, indexed("tau_ext", N));
+  const bool walls = !sc.joint_walls.empty();
+  if (!sc.external_torques.empty() || walls) append(cols, indexed("tau_ext", N));
+  // The collision monitor's residual r, its highest level (0 none, 1 contact, 2 collision) and
+  // whether a reaction replaces the law's torque, after this tick's sample.
+  const auto* monitor = path.interaction();
+  if (monitor) {
+    append(cols, indexed("r", N));
+    cols.push_back("contact_level");
+    cols.push_back("reacting");
+  }
 
   const double T = sc.period_s;
   const auto ticks = static_cast<std::size_t>(std::llround(sc.duration_s / T));
@@ -366,7 +402,16 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
       row.push_back(Probe<Controller>::Vdot_claimed(ctrl));
     }
     row.push_back(plant.energy_J(x));
-    if (!sc.external_torques.empty()) push(row, external_torque_at<N>(sc.external_torques, t));
+    if (!sc.external_torques.empty() || walls) {
+      Vec<double, N> ext = external_torque_at<N>(sc.external_torques, t);
+      if constexpr (requires { path.wall_torque_Nm(); }) ext += path.wall_torque_Nm();
+      push(row, ext);
+    }
+    if (monitor) {
+      push(row, monitor->residual());
+      row.push_back(static_cast<double>(monitor->level()));
+      row.push_back(monitor->reacting() ? 1.0 : 0.0);
+    }
     if (streamed) {
       if (i % keep_every == 0) writer.row(row.data());
       streamed_metrics->add(row.data());
@@ -432,6 +477,24 @@ RunResult run(const Scenario& sc, const Model& truth, Controller& ctrl, Path& pa
     out.summary["resident_memory"] = rss.json();
   }
   path.summarize(out.summary);
+  if (monitor) {
+    const auto at_s = [&](Tick k) { return static_cast<double>(k - path.run_tick0()) * T; };
+    nlohmann::json events = nlohmann::json::array();
+    for (int e = 0; e < monitor->event_count(); ++e) {
+      const InteractionEvent& ev = monitor->event(e);
+      events.push_back({{"t_s", at_s(ev.tick)}, {"joint", ev.joint}, {"level", describe(ev.level)}});
+    }
+    nlohmann::json in = {{"reaction", describe(monitor->options().reaction)},
+                         {"contact_events", monitor->contact_events()},
+                         {"collision_events", monitor->collision_events()},
+                         {"reactions", monitor->reactions()},
+                         {"reaction_t_s", monitor->reactions() ? nlohmann::json(at_s(monitor->reaction_tick())) : nlohmann::json(nullptr)},
+                         {"events", events},
+                         {"events_dropped", monitor->events_dropped()}};
+    out.summary["interaction"] = in;
+  }
+  if constexpr (requires { path.peak_wall_torque_Nm(); })
+    if (walls) out.summary["peak_wall_torque_Nm"] = std::vector<double>(path.peak_wall_torque_Nm().data(), path.peak_wall_torque_Nm().data() + N);
   if (sender) out.summary["stream"] = sender->summary();
   return out;
 }

@@ -269,7 +269,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
   if (root.IsMap() && root["params"] && root["summary_version"]) root = root["params"];
 
   r.check_keys(root, "",
-               {"name", "description", "duration_s", "control", "model", "plant", "trajectory", "external_torques",
+               {"name", "description", "duration_s", "control", "model", "plant", "trajectory", "external_torques", "interaction", "joint_walls",
                 "controller", "initial_state", "divergence_threshold_rad", "path", "hardware", "faults",
                 "operator"});
   Scenario s;
@@ -611,6 +611,53 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
       s.external_torques.push_back(e);
     }
   }
+  if (const YAML::Node in = root["interaction"]) {
+    r.check_keys(in, "interaction",
+                 {"observer_gain_per_s", "contact_threshold_Nm", "collision_threshold_Nm", "reaction",
+                  "damping_Nms_per_rad", "stop_stiffness_Nm_per_rad", "reflex_gain"});
+    InteractionSpec& it = s.interaction;
+    it.enabled = true;
+    it.observer_gain_per_s = r.vector(in, "interaction", "observer_gain_per_s", dof, false);
+    it.contact_threshold_Nm = r.vector(in, "interaction", "contact_threshold_Nm", dof);
+    it.collision_threshold_Nm = r.vector(in, "interaction", "collision_threshold_Nm", dof);
+    it.damping_Nms_per_rad = r.vector(in, "interaction", "damping_Nms_per_rad", dof, false);
+    it.stop_stiffness_Nm_per_rad = r.vector(in, "interaction", "stop_stiffness_Nm_per_rad", dof, false);
+    it.reaction = r.text(in, "interaction", "reaction", std::string("none"));
+    if (it.reaction != "none" && it.reaction != "stop" && it.reaction != "gravity" && it.reaction != "reflex")
+      r.fail("interaction.reaction", "must be none, stop, gravity or reflex");
+    it.reflex_gain = r.number(in, "interaction", "reflex_gain", 1.0);
+    if (!(it.reflex_gain >= 0)) r.fail("interaction.reflex_gain", "must be >= 0");
+    for (std::size_t i = 0; i < it.observer_gain_per_s.size(); ++i)
+      if (!(it.observer_gain_per_s[i] > 0) || it.observer_gain_per_s[i] * s.period_s > 1)
+        r.fail("interaction.observer_gain_per_s", "must be > 0 and at most 1 / control.period_s");
+    for (std::size_t i = 0; i < it.contact_threshold_Nm.size(); ++i)
+      if (!(it.contact_threshold_Nm[i] > 0) || !(it.contact_threshold_Nm[i] <= it.collision_threshold_Nm[i]))
+        r.fail("interaction.contact_threshold_Nm", "must be > 0 and at most collision_threshold_Nm, joint by joint");
+    for (const auto* v : {&it.damping_Nms_per_rad, &it.stop_stiffness_Nm_per_rad})
+      for (double x : *v)
+        if (!(x >= 0)) r.fail("interaction", "damping_Nms_per_rad and stop_stiffness_Nm_per_rad must be >= 0");
+  }
+  if (const YAML::Node ws = root["joint_walls"]) {
+    if (!ws.IsSequence()) r.fail("joint_walls", "expected a list of {joint, position_rad, side, stiffness_Nm_per_rad, damping_Nms_per_rad}");
+    for (std::size_t i = 0; i < ws.size(); ++i) {
+      const std::string wp = "joint_walls[" + std::to_string(i) + "]";
+      r.check_keys(ws[i], wp, {"joint", "position_rad", "side", "stiffness_Nm_per_rad", "damping_Nms_per_rad"});
+      JointWallSpec w;
+      const double joint = r.number(ws[i], wp, "joint");
+      if (!(joint >= 0 && joint < dof) || std::floor(joint) != joint)
+        r.fail(wp + ".joint", "must be a joint index in [0, " + std::to_string(dof - 1) + "] (0-based)");
+      w.joint = static_cast<int>(joint);
+      w.position_rad = r.number(ws[i], wp, "position_rad");
+      const std::string side = r.text(ws[i], wp, "side");
+      if (side != "upper" && side != "lower") r.fail(wp + ".side", "must be upper or lower");
+      w.upper = side == "upper";
+      w.stiffness_Nm_per_rad = r.number(ws[i], wp, "stiffness_Nm_per_rad");
+      if (!(w.stiffness_Nm_per_rad > 0)) r.fail(wp + ".stiffness_Nm_per_rad", "must be > 0");
+      w.damping_Nms_per_rad = r.number(ws[i], wp, "damping_Nms_per_rad", 0.0);
+      if (!(w.damping_Nms_per_rad >= 0)) r.fail(wp + ".damping_Nms_per_rad", "must be >= 0");
+      s.joint_walls.push_back(w);
+    }
+  }
   return s;
 }
 
@@ -785,6 +832,24 @@ nlohmann::json to_json(const Scenario& s) {
     for (const ExternalTorqueSpec& e : s.external_torques)
       ev.push_back({{"joint", e.joint}, {"torque_Nm", e.torque_Nm}, {"start_s", e.start_s}, {"duration_s", e.duration_s}});
     out["external_torques"] = ev;
+  }
+  if (s.interaction.enabled) {
+    const InteractionSpec& it = s.interaction;
+    json in = {{"contact_threshold_Nm", it.contact_threshold_Nm},
+               {"collision_threshold_Nm", it.collision_threshold_Nm},
+               {"reaction", it.reaction},
+               {"reflex_gain", it.reflex_gain}};
+    if (!it.observer_gain_per_s.empty()) in["observer_gain_per_s"] = it.observer_gain_per_s;
+    if (!it.damping_Nms_per_rad.empty()) in["damping_Nms_per_rad"] = it.damping_Nms_per_rad;
+    if (!it.stop_stiffness_Nm_per_rad.empty()) in["stop_stiffness_Nm_per_rad"] = it.stop_stiffness_Nm_per_rad;
+    out["interaction"] = in;
+  }
+  if (!s.joint_walls.empty()) {
+    json ws = json::array();
+    for (const JointWallSpec& w : s.joint_walls)
+      ws.push_back({{"joint", w.joint}, {"position_rad", w.position_rad}, {"side", w.upper ? "upper" : "lower"},
+                    {"stiffness_Nm_per_rad", w.stiffness_Nm_per_rad}, {"damping_Nms_per_rad", w.damping_Nms_per_rad}});
+    out["joint_walls"] = ws;
   }
   if (!faults.empty()) out["faults"] = faults;
   if (!op.empty()) out["operator"] = op;

@@ -15,3 +15,6 @@ target_compile_definitions(fj_unit_observer PRIVATE
 add_test(NAME fj_sim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_sim_cli_test.sh $<TARGET_FILE:fj-sim>)
 set_tests_properties(fj_sim_cli PROPERTIES LABELS unit)
 fj_tier_needs(unit fj-sim)
+fj_add_test(fj_unit_interaction unit SOURCES interaction_monitor_unit_test.cpp LIBS fj_sim)
+target_compile_definitions(fj_unit_interaction PRIVATE
+  FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")

@@ -27,6 +27,11 @@
 // continues that clock instead of restarting it at t = 0 (which would replay a ring long since
 // overwritten). After a recovery from Fault the stream is forgotten: the next complete waypoint
 // is time 0 of a new run, as at the first start.
+// Interaction: an InteractionMonitor (fj/interaction/interaction_monitor.hpp) given with
+// take_interaction() sees every sample the law gets, in Run, and may replace the law's torque by
+// a collision reaction (before the limiter); it restarts at every run start, and
+// request_resume() during a reaction ends it at the next tick as a run resume does (the law
+// restarts, the reference is checked against the arm). The default NoInteraction adds no code.
 #include <cstdint>
 #include <optional>
 #include <type_traits>
@@ -35,6 +40,7 @@
 #include "fj/hal/can_bus.hpp"
 #include "fj/hal/drive.hpp"
 #include "fj/hal/fault.hpp"
+#include "fj/interaction/interaction_monitor.hpp"
 #include "fj/math/as_real.hpp"
 #include "fj/loop/joint_feedback.hpp"
 #include "fj/loop/loop_options.hpp"
@@ -50,7 +56,8 @@
 
 namespace fj {
 
-template <TrackingController Controller, hal::DriveBus Drives, class Can = hal::CanBus>
+template <TrackingController Controller, hal::DriveBus Drives, class Can = hal::CanBus,
+          class Interaction = NoInteraction>
 class FirmwareLoop {
   static_assert(std::is_base_of_v<hal::CanBus, Can>, "Can must implement fj::hal::CanBus");
   static_assert(Drives::kDrives == static_cast<std::size_t>(Controller::N),
@@ -94,6 +101,16 @@ class FirmwareLoop {
         config_ = {ConfigError::kOutOfRange, "bus.waypoint_node_id (an id of the drives' protocol)"};
   }
   const WaypointAssembler<T, kN>* waypoints() const { return waypoints_; }
+
+  /// Context: the composition root, before the first tick. The monitor whose reaction may
+  /// replace the law's torque (an invalid one is an invalid configuration).
+  void take_interaction(Interaction& monitor)
+    requires Interaction::kEnabled
+  {
+    interaction_ = &monitor;
+    if (config_.ok() && !monitor.valid()) config_ = {ConfigError::kOutOfRange, "interaction"};
+  }
+  const Interaction* interaction() const { return interaction_; }
 
   /// Context: loop. Exactly once per period; `now` counts periods (a skipped period shows as a
   /// jump and is counted as missed). `now` must advance at every tick, else the loop faults.
@@ -148,7 +165,19 @@ class FirmwareLoop {
     command_.disable = a.send_estop;
     command_.enable = a.send_enable;
     const bool streamed = controller_.trajectory().streamed();
-    if (a.start_run || a.resume_run) {
+    // A resume asked for during a collision reaction ends it: a run resume.
+    bool resume_reaction = false;
+    if constexpr (Interaction::kEnabled) {
+      if (interaction_ != nullptr) {
+        if (a.start_run || a.resume_run) interaction_->restart();
+        if (reaction_resume_requested_ && a.send_torque && interaction_->reacting()) {
+          interaction_->clear_reaction();
+          resume_reaction = true;
+        }
+      }
+    }
+    reaction_resume_requested_ = false;
+    if (a.start_run || a.resume_run || resume_reaction) {
       controller_.restart();
       limiter_.reset();
       if (a.start_run || !streamed) run_start_ = now;
@@ -158,7 +187,7 @@ class FirmwareLoop {
         controller_.blend_start(q_l, run_time(now), opt_.start_blend_s);
       }
     }
-    if ((a.start_run || a.resume_run) && !reference_near_arm(now)) {
+    if ((a.start_run || a.resume_run || resume_reaction) && !reference_near_arm(now)) {
       supervisor_.raise(Fault::kReferenceFarFromArm, now);
       stop_torque();
     } else if (a.send_torque) {
@@ -178,7 +207,10 @@ class FirmwareLoop {
 
   /// Context: any. Operator requests, acted on at the next tick.
   void request_enable() { supervisor_.request_enable(); }
-  void request_resume() { supervisor_.request_resume(); }
+  void request_resume() {
+    supervisor_.request_resume();
+    reaction_resume_requested_ = true;
+  }
   void request_recovery() { supervisor_.request_recovery(); }
 
   LoopState state() const { return supervisor_.state(); }
@@ -341,7 +373,10 @@ class FirmwareLoop {
                         now);
       return stop_torque();
     }
-    const auto limited = limiter_.apply(cmd.tau_Nm);
+    Vec<T, kN> tau_Nm = cmd.tau_Nm;
+    if constexpr (Interaction::kEnabled)
+      if (interaction_ != nullptr) tau_Nm = interaction_->react(y, cmd.tau_Nm, now);
+    const auto limited = limiter_.apply(tau_Nm);
     if (limited.saturated) count(stats_.torque_saturated_ticks);
     if (limited.slew_limited) count(stats_.torque_slew_limited_ticks);
     last_tau_Nm_ = limited.tau_Nm;
@@ -400,6 +435,8 @@ class FirmwareLoop {
   Drives& drives_;
   Can& bus_;
   WaypointAssembler<T, kN>* waypoints_ = nullptr;
+  Interaction* interaction_ = nullptr;
+  bool reaction_resume_requested_ = false;
   JointFeedback<T, N> feedback_;
   protocol::RejectCounters counters_{};
   hal::DriveCommand<N> command_{};

@@ -31,6 +31,7 @@
 #include "fj/sim/firmware_path_config.hpp"
 #include "fj/sim/hardware_rig.hpp"
 #include "fj/sim/law_from_spec.hpp"
+#include "fj/sim/law_from_spec.hpp"
 #include "fj/sim/operator_policy.hpp"
 #include "fj/sim/scenario.hpp"
 #include "fj/sim/sim_can_bus.hpp"
@@ -125,6 +126,12 @@ class FirmwarePath {
     if (const ConfigStatus st = predictor_.check_period_ns(whole_period_ns(sc.period_s)); !st.ok())
       throw ScenarioError(sc.name + ": " + st.field + ": " + describe(st.error));
     external_torques_ = sc.external_torques;
+    if (!sc.joint_walls.empty()) throw ScenarioError(sc.name + ": joint_walls: the direct path only");
+    if (sc.interaction.enabled) {
+      const auto model = InScalar<S, Model>::of(build_controller_model(truth, sc.controller));
+      monitor_.emplace(model, build_interaction_options<S, kN>(sc.interaction, sc.period_s, model));
+      loop_.take_interaction(*monitor_);
+    }
     if (const ConfigStatus st = can_.config_status(); !st.ok())
       throw ScenarioError(sc.name + ": hardware." + st.field + ": " + describe(st.error));
     if constexpr (!std::is_same_v<S, double>) {
@@ -162,6 +169,9 @@ class FirmwarePath {
   bool stepped_before_first_row() const { return true; }
   const PlantState<double, kN>& state() const { return rig_.state(); }
   const Plant<Model>& plant() const { return rig_.plant(); }
+  // The loop's collision monitor (scenario `interaction`), or null; ticks from run_tick0().
+  const auto* interaction() const { return loop_.interaction(); }
+  Tick run_tick0() const { return boot_ticks_; }
 
   // One firmware tick at the next tick number (then the scenario's operator, if any).
   void tick() {
@@ -261,7 +271,8 @@ class FirmwarePath {
   using Drives = AnyDriveBus<N>;
   using Predictor = DelayPredictor<typename InScalar<S, Model>::type>;
   using LoopController = DelayCompensatedController<Controller, Predictor>;
-  using Loop = FirmwareLoop<LoopController, Drives>;
+  using Monitor = InteractionMonitor<typename InScalar<S, Model>::type>;
+  using Loop = FirmwareLoop<LoopController, Drives, hal::CanBus, Monitor>;
   using Buses = hal::MultiCanBus<hardware_defaults::kMaxBuses>;
   Loop& loop() { return loop_; }
   HardwareRig<Model>& rig() { return rig_; }
@@ -324,6 +335,7 @@ class FirmwarePath {
   Predictor predictor_;
   LoopController compensated_;
   Loop loop_;
+  std::optional<Monitor> monitor_;
   std::optional<WaypointAssembler<typename Controller::T, kN>> assembler_;
   Tick k_ = 0;
   Tick boot_ticks_ = 0;

@@ -13,6 +13,7 @@
 
 #include "fj/sim/external_torques.hpp"
 #include "fj/sim/hardware_defaults.hpp"
+#include "fj/sim/interaction_spec.hpp"
 
 namespace fj::sim {
 
@@ -249,6 +250,9 @@ struct Scenario {
   InitialStateSpec initial;
   // external_torques: link-side joint torque events (external_torques.hpp); empty: none.
   std::vector<ExternalTorqueSpec> external_torques;
+  // interaction / joint_walls (interaction_spec.hpp); disabled / empty: none.
+  InteractionSpec interaction;
+  std::vector<JointWallSpec> joint_walls;
   std::string path = "direct";  // "direct" | "firmware" (fj-sim --path overrides)
   // The controller's (and on the firmware path the loop's) scalar: "double", or "float" as on
   // the Cortex-M4F (fj-sim --scalar); the plant is double either way.

@@ -94,7 +94,8 @@ endif()
 fj_add_test(fj_protocol_cia402 unit SOURCES cia402_test.cpp cia402_drive_bus_test.cpp multi_can_bus_test.cpp
             LIBS fj_cia402 fj_odrive)
 # CANopen boot by SDO (CiA 301): the boot table, the SDO client against a scripted server.
-fj_add_test(fj_protocol_canopen unit SOURCES canopen_boot_table_test.cpp canopen_sdo_client_test.cpp LIBS fj_cia402)
+fj_add_test(fj_protocol_canopen unit SOURCES canopen_boot_table_test.cpp canopen_sdo_client_test.cpp
+            canopen_boot_test.cpp LIBS fj_cia402)
 
 # The core without any drive protocol: fj_core alone, firmware flags (core_without_protocols_check.cpp).
 add_library(fj_core_without_protocols OBJECT core_without_protocols_check.cpp)

@@ -14,6 +14,7 @@
 #include "fj/hal/tick.hpp"
 #include "fj/protocol/bus_layout.hpp"
 #include "fj/protocol/canopen_abort_codes.hpp"
+#include "fj/protocol/canopen_boot_sequence.hpp"
 #include "fj/protocol/canopen_boot_table.hpp"
 #include "fj/protocol/canopen_sdo.hpp"
 #include "fj/protocol/canopen_sdo_client.hpp"

@@ -145,6 +145,12 @@ class SdoClient {
   constexpr void cancel(std::uint32_t code = abort_code::kGeneralError) {
     if (status_ == SdoStatus::kBusy) abort(code, SdoStatus::kClientAbort);
   }
+  // Forgets a transfer in progress without telling the server (its node rebooted: it has no
+  // transfer any more) and any unsent request: kIdle.
+  constexpr void drop() {
+    status_ = SdoStatus::kIdle;
+    has_request_ = false;
+  }
   // Back to kIdle (the result is forgotten; a pending abort frame is still sent).
   constexpr void reset() {
     if (status_ != SdoStatus::kBusy) status_ = SdoStatus::kIdle;

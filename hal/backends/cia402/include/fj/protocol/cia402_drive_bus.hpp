@@ -21,15 +21,41 @@
 // last TPDO1 or heartbeat. An EMCY with a nonzero code sets the error (code kept) until an EMCY
 // 0x0000 (error reset) or forget_status().
 // Feedback: TPDO2's counts through EncoderScale (motor rev, rev/s); torque actual from TPDO1.
+//
+// Boot by SDO (the constructor with boot tables; canopen_boot_sequence.hpp): at the first
+// transmit() every drive's DriveBootSequence starts (NMT reset communication, boot-up, identity
+// 0x1018, each table entry written and read back, NMT start), all drives concurrently, one NMT
+// or SDO frame per drive per tick. Until a drive's sequence is done it gets no RPDO1 and no NMT
+// start from the bus (so it cannot run with factory defaults), and its status is not enabled.
+// A failed sequence is a latched boot fault (boot(j).fault(), format_boot_fault()) that the
+// drive's status reports as an error (error_code: the abort code, 0 for a timeout or a
+// mismatch) until a fault reset (clear_faults), which restarts that drive's sequence. A boot-up
+// message from a started drive (it rebooted) makes its sequence configure it again before it is
+// started again. Without boot tables the drives are assumed configured (the fixed mapping).
 #include <array>
 #include <cstddef>
 #include <cstdint>
 
 #include "fj/config_status.hpp"
 #include "fj/hal/drive.hpp"
+#include "fj/protocol/canopen_boot_sequence.hpp"
+#include "fj/protocol/canopen_boot_table.hpp"
 #include "fj/protocol/cia402.hpp"
 
 namespace fj::protocol::cia402 {
+
+// Capacity of a drive's boot table in the bus (the default table has kDefaultBootWrites).
+inline constexpr std::size_t kMaxBootWrites = 32;
+using BusBootTable = canopen::BootTable<kMaxBootWrites>;
+
+// A table of smaller capacity in the bus's. Precondition: t.n_writes <= kMaxBootWrites.
+template <std::size_t M>
+constexpr BusBootTable to_bus_boot_table(const canopen::BootTable<M>& t) {
+  BusBootTable b{t.node_id, t.identity, {}, 0};
+  for (std::size_t i = 0; i < t.n_writes && i < M; ++i) b.push(t.writes[i]);
+  if (t.n_writes > kMaxBootWrites) b.n_writes = kMaxBootWrites + 1;  // fails validate()
+  return b;
+}
 
 struct DriveScaling {
   TorqueScale torque{1000};     // rated torque 0x6076 [mN m]
@@ -53,6 +79,15 @@ class Cia402DriveBus {
   constexpr Cia402DriveBus(const std::array<std::uint8_t, N>& node_ids,
                            const std::array<DriveScaling, N>& scaling)
       : node_ids_(node_ids), scaling_(scaling) {}
+  // With a boot by SDO: tables[j] configures the drive of joint j (its node_id must be
+  // node_ids[j]: config_status() checks).
+  constexpr Cia402DriveBus(const std::array<std::uint8_t, N>& node_ids,
+                           const std::array<DriveScaling, N>& scaling,
+                           const std::array<BusBootTable, N>& tables,
+                           const canopen::BootTimeouts& timeouts)
+      : node_ids_(node_ids), scaling_(scaling), sdo_boot_(true) {
+    for (std::size_t j = 0; j < N; ++j) boot_[j] = canopen::DriveBootSequence<kMaxBootWrites>(tables[j], timeouts);
+  }
 
   constexpr ConfigStatus config_status() const {
     for (std::size_t j = 0; j < N; ++j) {
@@ -61,6 +96,11 @@ class Cia402DriveBus {
         if (node_ids_[k] == node_ids_[j])
           return {ConfigError::kOutOfRange, "bus.drive_node_ids (duplicate)"};
       if (const ConfigStatus s = scaling_[j].validate(); !s.ok()) return s;
+      if (sdo_boot_) {
+        if (const ConfigStatus s = boot_[j].table().validate(); !s.ok()) return s;
+        if (boot_[j].table().node_id != node_ids_[j])
+          return {ConfigError::kOutOfRange, "boot_table.node_id (not the joint's drive node id)"};
+      }
     }
     return {};
   }
@@ -88,6 +128,12 @@ class Cia402DriveBus {
     const CobId c = classify(f.id);
     if (c.function == Function::kNmt) return seen(N, decode_nmt(f));
     if (c.function == Function::kSync) return seen(N, decode_sync(f));  // another producer
+    if (sdo_boot_ && c.function == Function::kOther && (f.id & ~kNodeMask) == kCobIdSdoTxBase) {
+      const std::size_t k = joint_of_node(static_cast<std::uint8_t>(f.id & kNodeMask));
+      if (k >= N) return {};
+      boot_[k].on_sdo(f, now);
+      return {hal::DriveRxKind::kOther, k, {}};
+    }
     const std::size_t j = joint_of_node(c.node);
     if (c.function == Function::kOther || j >= N) return {};
     Drive& d = drive_[j];
@@ -117,6 +163,7 @@ class Cia402DriveBus {
         if (!h.get()) return rejected(j, h.reason());
         d.nmt = *h.get();
         d.heard_nmt = true;
+        if (sdo_boot_ && d.nmt == NmtState::kBootUp) boot_[j].on_bootup(now);
         if (d.nmt != NmtState::kOperational) d.state = State::kUnknown;
         update_status(j, now);
         return {hal::DriveRxKind::kStatus, j, {}};
@@ -137,8 +184,24 @@ class Cia402DriveBus {
                                    hal::FrameBatch<kMaxFramesPerTick>& out) {
     if (cmd.clear_faults || cmd.disable) want_enabled_ = false;
     if (cmd.enable) want_enabled_ = true;
+    if (sdo_boot_) {
+      for (std::size_t j = 0; j < N; ++j) {
+        canopen::DriveBootSequence<kMaxBootWrites>& b = boot_[j];
+        if (!boot_started_ || (cmd.clear_faults && b.faulted())) b.start(now);
+        const bool was_faulted = b.faulted();
+        const bool was_done = b.done();
+        if (const auto f = b.step(now)) out.push(*f);
+        if (b.done() && !was_done) {  // its NMT start went out now
+          drive_[j].nmt_sent = true;
+          drive_[j].nmt_sent_tick = now;
+        }
+        if (b.faulted() != was_faulted) update_status(j, now);
+      }
+      boot_started_ = true;
+    }
     for (std::size_t j = 0; j < N; ++j) {
       Drive& d = drive_[j];
+      if (sdo_boot_ && !boot_[j].done()) continue;  // started by its boot sequence only
       const bool needs_start = d.heard_nmt && (d.nmt == NmtState::kBootUp || d.nmt == NmtState::kPreOperational);
       if (needs_start && (!d.nmt_sent || ticks_since(now, d.nmt_sent_tick) >= kNmtRetryTicks)) {
         out.push(encode_nmt(NmtCommand::kStart, node_ids_[j]));
@@ -149,6 +212,7 @@ class Cia402DriveBus {
     std::uint32_t refused = 0;
     for (std::size_t j = 0; j < N; ++j) {
       Drive& d = drive_[j];
+      if (sdo_boot_ && !boot_[j].done()) continue;  // not configured: no PDO
       RxPdo1 p;
       if (cmd.clear_faults && (d.controlword & kControlwordFaultReset) == 0) p.controlword = kControlwordFaultReset;
       else if (cmd.disable) p.controlword = kControlwordQuickStop;
@@ -181,6 +245,14 @@ class Cia402DriveBus {
   constexpr State state(std::size_t j) const { return drive_[j].state; }
   constexpr NmtState nmt_state(std::size_t j) const { return drive_[j].nmt; }
   constexpr std::uint16_t last_controlword(std::size_t j) const { return drive_[j].controlword; }
+  // Boot by SDO (false: the drives are assumed configured).
+  constexpr bool sdo_boot() const { return sdo_boot_; }
+  constexpr const canopen::DriveBootSequence<kMaxBootWrites>& boot(std::size_t j) const { return boot_[j]; }
+  constexpr bool all_booted() const {
+    for (std::size_t j = 0; j < N; ++j)
+      if (sdo_boot_ && !boot_[j].done()) return false;
+    return true;
+  }
 
   static constexpr hal::DriveState drive_state_of(State s) {
     switch (s) {
@@ -217,8 +289,9 @@ class Cia402DriveBus {
     const Drive& d = drive_[j];
     hal::DriveStatus s;
     s.state = drive_state_of(d.state);
-    s.error_code = d.emcy_code;
-    s.error = d.emcy_code != 0;
+    const bool boot_fault = sdo_boot_ && boot_[j].faulted();
+    s.error_code = d.emcy_code != 0 ? d.emcy_code : (boot_fault ? boot_[j].fault().abort_code : 0u);
+    s.error = d.emcy_code != 0 || boot_fault;
     status_[j] = Sample<hal::DriveStatus>::at(s, now);
   }
   constexpr std::size_t joint_of_node(std::uint8_t node) const {
@@ -239,6 +312,9 @@ class Cia402DriveBus {
   std::array<Sample<hal::DriveFeedback>, N> feedback_{};
   std::array<Sample<hal::DriveStatus>, N> status_{};
   bool want_enabled_ = false;
+  bool sdo_boot_ = false;
+  bool boot_started_ = false;
+  std::array<canopen::DriveBootSequence<kMaxBootWrites>, N> boot_{};
 };
 
 }  // namespace fj::protocol::cia402

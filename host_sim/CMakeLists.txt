@@ -66,8 +66,16 @@ if(FJ_SERIAL_CHAIN_DOFS_TEXT STREQUAL "")
   set(FJ_SERIAL_CHAIN_DOFS_PREFIX "")
 endif()
 configure_file(src/runner_chain_dispatch.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/runner_chain_dispatch.cpp @ONLY)
-add_library(fj_sim STATIC src/scenario.cpp src/scenario_model.cpp src/runner.cpp src/runner_two_link.cpp
-                          src/runner_two_link_float.cpp src/runner_one_link.cpp)
+# FJ_SIM_ONE_LINK_AND_FLOAT: fj-sim's runners of the one-link arm and of the two-link arm in float
+# (every law on both paths each: 31 s of compile each under ASan). host-asan, whose tests run
+# neither, turns them off; fj-sim then refuses such a scenario by name.
+option(FJ_SIM_ONE_LINK_AND_FLOAT "fj-sim runs the one-link arm and --scalar float" ON)
+add_library(fj_sim STATIC src/scenario.cpp src/scenario_model.cpp src/runner.cpp src/runner_two_link.cpp)
+if(FJ_SIM_ONE_LINK_AND_FLOAT)
+  target_sources(fj_sim PRIVATE src/runner_two_link_float.cpp src/runner_one_link.cpp)
+else()
+  target_compile_definitions(fj_sim PRIVATE FJ_SIM_WITHOUT_ONE_LINK_AND_FLOAT=1)
+endif()
 target_include_directories(fj_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fj_sim PUBLIC fj_core fj_odrive fj_cia402 fj_robots yaml-cpp nlohmann_json::nlohmann_json PRIVATE fj_warnings)

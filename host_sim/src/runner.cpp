@@ -29,7 +29,14 @@ void register_serial_chain_runner(ModelRunner runner) { g_serial_chain_runner = 
 
 RunResult simulate(const Scenario& sc, const ProgressFn& progress) {
   if (sc.model.type == "two_link_planar_arm") return detail::simulate_two_link(sc, progress);
-  if (sc.model.type == "one_link_arm") return detail::simulate_one_link(sc, progress);
+  if (sc.model.type == "one_link_arm") {
+#ifdef FJ_SIM_WITHOUT_ONE_LINK_AND_FLOAT
+    throw ScenarioError(sc.name + ": model.type: one_link_arm is not built in (FJ_SIM_ONE_LINK_AND_FLOAT=OFF, "
+                        "as in the host-asan preset)");
+#else
+    return detail::simulate_one_link(sc, progress);
+#endif
+  }
   if (sc.model.type == "serial_chain") {
     if (g_serial_chain_runner == nullptr)
       throw ScenarioError(sc.name + ": model.type: this tool runs no serial chains (fj-sim does)");

@@ -150,12 +150,27 @@ else()
   fj_missing_package(Ceres libceres-dev closed_loop "fj-identify and its tests")
 endif()
 
+# CANopen EDS files (CiA 306) read with libinih: fj-canopen-config (docs/drives.md) and its tests.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(INIH QUIET IMPORTED_TARGET inih)
+endif()
+if(INIH_FOUND)
+  add_library(fj_canopen_eds STATIC src/canopen/eds.cpp)
+  target_include_directories(fj_canopen_eds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(fj_canopen_eds PUBLIC fj_core fj_cia402 PRIVATE PkgConfig::INIH fj_warnings)
+  add_executable(fj-canopen-config src/fj_canopen_config_main.cpp)
+  target_link_libraries(fj-canopen-config PRIVATE fj_canopen_eds yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11 fj_warnings)
+else()
+  fj_missing_package(libinih libinih-dev unit "fj-canopen-config and its tests")
+endif()
+
 # Every command-line tool (`make build`, `make demo`). The host-release build preset, which make
 # test uses, builds the targets of the tiers that preset tests and fj-jitter (which no test
 # runs, so that make test compiles it); fj-dynamics, fj-chain-header and fj-stream it leaves to
 # host-asan, which builds and tests them (CMakePresets.json; 47 s of compile at -O2).
 set(fj_tools fj-dynamics fj-chain-header fj-sim fj-jitter fj-sweep)
-foreach(t fj-identify fj-excite)
+foreach(t fj-identify fj-excite fj-canopen-config)
   if(TARGET ${t})
     list(APPEND fj_tools ${t})
   endif()

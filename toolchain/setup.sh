@@ -45,11 +45,13 @@ cluster_pkgs=(slurm-wlm munge)
 robot_pkgs=(libmujoco-dev libnlopt-dev)
 # fj-identify: Ceres fits the physically consistent (log-Cholesky) inertials to the estimate.
 identify_pkgs=(libceres-dev)
+# fj-canopen-config and the simulated drive's EDS tests: libinih reads EDS files (CiA 306, INI).
+canopen_pkgs=(libinih-dev)
 
 want=("${demo_pkgs[@]}")
 if [ "$group" = test ]; then
   want+=("${core_pkgs[@]}" "${can_pkgs[@]}" "${mcu_pkgs[@]}" "${cluster_pkgs[@]}" "${robot_pkgs[@]}"
-         "${identify_pkgs[@]}")
+         "${identify_pkgs[@]}" "${canopen_pkgs[@]}")
 fi
 
 missing=()

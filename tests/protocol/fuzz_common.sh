@@ -39,7 +39,10 @@ fuzz_run() {
   export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
   local status=0 start elapsed done_runs
   start=$(date +%s)
-  "$bin" -runs="$runs" -max_total_time="$max_time" -seed="$seed" \
+  # -entropic=0: libFuzzer's plain power schedule. The entropic one (the default) spent 26 % of
+  # the whole-loop target's CPU updating feature frequencies (perf); 1e6 executions from the same
+  # seed corpus took 99 CPU-s against 112 and reached the same coverage (2314 against 2313 edges).
+  "$bin" -runs="$runs" -max_total_time="$max_time" -seed="$seed" -entropic=0 \
     -max_len="$max_len" -print_final_stats=1 -artifact_prefix="$work/" "$corpus" \
     > "$work/fuzz.log" 2>&1 || status=$?
   elapsed=$(( $(date +%s) - start ))

@@ -429,7 +429,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
                   "bus_latency_us", "bus_latency_jitter_us", "bus_drop_probability", "seed",
                   "watchdog_timeout_us", "loop_torque_limit_Nm", "loop_torque_slew_Nm_per_s",
                   "stale_after_s", "heartbeat_timeout_s", "max_deflection_rad", "max_start_offset_rad", "start_blend_s", "drive_protocol",
-                  "cia402_rated_torque_mNm", "cia402_counts_per_rev", "bus_of_joint", "planner_bus", "link_encoder_frames", "bus_data_bitrate_bps",
+                  "cia402_rated_torque_mNm", "cia402_counts_per_rev", "cia402_boot", "bus_of_joint", "planner_bus", "link_encoder_frames", "bus_data_bitrate_bps",
                   "delay_compensation", "link_age_ticks", "motor_age_ticks", "command_delay_us", "prediction_substeps"});
     auto& h = s.hardware;
     h.gear_ratio = r.vector(hw, hp, "gear_ratio", dof, false);
@@ -461,6 +461,11 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
       r.fail("hardware.drive_protocol", "must be 'odrive' or 'cia402'");
     h.cia402_rated_torque_mNm = r.number(hw, hp, "cia402_rated_torque_mNm", h.cia402_rated_torque_mNm);
     h.cia402_counts_per_rev = r.number(hw, hp, "cia402_counts_per_rev", h.cia402_counts_per_rev);
+    h.cia402_boot = r.text(hw, hp, "cia402_boot", std::string("none"));
+    if (h.cia402_boot != "none" && h.cia402_boot != "sdo")
+      r.fail("hardware.cia402_boot", "must be 'none' or 'sdo'");
+    else if (h.cia402_boot == "sdo" && h.drive_protocol != "cia402")
+      r.fail("hardware.cia402_boot", "'sdo' needs drive_protocol: cia402");
     for (double v : {h.cia402_rated_torque_mNm, h.cia402_counts_per_rev})
       if (!(v >= 1 && v <= 4294967295.0) || std::floor(v) != v)
         r.fail("hardware.cia402_rated_torque_mNm", "CiA 402 scalings must be integers in [1, 2^32)");
@@ -783,6 +788,7 @@ nlohmann::json to_json(const Scenario& s) {
   if (!h.max_deflection_rad.empty()) hw["max_deflection_rad"] = h.max_deflection_rad;
   if (!h.max_start_offset_rad.empty()) hw["max_start_offset_rad"] = h.max_start_offset_rad;
   if (h.start_blend_s > 0) hw["start_blend_s"] = h.start_blend_s;
+  if (h.cia402_boot != "none") hw["cia402_boot"] = h.cia402_boot;
   if (!h.bus_of_joint.empty()) hw.update({{"bus_of_joint", h.bus_of_joint}, {"planner_bus", h.planner_bus}});
   const auto& f = s.faults;
   json faults = json::object();

@@ -29,6 +29,9 @@ class AnyDriveBus {
 
   // The drives of a rig's options, speaking its protocol.
   static AnyDriveBus for_rig(const HardwareRigOptions<N>& rig) {
+    if (rig.drive_protocol == DriveProtocol::kCia402 && rig.cia402_sdo_boot)
+      return AnyDriveBus(Cia402(rig.layout.drive_node_ids, rig.cia402, rig.cia402_boot_tables,
+                                rig.cia402_boot_timeouts));
     if (rig.drive_protocol == DriveProtocol::kCia402)
       return AnyDriveBus(Cia402(rig.layout.drive_node_ids, rig.cia402));
     return AnyDriveBus(CanSimple(rig.layout.drive_node_ids));
@@ -70,6 +73,11 @@ class AnyDriveBus {
   }
   std::size_t joint_of_id(std::uint32_t id) const {
     return std::visit([&](const auto& b) { return b.joint_of_id(id); }, bus_);
+  }
+  // CiA 402 boot by SDO: drive j's boot sequence, or null (CANSimple, or no boot tables).
+  const protocol::canopen::DriveBootSequence<protocol::cia402::kMaxBootWrites>* cia402_boot(std::size_t j) const {
+    const auto* b = std::get_if<Cia402>(&bus_);
+    return b != nullptr && b->sdo_boot() ? &b->boot(j) : nullptr;
   }
 
  private:

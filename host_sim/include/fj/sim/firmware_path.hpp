@@ -68,6 +68,7 @@ HardwareParams<N> hardware_params(const HardwareSpec& h) {
   p.drive_protocol = h.drive_protocol == "cia402" ? DriveProtocol::kCia402 : DriveProtocol::kCanSimple;
   p.cia402_rated_torque_mNm = h.cia402_rated_torque_mNm;
   p.cia402_counts_per_rev = h.cia402_counts_per_rev;
+  p.cia402_sdo_boot = h.cia402_boot == "sdo";
   p.loop_torque_slew_Nm_per_s = h.loop_torque_slew_Nm_per_s;
   p.stale_after_s = h.stale_after_s;
   p.heartbeat_timeout_s = h.heartbeat_timeout_s;
@@ -159,7 +160,7 @@ class FirmwarePath {
     if (loop_.state() != LoopState::kRun)
       throw ScenarioError(sc.name + ": firmware path: the loop did not reach Run during boot (state " +
                           describe(loop_.state()) + ", fault " +
-                          std::to_string(static_cast<int>(loop_.latched_fault())) + ")");
+                          std::to_string(static_cast<int>(loop_.latched_fault())) + ")" + boot_fault_text());
     boot_ticks_ = k_;
     ++k_;
     rig_.set_brake(false);
@@ -261,6 +262,20 @@ class FirmwarePath {
         {"buses", per_bus},
     };
     if (faults_.any()) s["firmware"]["faults_injected"] = faults_.injected();
+    if (drives_.cia402_boot(0) != nullptr) {
+      // Boot by SDO: each drive's ticks from NMT reset communication to NMT start (of its last
+      // boot), reboots configured again, SDO frames exchanged, and any latched boot fault.
+      nlohmann::json boot = nlohmann::json::array();
+      for (std::size_t j = 0; j < N; ++j) {
+        const auto& b = *drives_.cia402_boot(j);
+        boot.push_back({{"node", b.node()}, {"phase", describe(b.phase())}, {"boot_ticks", b.boot_ticks()},
+                        {"restarts", b.restarts()}, {"sdo_frames_sent", b.sdo().frames_sent()},
+                        {"sdo_frames_received", b.sdo().frames_received()},
+                        {"fault", b.faulted() ? std::string(protocol::canopen::format_boot_fault(b.fault()).data())
+                                              : std::string()}});
+      }
+      s["firmware"]["cia402_boot"] = boot;
+    }
     if (policy_.any()) {
       s["firmware"]["resumes_requested"] = policy_.resumes_requested();
       s["firmware"]["recoveries_requested"] = policy_.recoveries_requested();
@@ -269,6 +284,17 @@ class FirmwarePath {
   }
 
   using Drives = AnyDriveBus<N>;
+
+  // "; boot: node 2, 0x1018:02: identity mismatch (...)" for every drive whose boot by SDO
+  // faulted, else empty.
+  std::string boot_fault_text() const {
+    std::string s;
+    for (std::size_t j = 0; j < N; ++j) {
+      const auto* b = drives_.cia402_boot(j);
+      if (b != nullptr && b->faulted()) s += std::string("; boot: ") + protocol::canopen::format_boot_fault(b->fault()).data();
+    }
+    return s;
+  }
   using Predictor = DelayPredictor<typename InScalar<S, Model>::type>;
   using LoopController = DelayCompensatedController<Controller, Predictor>;
   using Monitor = InteractionMonitor<typename InScalar<S, Model>::type>;

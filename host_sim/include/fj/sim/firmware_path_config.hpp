@@ -15,6 +15,7 @@
 #include "fj/loop/loop_options.hpp"
 #include "fj/protocol/link_encoder_config.hpp"
 #include "fj/sim/hardware_defaults.hpp"
+#include "fj/sim/cia402_boot_tables.hpp"
 #include "fj/sim/hardware_rig.hpp"
 #include "fj/sim/sim_can_bus.hpp"
 
@@ -47,6 +48,7 @@ struct HardwareParams {
   DriveProtocol drive_protocol = DriveProtocol::kCanSimple;
   double cia402_rated_torque_mNm = hardware_defaults::kCia402RatedTorque_mNm;
   double cia402_counts_per_rev = hardware_defaults::kCia402CountsPerRev;
+  bool cia402_sdo_boot = false;  // configure the drives by SDO at boot (cia402_boot_tables)
   std::array<double, N> loop_torque_limit_Nm = filled<N>(hardware_defaults::kLoopTorqueLimit_Nm);
   double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
   double stale_after_s = hardware_defaults::kStaleAfter_s;
@@ -194,6 +196,11 @@ FirmwarePathConfig<N> firmware_path_config(const HardwareParams<N>& h, double pe
     c.loop.torque_limit_Nm(static_cast<int>(j)) = h.loop_torque_limit_Nm[j];
     c.loop.max_deflection_rad(static_cast<int>(j)) = h.max_deflection_rad[j];
     c.loop.max_start_offset_rad(static_cast<int>(j)) = h.max_start_offset_rad[j];
+  }
+  if (h.drive_protocol == DriveProtocol::kCia402 && h.cia402_sdo_boot) {
+    c.rig.cia402_sdo_boot = true;
+    c.rig.cia402_boot_tables = cia402_boot_tables(c.rig);
+    c.rig.cia402_boot_timeouts = cia402_boot_timeouts(c.period_us, c.rig);
   }
   c.loop.period_s = period_s;
   c.loop.bus = c.rig.layout;

@@ -61,6 +61,12 @@ struct HardwareRigOptions {
   std::array<SimDriveOptions, N> drives{};
   // CiA 402 only: rated torque and encoder increments of each drive.
   std::array<protocol::cia402::DriveScaling, N> cia402{};
+  // CiA 402 only: boot by SDO (scenario hardware.cia402_boot: sdo). The simulated drives boot
+  // with their dictionary's factory defaults and the master writes these tables
+  // (fj/protocol/canopen_boot_sequence.hpp); false: the drives hold the fixed mapping already.
+  bool cia402_sdo_boot = false;
+  std::array<protocol::cia402::BusBootTable, N> cia402_boot_tables{};
+  protocol::canopen::BootTimeouts cia402_boot_timeouts{};
   std::array<SimLinkEncoderOptions, N> link_encoders{};  // rate, noise, seed
   // RK4 steps per advance(); 10 at a 1 ms period = 0.1 ms, the direct path's default
   // (scenario `plant_substeps`), which resolves the fastest plant mode.
@@ -177,6 +183,7 @@ class HardwareRig {
     o.boot_time_us = d.boot_time_us;
     o.torque_scale = options_.cia402[j].torque;
     o.encoder_scale = options_.cia402[j].encoder;
+    o.factory_defaults = options_.cia402_sdo_boot;
     return o;
   }
 

@@ -163,6 +163,9 @@ struct HardwareSpec {
   std::string drive_protocol = "odrive";           // "odrive" (CANSimple) | "cia402"
   double cia402_rated_torque_mNm = hardware_defaults::kCia402RatedTorque_mNm;  // motor side
   double cia402_counts_per_rev = hardware_defaults::kCia402CountsPerRev;       // motor encoder
+  // "none": the drives hold the fixed mapping; "sdo": they boot with factory defaults and the
+  // loop configures them by SDO (docs/drives.md, Boot by SDO).
+  std::string cia402_boot = "none";
   std::vector<double> loop_torque_limit_Nm;        // empty: 50 each
   double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
   double stale_after_s = hardware_defaults::kStaleAfter_s;

@@ -11,3 +11,9 @@ target_compile_definitions(fj_identify_test PRIVATE FJ_ROBOT_DIR="${PROJECT_SOUR
                                                     FJ_IDENTIFY_BIN="$<TARGET_FILE:fj-identify>")
 target_compile_options(fj_identify_test PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 fj_tier_needs(closed_loop fj-identify)
+
+# The proof at full size, not a test: built by `make bench` only (tools/bench/identify_proof.sh).
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+add_executable(fj-identify-proof EXCLUDE_FROM_ALL identify_proof_main.cpp)
+target_link_libraries(fj-identify-proof PRIVATE fj_identify fj_sim fj_sim_chains CLI11::CLI11 yaml-cpp fj_warnings)

@@ -40,6 +40,9 @@ echo "== bench: a run from Python against the same run of fj-sim (python_cost.py
 echo "== bench: the lockstep HIL soak, random faults (hil_soak.sh; ${BENCH_SOAK_S:-600} s at 1 kHz)"
 tools/bench/hil_soak.sh --bin "$bin/host_sim" --out "$out/hil_soak" --duration "${BENCH_SOAK_S:-600}"
 
+echo "== bench: the closed-loop identification proof, paper arm and iiwa (identify_proof.sh)"
+tools/bench/identify_proof.sh --bin "$bin" --out "$out/identify"
+
 echo "== bench: collect"
 /usr/bin/python3 tools/bench/collect.py --dir "$out" --run-name "$run_name" --load-start "$load_start" \
   --started "$started"

@@ -455,7 +455,6 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     h.bus_latency_jitter_us = r.number(hw, hp, "bus_latency_jitter_us", 0.0);
     h.bus_drop_probability = r.number(hw, hp, "bus_drop_probability", 0.0);
     h.seed = r.number(hw, hp, "seed", h.seed);
-    h.watchdog_timeout_us = r.number(hw, hp, "watchdog_timeout_us", 0.0);
     h.drive_protocol = r.text(hw, hp, "drive_protocol", std::string("odrive"));
     if (h.drive_protocol != "odrive" && h.drive_protocol != "cia402")
       r.fail("hardware.drive_protocol", "must be 'odrive' or 'cia402'");
@@ -472,6 +471,9 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     h.loop_torque_slew_Nm_per_s = r.number(hw, hp, "loop_torque_slew_Nm_per_s", h.loop_torque_slew_Nm_per_s);
     h.stale_after_s = r.number(hw, hp, "stale_after_s", h.stale_after_s);
     h.heartbeat_timeout_s = r.number(hw, hp, "heartbeat_timeout_s", h.heartbeat_timeout_s);
+    // Absent: twice the staleness limit (hardware_defaults.hpp); 0 turns it off.
+    h.watchdog_timeout_us = r.number(hw, hp, "watchdog_timeout_us",
+                                     hardware_defaults::watchdog_timeout_us(-1, h.stale_after_s));
     if (!(h.stale_after_s > 0) || !(h.heartbeat_timeout_s > 0) || h.stale_after_s > 1e3 ||
         h.heartbeat_timeout_s > 1e3)
       r.fail("hardware", "stale_after_s and heartbeat_timeout_s must be in (0, 1000] s");

@@ -236,7 +236,7 @@ TEST(FirmwarePathFaults, ARestartFarFromTheArmIsRefusedWithZeroTorque) {
 // The same limp swing, with LoopOptions::start_blend_s: the restart begins at the arm's
 // multi-turn angles and blends into the sinusoid over 4 s, so the start check passes and the
 // arm is brought back onto the trajectory. Measured: worst link error over the 2 s after the
-// blend 0.067 rad (the paper's nonadaptive law, whose error on this sinusoid is of that order).
+// blend 0.032 rad (the paper's nonadaptive law, whose error on this sinusoid is of that order).
 TEST(FirmwarePathFaults, WithAStartBlendTheRestartBeginsAtTheArmAndRejoinsTheTrajectory) {
   Rig r(0.5, 4.0);
   r.step(100);

@@ -98,6 +98,35 @@ TEST(DesiredTrajectory, AStartBlendBeginsAtTheArmAndIsTheTrajectoryAfterIt) {
   EXPECT_FALSE(streamed.blending);
 }
 
+// A blend from the arm's state (a restart on an arm still moving): the reference begins at the
+// arm's angles and velocities, is C^4 throughout, its velocity offset is gone after the given
+// duration, and its angle offset moves no faster than the given rate: 8 rad at 3 rad/s takes
+// 2.46 * 8 / 3 = 6.56 s instead of 1 s; after that it is the trajectory itself.
+TEST(DesiredTrajectory, AStartBlendFromAMovingArmBeginsInItsStateAndKeepsTheOffsetRateBounded) {
+  const auto plain = paper_trajectory<double>();
+  auto d = plain;
+  const Vec<double, 2> arm(9.0, 1.0), arm_velocity(-4.7, 10.0);  // q_ld(0) = (1.0, 1.2)
+  const Vec<double, 2> rate = Vec<double, 2>::Constant(3.0);
+  d.blend_from(arm, arm_velocity, 0.0, 1.0, rate);
+  const auto s0 = d.sample(0.0);
+  EXPECT_LT((s0.q_rad - arm).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((s0.dq_rad_s - arm_velocity).cwiseAbs().maxCoeff(), 1e-12);
+  const double end_s = 2.4609375 * 8.0 / 3.0;
+  check_against_finite_differences<2>(d, 0.05, end_s - 0.05);
+  // Past the velocity term's 1 s only the angle offset's move is left: its rate stays within the
+  // bound (joint 1 moves 8 rad; joint 2's 0.2 rad is well inside).
+  double worst_rate = 0;
+  for (double t = 1.0; t < end_s; t += 1e-3)
+    worst_rate = std::max(worst_rate, std::fabs(d.sample(t).dq_rad_s(0) - plain.sample(t).dq_rad_s(0)));
+  EXPECT_LE(worst_rate, 3.0 + 1e-9);
+  EXPECT_GT(worst_rate, 2.9);  // the duration is just long enough, not longer
+  EXPECT_GT(std::fabs(d.sample(end_s - 0.5).q_rad(0) - plain.sample(end_s - 0.5).q_rad(0)), 1e-3);
+  for (double t : {end_s + 1e-6, end_s + 1.0}) {
+    const auto a = d.sample(t), b = plain.sample(t);
+    for (int k = 0; k <= 4; ++k) EXPECT_EQ(deriv(a, k), deriv(b, k)) << t;
+  }
+}
+
 TEST(Trajectories, RejectInvalidParameters) {
   auto d = move();
   EXPECT_TRUE(d.validate().ok());

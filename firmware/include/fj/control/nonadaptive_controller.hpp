@@ -61,6 +61,11 @@ class NonadaptiveController {
   void blend_start(const Vec<T, N>& q_l_rad, const RunTime<T>& t0, T duration_s) {
     trajectory_.blend_from(q_l_rad, t0, duration_s);
   }
+  // The same from the arm's angles and velocities (DesiredTrajectory::blend_from).
+  void blend_start(const Vec<T, N>& q_l_rad, const Vec<T, N>& dq_l_rad_s, const RunTime<T>& t0, T duration_s,
+                   const Vec<T, N>& max_offset_rate_rad_s) {
+    trajectory_.blend_from(q_l_rad, dq_l_rad_s, t0, duration_s, max_offset_rate_rad_s);
+  }
   // Back to the configured initial state (k = gains.k0); the firmware loop calls this when a
   // run starts.
   void restart() { reset(gains_.k0); }

@@ -28,8 +28,11 @@ concept TrackingController = requires(C c, const C cc, const typename C::Measure
   // sample(t): the reference at run time t (the loop checks a run start against the arm).
   { cc.trajectory().streamed() } -> std::convertible_to<bool>;
   { cc.trajectory().sample(t).q_rad };
-  // Start the reference at the arm's angles q, blended into it over a duration (a run start).
+  // Start the reference at the arm's angles q, blended into it over a duration (a run start);
+  // given the arm's velocities and a bound on the offset's rate too, in the arm's state (the
+  // loop's run starts use this one).
   { c.blend_start(q, t, s) };
+  { c.blend_start(q, q, t, s, q) };
   // The joint stiffness the law assumes (its model's, or its initial estimate), joint side: the
   // loop's default plausibility limit on the deflection derives from it.
   { cc.nominal_stiffness_Nm_per_rad() } -> std::convertible_to<Vec<typename C::T, C::N>>;

@@ -60,10 +60,6 @@ class DelayCompensatedController {
   {
     law_.blend_start(q_l_rad, dq_l_rad_s, t0, duration_s, max_offset_rate_rad_s);
   }
-  void blend_start(const Vec<T, N>& q_l_rad, const Vec<T, N>& dq_l_rad_s, const RunTime<T>& t0, T duration_s,
-                   const Vec<T, N>& max_offset_rate_rad_s) {
-    law_.blend_start(q_l_rad, dq_l_rad_s, t0, duration_s, max_offset_rate_rad_s);
-  }
   Vec<T, N> nominal_stiffness_Nm_per_rad() const { return law_.nominal_stiffness_Nm_per_rad(); }
   // What the law evaluated last (for the laws that keep it).
   decltype(auto) last() const

@@ -182,9 +182,19 @@ class FirmwareLoop {
       limiter_.reset();
       if (a.start_run || !streamed) run_start_ = now;
       if (opt_.start_blend_s > T(0) && !streamed) {
-        Vec<T, kN> q_l;
-        for (std::size_t j = 0; j < N; ++j) q_l(static_cast<int>(j)) = feedback_.link(j).value.position_rad;
-        controller_.blend_start(q_l, run_time(now), opt_.start_blend_s);
+        Vec<T, kN> q_l, dq_l;
+        for (std::size_t j = 0; j < N; ++j) {
+          q_l(static_cast<int>(j)) = feedback_.link(j).value.position_rad;
+          dq_l(static_cast<int>(j)) = feedback_.link(j).value.velocity_rad_s;
+        }
+        // From the arm's state (angles and velocities): a restart on an arm still moving after a
+        // stop begins at zero tracking error. The offset goes no faster than a tenth of the
+        // velocity plausibility bound (its default is ten times the fastest joint of the arms
+        // this is for, loop_options.hpp): pulled back a whole turn in start_blend_s = 1 s, an arm
+        // that fell at zero torque passed that bound, its samples were rejected and the loop
+        // stopped again and again.
+        controller_.blend_start(q_l, dq_l, run_time(now), opt_.start_blend_s,
+                                Vec<T, kN>(opt_.max_velocity_rad_s / T(10)));
       }
     }
     if ((a.start_run || a.resume_run || resume_reaction) && !reference_near_arm(now)) {

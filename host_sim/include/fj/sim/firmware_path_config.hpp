@@ -43,7 +43,8 @@ struct HardwareParams {
   double bus_latency_jitter_us = 0.0;
   double bus_drop_probability = 0.0;
   double seed = hardware_defaults::kSeed;
-  double watchdog_timeout_us = 0.0;  // 0: off (CiA 402: the drives' RPDO timeout)
+  // 0: off (CiA 402: the drives' RPDO timeout); < 0: derived (hardware_defaults.hpp).
+  double watchdog_timeout_us = -1.0;
   // The drives' protocol; CiA 402 drives take node ids 1..N and these scalings.
   DriveProtocol drive_protocol = DriveProtocol::kCanSimple;
   double cia402_rated_torque_mNm = hardware_defaults::kCia402RatedTorque_mNm;
@@ -186,7 +187,8 @@ FirmwarePathConfig<N> firmware_path_config(const HardwareParams<N>& h, double pe
     c.rig.cia402[j].torque.rated_torque_mNm = static_cast<std::uint32_t>(h.cia402_rated_torque_mNm);
     c.rig.cia402[j].encoder.counts_per_rev = static_cast<std::uint32_t>(h.cia402_counts_per_rev);
     c.rig.drives[j].conversion.gear_ratio = h.gear_ratio[j];
-    c.rig.drives[j].watchdog_timeout_us = static_cast<std::uint32_t>(h.watchdog_timeout_us);
+    c.rig.drives[j].watchdog_timeout_us =
+        static_cast<std::uint32_t>(hardware_defaults::watchdog_timeout_us(h.watchdog_timeout_us, h.stale_after_s));
     c.rig.drives[j].encoder_period_us = static_cast<std::uint32_t>(c.period_us);
     c.rig.link_encoders[j].period_us = static_cast<std::uint32_t>(c.period_us);
     c.rig.link_encoders[j].noise_counts = h.link_encoder_noise_counts[j];

@@ -159,7 +159,7 @@ struct HardwareSpec {
   double bus_latency_jitter_us = 0;
   double bus_drop_probability = 0;
   double seed = hardware_defaults::kSeed;
-  double watchdog_timeout_us = 0;                  // 0: off (CiA 402: the RPDO timeout)
+  double watchdog_timeout_us = -1;                 // 0: off; < 0: derived (CiA 402: the RPDO timeout)
   std::string drive_protocol = "odrive";           // "odrive" (CANSimple) | "cia402"
   double cia402_rated_torque_mNm = hardware_defaults::kCia402RatedTorque_mNm;  // motor side
   double cia402_counts_per_rev = hardware_defaults::kCia402CountsPerRev;       // motor encoder

@@ -84,7 +84,7 @@ constexpr bool is_sdo_frame_shape(const hal::CanFrame& f) {
 constexpr hal::CanFrame encode_sdo_download_expedited(std::uint8_t node, std::uint16_t index,
                                                       std::uint8_t sub, const std::uint8_t* data,
                                                       std::size_t n) {
-  const auto unused = static_cast<std::uint8_t>(kSdoExpeditedMax - n);
+  const auto unused = static_cast<unsigned>(kSdoExpeditedMax - n);
   hal::CanFrame f = detail::sdo_frame(
       cob_id_sdo_rx(node),
       static_cast<std::uint8_t>(sdo_cs::kInitiateDownload << 5 | unused << 2 | 0x3u));
@@ -105,7 +105,7 @@ constexpr hal::CanFrame encode_sdo_download_initiate(std::uint8_t node, std::uin
 constexpr hal::CanFrame encode_sdo_download_segment(std::uint8_t node, std::uint8_t toggle,
                                                     const std::uint8_t* data, std::size_t n,
                                                     bool last) {
-  const auto unused = static_cast<std::uint8_t>(kSdoSegmentMax - n);
+  const auto unused = static_cast<unsigned>(kSdoSegmentMax - n);
   hal::CanFrame f = detail::sdo_frame(
       cob_id_sdo_rx(node), static_cast<std::uint8_t>(sdo_cs::kDownloadSegment << 5 | (toggle & 1u) << 4 |
                                                      unused << 1 | (last ? 1u : 0u)));
@@ -148,7 +148,7 @@ constexpr hal::CanFrame encode_sdo_download_segment_response(std::uint8_t node, 
 constexpr hal::CanFrame encode_sdo_upload_expedited_response(std::uint8_t node, std::uint16_t index,
                                                              std::uint8_t sub, const std::uint8_t* data,
                                                              std::size_t n) {
-  const auto unused = static_cast<std::uint8_t>(kSdoExpeditedMax - n);
+  const auto unused = static_cast<unsigned>(kSdoExpeditedMax - n);
   hal::CanFrame f = detail::sdo_frame(
       cob_id_sdo_tx(node), static_cast<std::uint8_t>(sdo_cs::kInitiateUpload << 5 | unused << 2 | 0x3u));
   detail::put_multiplexer(f, index, sub);
@@ -167,7 +167,7 @@ constexpr hal::CanFrame encode_sdo_upload_initiate_response(std::uint8_t node, s
 constexpr hal::CanFrame encode_sdo_upload_segment_response(std::uint8_t node, std::uint8_t toggle,
                                                            const std::uint8_t* data, std::size_t n,
                                                            bool last) {
-  const auto unused = static_cast<std::uint8_t>(kSdoSegmentMax - n);
+  const auto unused = static_cast<unsigned>(kSdoSegmentMax - n);
   hal::CanFrame f = detail::sdo_frame(
       cob_id_sdo_tx(node), static_cast<std::uint8_t>(sdo_cs::kUploadSegmentResponse << 5 |
                                                      (toggle & 1u) << 4 | unused << 1 | (last ? 1u : 0u)));

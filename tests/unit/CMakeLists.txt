@@ -18,3 +18,4 @@ fj_tier_needs(unit fj-sim)
 fj_add_test(fj_unit_interaction unit SOURCES interaction_monitor_unit_test.cpp LIBS fj_sim)
 target_compile_definitions(fj_unit_interaction PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
+fj_add_test(fj_unit_delay_predictor unit SOURCES delay_predictor_test.cpp LIBS fj_sim)

@@ -17,8 +17,9 @@
 // The integration holds M(q) and C(q, q') q' + g(q) at the state at t - D (one mass matrix,
 // one Cholesky factor, one bias per tick) and integrates the springs and motors exactly as the
 // model has them: q'' = M0^-1 (K (theta - q) - b0), J theta'' = u - K (theta - q), RK4 at
-// `substeps` steps per period. Over 1.5 ms of iiwa14-move this errs by less than the 2^20-count
-// link encoder's resolution (tests/unit/delay_predictor_test.cpp measures it against the plant).
+// `substeps` steps per period. 1.3 ms ahead on the paper's arm, links at up to 2 rad/s, it errs by
+// 5e-8 rad and 1.2e-4 rad/s (tests/unit/delay_predictor_test.cpp, against the plant), below a
+// 2^20-count link encoder's 6e-6 rad and the link velocity frame's 1e-3 rad/s.
 // Friction, external torques and the drives' torque quantisation are not modelled.
 // Allocation-free, templated on the model's scalar, bounded: at most (kMaxFeedbackAgeTicks + 1)
 // * kMaxPredictionSubsteps RK4 steps of four N x N triangular solve pairs each.

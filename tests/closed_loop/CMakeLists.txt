@@ -14,6 +14,9 @@ set_tests_properties(fj_sim_can_fd PROPERTIES LABELS closed_loop TIMEOUT 300)
 fj_add_test(fj_closed_loop_interaction closed_loop SOURCES interaction_test.cpp LIBS fj_sim fj_sim_chains)
 target_compile_definitions(fj_closed_loop_interaction PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
+fj_add_test(fj_closed_loop_delay closed_loop SOURCES delay_compensation_test.cpp LIBS fj_sim fj_sim_chains)
+target_compile_definitions(fj_closed_loop_delay PRIVATE
+  FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
 fj_add_test(fj_closed_loop_resume closed_loop SOURCES resume_after_loss_test.cpp LIBS fj_sim)
 target_compile_definitions(fj_closed_loop_resume PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")

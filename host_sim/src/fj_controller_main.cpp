@@ -427,6 +427,10 @@ int fj_controller_tool(int argc, char** argv) {
     if (o.duration_s > 0) sc.duration_s = o.duration_s;
     if (o.rate_hz > 0) sc.period_s = 1.0 / o.rate_hz;
     sc.path = "hil-" + o.mode;
+    // Delay compensation is fj-sim's firmware path only (docs/delay.md): refused, not ignored.
+    if (sc.hardware.delay_compensation != "none")
+      throw fj::sim::ScenarioError(sc.name + ": hardware.delay_compensation: '" + sc.hardware.delay_compensation +
+                                   "' runs in fj-sim only; fj-controller has no delay compensation");
     return with_scenario_controller(sc, [&](const auto&, auto& ctrl, auto* stream) { return run(o, sc, ctrl, stream); });
   } catch (const IfaceError& e) {
     std::fprintf(stderr, "fj-controller: %s\n", e.what());

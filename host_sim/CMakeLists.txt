@@ -28,6 +28,11 @@ target_link_libraries(fj-dynamics PRIVATE fj_robots CLI11::CLI11 nlohmann_json::
 # The fixed-size model of a URDF as a header of constants, for target images (firmware/include/fj/robots/).
 add_executable(fj-chain-header src/fj_chain_header_main.cpp)
 target_link_libraries(fj-chain-header PRIVATE fj_robots CLI11::CLI11 fj_warnings)
+# A URDF arm's M, C q' and g as straight-line C++ (fj/sim/robots/chain_codegen.hpp).
+add_library(fj_chain_codegen STATIC src/robots/chain_codegen.cpp)
+target_link_libraries(fj_chain_codegen PUBLIC fj_robots PRIVATE fj_warnings)
+add_executable(fj-chain-codegen src/fj_chain_codegen_main.cpp)
+target_link_libraries(fj-chain-codegen PRIVATE fj_chain_codegen CLI11::CLI11 fj_warnings)
 # Excitation trajectories for identification (docs/identification.md): NLopt's COBYLA.
 find_package(NLopt QUIET)
 if(NLopt_FOUND)
@@ -144,6 +149,12 @@ if(Ceres_FOUND)
   target_include_directories(fj_identify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(fj_identify PUBLIC fj_robots nlohmann_json::nlohmann_json
                         PRIVATE Ceres::ceres yaml-cpp ${FJ_TINYXML_LIBRARY} fj_warnings)
+  # fj-identify --candump: the candump -L reader of fj_hil (SocketCAN hosts).
+  if(TARGET fj_hil)
+    target_sources(fj_identify PRIVATE src/identify/candump.cpp)
+    target_link_libraries(fj_identify PRIVATE fj_hil)
+    target_compile_definitions(fj_identify PUBLIC FJ_IDENTIFY_CANDUMP=1)
+  endif()
   add_executable(fj-identify src/fj_identify_main.cpp)
   target_link_libraries(fj-identify PRIVATE fj_identify CLI11::CLI11 fj_warnings)
 else()
@@ -169,7 +180,7 @@ endif()
 # test uses, builds the targets of the tiers that preset tests and fj-jitter (which no test
 # runs, so that make test compiles it); fj-dynamics, fj-chain-header and fj-stream it leaves to
 # host-asan, which builds and tests them (CMakePresets.json; 47 s of compile at -O2).
-set(fj_tools fj-dynamics fj-chain-header fj-sim fj-jitter fj-sweep)
+set(fj_tools fj-dynamics fj-chain-header fj-chain-codegen fj-sim fj-jitter fj-sweep)
 foreach(t fj-identify fj-excite fj-canopen-config)
   if(TARGET ${t})
     list(APPEND fj_tools ${t})

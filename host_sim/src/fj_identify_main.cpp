@@ -4,6 +4,7 @@
 // writes DIR/model.json, DIR/robot.urdf (physically consistent, base parameters those of the
 // estimate) and DIR/scenario_fragment.yaml (and DIR/scenario.yaml from --scenario-template).
 // A log or robot that cannot be used: a message on stderr and exit status 2.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,9 @@
 
 #include <CLI/CLI.hpp>
 
+#ifdef FJ_IDENTIFY_CANDUMP
+#include "fj/sim/identify/candump.hpp"
+#endif
 #include "fj/sim/identify/consistent_fit.hpp"
 #include "fj/sim/identify/identify.hpp"
 #include "fj/sim/identify/log.hpp"
@@ -38,7 +42,15 @@ int main(int argc, char** argv) {
   id::IdentifyOptions o;
   bool allow_inconsistent = false;
   app.add_option("--robot", robot_path, "URDF of the arm (its inertials are the prior)")->required();
-  app.add_option("--log", log_path, "CSV log with columns t, ql_i, qm_i, tau_i (fj-sim's trace.csv)")->required();
+  std::string candump_path;
+  double candump_gear = 100, candump_motor_cpr = 131072, candump_rated_mNm = 0;
+  auto* log_opt = app.add_option("--log", log_path, "CSV log with columns t, ql_i, qm_i, tau_i (fj-sim's trace.csv)");
+  auto* dump_opt = app.add_option("--candump", candump_path,
+                                  "a candump -L log of a CiA 402 run instead of --log (docs/identification.md)");
+  log_opt->excludes(dump_opt);
+  app.add_option("--gear-ratio", candump_gear, "--candump: motor rev per joint rev (default 100)");
+  app.add_option("--motor-counts-per-rev", candump_motor_cpr, "--candump: the drives' encoder counts per motor rev (default 131072)");
+  app.add_option("--rated-torque-mNm", candump_rated_mNm, "--candump: the drives' rated torque 0x6076, motor side [mN m]");
   app.add_option("--out", out_dir, "output directory (created)")->required();
   app.add_option("--cutoff-hz", o.cutoff_hz, "zero-phase low-pass cut-off [Hz] (default 10)");
   app.add_option("--torque-delay-s", o.torque_delay_s, "transport delay of the commanded torque [s] (default 0)");
@@ -62,11 +74,31 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.torque_zero_order_hold = !no_hold;
+  if (log_path.empty() == candump_path.empty()) {
+    std::cerr << "fj-identify: give --log FILE.csv or --candump FILE.log\n";
+    return 2;
+  }
   try {
     fj::sim::UrdfLoadOptions lo;
     lo.allow_inconsistent = allow_inconsistent;
     const fj::sim::ChainDescription robot = fj::sim::load_urdf_chain(robot_path, lo);
-    const id::JointLog log = id::read_log_csv(log_path, robot.dof());
+    id::JointLog log;
+    if (!candump_path.empty()) {
+#ifdef FJ_IDENTIFY_CANDUMP
+      if (!(candump_rated_mNm >= 1 && candump_rated_mNm < 4.3e9) || !(candump_motor_cpr >= 1 && candump_motor_cpr < 4.3e9) ||
+          !(candump_gear > 0 && std::isfinite(candump_gear)))
+        throw std::runtime_error("--candump needs --rated-torque-mNm, and a positive --gear-ratio and --motor-counts-per-rev");
+      log = id::read_candump_cia402(candump_path, id::CandumpLayout::firmware_path(
+                                                      robot.dof(), candump_gear, static_cast<std::uint32_t>(candump_motor_cpr),
+                                                      static_cast<std::uint32_t>(candump_rated_mNm),
+                                                      static_cast<std::uint32_t>(o.link_counts_per_rev)));
+      log_path = candump_path;
+#else
+      throw std::runtime_error("--candump: this build has no candump reader (fj_hil, which needs SocketCAN headers)");
+#endif
+    } else {
+      log = id::read_log_csv(log_path, robot.dof());
+    }
     const id::IdentifyResult r = id::identify(robot, log, o);
     const id::ConsistentFit fit = id::fit_consistent_inertials(robot, r);
     std::filesystem::create_directories(out_dir);

@@ -15,7 +15,8 @@ add_executable(fj_bench EXCLUDE_FROM_ALL
   controller_bench.cpp
   plant_bench.cpp
   firmware_tick_bench.cpp
-  chain_bench.cpp)
+  chain_bench.cpp
+  codegen_bench.cpp)
 target_link_libraries(fj_bench PRIVATE fj_core fj_sim fj_test_support benchmark::benchmark fj_warnings)
 target_compile_definitions(fj_bench PRIVATE FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
 

@@ -5,7 +5,11 @@
 if(NOT TARGET fj_identify)
   return()  # Ceres missing: named at configure, and by the failing test setup.missing.Ceres
 endif()
-fj_add_test(fj_identify_test closed_loop SOURCES identify_test.cpp filter_test.cpp closed_loop_proof_test.cpp
+set(fj_identify_test_sources identify_test.cpp filter_test.cpp closed_loop_proof_test.cpp)
+if(TARGET fj_hil)
+  list(APPEND fj_identify_test_sources candump_test.cpp)  # fj-identify --candump (fj_hil's reader)
+endif()
+fj_add_test(fj_identify_test closed_loop SOURCES ${fj_identify_test_sources}
             LIBS fj_identify fj_sim fj_sim_chains)
 target_compile_definitions(fj_identify_test PRIVATE FJ_ROBOT_DIR="${PROJECT_SOURCE_DIR}/host_sim/robots"
                                                     FJ_IDENTIFY_BIN="$<TARGET_FILE:fj-identify>")

@@ -89,7 +89,19 @@ int main(int argc, char** argv) {
   }
 
   try {
-    fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(scenario_arg), controller, robot);
+    const std::string scenario_path = fj::sim::resolve_scenario_path(scenario_arg);
+    fj::sim::Scenario sc = fj::sim::load_scenario(scenario_path, controller, robot);
+    // A summary.json keeps the run's scalar beside `params`: a rerun from it without --scalar
+    // runs in that scalar again.
+    if (app.count("--scalar") == 0) {
+      std::ifstream in(scenario_path);
+      const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+      if (j.is_object() && j.contains("summary_version") && j.contains("scalar") && j["scalar"].is_string()) {
+        scalar = j["scalar"].get<std::string>();
+        if (scalar != "double" && scalar != "float")
+          throw fj::sim::ScenarioError(scenario_path + ": scalar: must be 'double' or 'float'");
+      }
+    }
     if (duration_s > 0) sc.duration_s = duration_s;
     if (!path.empty()) sc.path = path;
     if (!delay.empty()) sc.hardware.delay_compensation = delay;

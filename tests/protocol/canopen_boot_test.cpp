@@ -20,7 +20,7 @@ using canopen::DriveIdentity;
 using canopen::testing::ScriptedSdoServer;
 
 constexpr DriveIdentity kBootTestIdentity{0x464A5349, 0x402, 0x10000};
-constexpr canopen::BootTimeouts kBootTestTimeouts{30, 50};
+constexpr canopen::BootTimeouts kBootTestTimeouts{30, 50, 0};  // no retries: faults at once
 
 // A drive as the bus sees it during boot: NMT slave (reset communication -> boot-up message,
 // start -> operational), SDO server over a dictionary with every object of the default table
@@ -78,8 +78,8 @@ struct BootRig {
       t[j] = to_bus_boot_table(canopen::default_boot_table(nodes[j], kBootTestIdentity, {500, 100, 10}));
     return t;
   }
-  explicit BootRig(const std::array<std::uint8_t, N>& n)
-      : nodes(n), bus(n, std::array<DriveScaling, N>{}, tables(n), kBootTestTimeouts) {
+  explicit BootRig(const std::array<std::uint8_t, N>& n, const canopen::BootTimeouts& t = kBootTestTimeouts)
+      : nodes(n), bus(n, std::array<DriveScaling, N>{}, tables(n), t) {
     for (const std::uint8_t id : n) drives.emplace_back(id);
   }
 
@@ -210,6 +210,25 @@ TEST(CanopenBoot, SdoTimeoutFaultsAfterItsTicksAndAbortsTheTransfer) {
   EXPECT_EQ(canopen::sdo_data_u32(*last_sdo), 0x05040000u);
   // The other drive booted regardless.
   EXPECT_TRUE(rig.bus.boot(1).done());
+}
+
+TEST(CanopenBoot, ALostAnswerIsRetriedAfterItsTimeoutAndTheBootCompletes) {
+  BootRig<1> rig({1}, canopen::BootTimeouts{30, 50, 2});
+  rig.drives[0].sdo.drop_responses = 1;  // the first identity read's answer is lost
+  ASSERT_TRUE(rig.run_until_settled());
+  ASSERT_TRUE(rig.bus.boot(0).done()) << rig.fault_text(0);
+  EXPECT_EQ(rig.bus.boot(0).retries(), 1u);
+  EXPECT_EQ(rig.drives[0].sdo.aborts_received, 1u);
+  EXPECT_EQ(rig.drives[0].sdo.last_abort_code, 0x05040000u);
+  // The timeout (30 ticks) and the abort's tick on top of the undisturbed boot.
+  EXPECT_EQ(rig.bus.boot(0).boot_ticks(), 1 + 3 + 2 * canopen::kDefaultBootWrites + 30 + 1);
+  // Three losses in a row exhaust two retries: the fault names the timeout.
+  BootRig<1> lossy({1}, canopen::BootTimeouts{30, 50, 2});
+  lossy.drives[0].sdo.drop_responses = 3;
+  ASSERT_TRUE(lossy.run_until_settled());
+  ASSERT_TRUE(lossy.bus.boot(0).faulted());
+  EXPECT_EQ(lossy.fault_text(0), "node 1, 0x1018:01: timeout");
+  EXPECT_EQ(lossy.bus.boot(0).retries(), 2u);
 }
 
 TEST(CanopenBoot, NoBootUpMessageIsATimeout) {

@@ -50,6 +50,7 @@ class ScriptedSdoServer {
   bool force_segmented = false;   // uploads of <= 4 bytes go segmented too
   bool flip_toggle = false;       // segment responses carry the wrong toggle bit
   bool wrong_multiplexer = false; // initiate responses name index + 1
+  int drop_responses = 0;         // this many answers are lost on the wire (the request acts)
 
   std::uint32_t requests = 0;  // SDO requests received
   std::vector<std::uint8_t> toggles_seen;  // toggle bit of each segment request
@@ -67,6 +68,19 @@ class ScriptedSdoServer {
       last_abort_code = sdo_data_u32(f);
       return std::nullopt;
     }
+    const hal::CanFrame r = answer(f, b0, cs);
+    if (drop_responses > 0) {
+      --drop_responses;
+      return std::nullopt;
+    }
+    return r;
+  }
+
+  std::uint32_t aborts_received = 0;
+  std::uint32_t last_abort_code = 0;
+
+ private:
+  hal::CanFrame answer(const hal::CanFrame& f, std::uint8_t b0, std::uint8_t cs) {
     if (cs == sdo_cs::kInitiateDownload) return initiate_download(f, b0);
     if (cs == sdo_cs::kInitiateUpload) return initiate_upload(f);
     if (cs == sdo_cs::kDownloadSegment) return download_segment(f, b0);
@@ -74,10 +88,6 @@ class ScriptedSdoServer {
     return encode_sdo_abort(node_, 0, 0, abort_code::kCommandSpecifierInvalid, false);
   }
 
-  std::uint32_t aborts_received = 0;
-  std::uint32_t last_abort_code = 0;
-
- private:
   enum class State { kIdle, kDownloading, kUploading };
 
   std::uint16_t mux_index(std::uint16_t index) const {

@@ -269,7 +269,8 @@ class FirmwarePath {
       for (std::size_t j = 0; j < N; ++j) {
         const auto& b = *drives_.cia402_boot(j);
         boot.push_back({{"node", b.node()}, {"phase", describe(b.phase())}, {"boot_ticks", b.boot_ticks()},
-                        {"restarts", b.restarts()}, {"sdo_frames_sent", b.sdo().frames_sent()},
+                        {"restarts", b.restarts()}, {"retries", b.retries()},
+                        {"sdo_frames_sent", b.sdo().frames_sent()},
                         {"sdo_frames_received", b.sdo().frames_received()},
                         {"fault", b.faulted() ? std::string(protocol::canopen::format_boot_fault(b.fault()).data())
                                               : std::string()}});

@@ -10,8 +10,9 @@
 // One frame out per step() (an NMT command or one SDO request), so N drives on a bus boot
 // concurrently with at most N frames a tick; every SDO request waits at most sdo_timeout_ticks
 // (the loop's ticks) for its answer. A failure latches a BootFault naming the node, the object
-// (index:sub) and why: the server's abort code (by its name), "timeout", "identity mismatch"
-// or "read-back mismatch"; only start() leaves it.
+// (index:sub) and why: the server's abort code (by its name), "timeout" (after
+// BootTimeouts::retries further attempts), "identity mismatch" or "read-back mismatch"; only
+// start() leaves it.
 // A boot-up message while configuring or after the start (the drive rebooted: its dictionary is
 // back at its defaults) restarts the sequence at step 3: the drive is configured again before
 // it is started again (counted in restarts()).
@@ -31,8 +32,12 @@
 namespace fj::protocol::canopen {
 
 struct BootTimeouts {
-  Tick sdo_timeout_ticks = 100;      // an SDO request unanswered this long: fault "timeout"
+  Tick sdo_timeout_ticks = 100;      // an SDO request unanswered this long: a timeout
   Tick bootup_timeout_ticks = 2000;  // NMT reset communication -> boot-up message
+  // A timed-out transfer (after its abort 0x05040000) or a missing boot-up message is tried
+  // again this many times before the fault "timeout": a frame lost on the wire is not a
+  // broken drive. Safe for the table's expedited writes and reads, which are idempotent.
+  std::uint8_t retries = 2;
 };
 
 enum class BootPhase : std::uint8_t {
@@ -164,6 +169,8 @@ class DriveBootSequence {
   constexpr void start(Tick now) {
     client_.drop();
     fault_ = {};
+    attempts_ = 0;
+    retry_due_ = false;
     started_at_ = now;
     phase_ = BootPhase::kResetCommunication;
     if (!table_.validate().ok()) latch({BootFaultKind::kInvalidTable, table_.node_id, 0, 0, 0, 0, 0, now});
@@ -179,10 +186,12 @@ class DriveBootSequence {
       case BootPhase::kConfigure:
       case BootPhase::kStartNode:
       case BootPhase::kDone:
-        // Rebooted: what was written is gone. Configure again before starting it.
+        // Rebooted (or a boot-up queued before our reset arrived late): what was written is
+        // gone. Configure again before starting it. boot_ticks() counts from start() unless
+        // the drive had been started (a reboot in operation: from this boot-up).
         ++restarts_;
+        if (phase_ == BootPhase::kDone) started_at_ = now;
         client_.drop();
-        started_at_ = now;
         begin_identity(now);
         break;
       case BootPhase::kOff:
@@ -204,10 +213,18 @@ class DriveBootSequence {
       case BootPhase::kResetCommunication:
         phase_ = BootPhase::kWaitBootUp;
         waiting_since_ = now;
+        attempts_ = 0;
         return nmt(0x82);
       case BootPhase::kWaitBootUp:
-        if (ticks_since(now, waiting_since_) >= timeouts_.bootup_timeout_ticks)
+        if (ticks_since(now, waiting_since_) >= timeouts_.bootup_timeout_ticks) {
+          if (attempts_ < timeouts_.retries) {
+            ++attempts_;
+            ++retries_;
+            waiting_since_ = now;
+            return nmt(0x82);  // the reset or the boot-up message was lost: reset again
+          }
           latch({BootFaultKind::kBootUpTimeout, table_.node_id, 0, 0, 0, 0, 0, now});
+        }
         return std::nullopt;
       case BootPhase::kReadIdentity:
       case BootPhase::kConfigure:
@@ -229,9 +246,12 @@ class DriveBootSequence {
   constexpr bool done() const { return phase_ == BootPhase::kDone; }
   constexpr bool faulted() const { return phase_ == BootPhase::kFault; }
   constexpr const BootFault& fault() const { return fault_; }
-  // Ticks from start() (or the last restart) to the NMT start; 0 until done.
+  // Ticks from start() (or from the boot-up of a drive that rebooted after its start) to the
+  // NMT start; 0 until done.
   constexpr Tick boot_ticks() const { return done() ? done_at_ - started_at_ : 0; }
   constexpr std::uint32_t restarts() const { return restarts_; }
+  // SDO transfers and NMT resets tried again after a timeout, over every boot.
+  constexpr std::uint32_t retries() const { return retries_; }
   constexpr const SdoClient& sdo() const { return client_; }
   constexpr const BootTable<MaxWrites>& table() const { return table_; }
 
@@ -251,6 +271,8 @@ class DriveBootSequence {
   }
 
   constexpr void begin_identity(Tick now) {
+    attempts_ = 0;
+    retry_due_ = false;
     phase_ = BootPhase::kReadIdentity;
     identity_sub_ = 1;
     (void)client_.start_upload_value(kIndexIdentity, identity_sub_, now);
@@ -267,10 +289,23 @@ class DriveBootSequence {
 
   // The transfer in progress has ended: check it, then start the next one.
   constexpr void advance(Tick now) {
+    if (retry_due_) {  // the abort of the timed-out attempt went out last tick
+      retry_due_ = false;
+      client_.reset();
+      start_current(now);
+      return;
+    }
     const SdoStatus st = client_.status();
     if (st == SdoStatus::kIdle) return;
     const std::uint16_t index = client_.index();
     const std::uint8_t sub = client_.subindex();
+    if (st == SdoStatus::kTimeout && attempts_ < timeouts_.retries) {
+      ++attempts_;
+      ++retries_;
+      retry_due_ = true;  // this tick sends the abort 0x05040000, the next one the request
+      return;
+    }
+    if (st == SdoStatus::kDone) attempts_ = 0;
     if (st != SdoStatus::kDone) {
       const BootFaultKind kind = st == SdoStatus::kServerAbort ? BootFaultKind::kAbort
                                  : st == SdoStatus::kTimeout   ? BootFaultKind::kTimeout
@@ -316,6 +351,17 @@ class DriveBootSequence {
     next_entry(now);
   }
 
+  // (Re)starts the transfer the phase is at: an identity read, an entry's write or read-back.
+  constexpr void start_current(Tick now) {
+    if (phase_ == BootPhase::kReadIdentity) {
+      (void)client_.start_upload_value(kIndexIdentity, identity_sub_, now);
+      return;
+    }
+    const SdoWriteEntry& e = table_.writes[entry_];
+    if (reading_back_) (void)client_.start_upload_value(e.index, e.subindex, now);
+    else (void)client_.start_download_value(e.index, e.subindex, e.value, e.size_bytes, now);
+  }
+
   constexpr void next_entry(Tick now) {
     if (entry_ >= table_.n_writes) {
       phase_ = BootPhase::kStartNode;
@@ -337,6 +383,9 @@ class DriveBootSequence {
   std::size_t entry_ = 0;
   bool reading_back_ = false;
   std::uint32_t restarts_ = 0;
+  std::uint32_t retries_ = 0;
+  std::uint8_t attempts_ = 0;  // retries of the current transfer (or of the reset)
+  bool retry_due_ = false;
 };
 
 }  // namespace fj::protocol::canopen

@@ -769,7 +769,7 @@ nlohmann::json to_json(const Scenario& s) {
              {"bus_latency_jitter_us", h.bus_latency_jitter_us},
              {"bus_drop_probability", h.bus_drop_probability},
              {"seed", h.seed},
-             {"watchdog_timeout_us", h.watchdog_timeout_us},
+             {"watchdog_timeout_us", hardware_defaults::watchdog_timeout_us(h.watchdog_timeout_us, h.stale_after_s)},
              {"drive_protocol", h.drive_protocol},
              {"delay_compensation", h.delay_compensation},
              {"prediction_substeps", h.prediction_substeps},

@@ -530,7 +530,8 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     const std::string fp = "faults";
     r.check_keys(fl, fp,
                  {"silence_at_s", "silence_for_s", "reboot_drive", "reboot_at_s", "glitch_encoder",
-                  "glitch_at_s", "glitch_frames", "malformed_at_s", "random"});
+                  "glitch_at_s", "glitch_frames", "malformed_at_s", "random", "cia402_wrong_identity",
+                  "cia402_sdo_silent", "cia402_read_only"});
     auto& f = s.faults;
     auto joint = [&](const char* key) {
       const double v = r.number(fl, fp, key, -1.0);
@@ -553,6 +554,27 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     if (gf < 1 || gf > 1000 || std::floor(gf) != gf) r.fail(fp + ".glitch_frames", "must be an integer in 1..1000");
     f.glitch_frames = static_cast<int>(gf);
     f.malformed_at_s = at("malformed_at_s");
+    f.cia402_wrong_identity = joint("cia402_wrong_identity");
+    f.cia402_sdo_silent = joint("cia402_sdo_silent");
+    if (const YAML::Node ro = fl["cia402_read_only"]) {
+      const std::string rp = fp + ".cia402_read_only";
+      r.check_keys(ro, rp, {"joint", "index", "subindex"});
+      const double j = r.number(ro, rp, "joint");
+      if (j < 0 || j >= dof || std::floor(j) != j) r.fail(rp + ".joint", "must be a joint index in 0.." + std::to_string(dof - 1));
+      f.cia402_read_only_joint = static_cast<int>(j);
+      // The object's index as YAML writes it: 0x6076 or 24694.
+      const std::string idx = r.text(ro, rp, "index");
+      char* end = nullptr;
+      const unsigned long v = std::strtoul(idx.c_str(), &end, 0);
+      if (idx.empty() || *end != '\0' || v < 1 || v > 0xFFFF) r.fail(rp + ".index", "must be an object index 0x0001..0xFFFF");
+      f.cia402_read_only_index = static_cast<std::uint16_t>(v);
+      const double sub = r.number(ro, rp, "subindex", 0.0);
+      if (sub < 0 || sub > 255 || std::floor(sub) != sub) r.fail(rp + ".subindex", "must be an integer in 0..255");
+      f.cia402_read_only_subindex = static_cast<std::uint8_t>(sub);
+    }
+    if ((f.cia402_wrong_identity >= 0 || f.cia402_sdo_silent >= 0 || f.cia402_read_only_joint >= 0) &&
+        s.hardware.drive_protocol != "cia402")
+      r.fail(fp + ".cia402_wrong_identity", "the cia402_* faults need hardware.drive_protocol: cia402");
     if ((f.silence_at_s >= 0) != (f.silence_for_s > 0))
       r.fail(fp + ".silence_for_s", "silence_at_s and silence_for_s (> 0) go together");
     if ((f.reboot_drive >= 0) != (f.reboot_at_s >= 0))
@@ -799,6 +821,12 @@ nlohmann::json to_json(const Scenario& s) {
   if (f.glitch_at_s >= 0)
     faults.update({{"glitch_encoder", f.glitch_encoder}, {"glitch_at_s", f.glitch_at_s}, {"glitch_frames", f.glitch_frames}});
   if (f.malformed_at_s >= 0) faults["malformed_at_s"] = f.malformed_at_s;
+  if (f.cia402_wrong_identity >= 0) faults["cia402_wrong_identity"] = f.cia402_wrong_identity;
+  if (f.cia402_sdo_silent >= 0) faults["cia402_sdo_silent"] = f.cia402_sdo_silent;
+  if (f.cia402_read_only_joint >= 0)
+    faults["cia402_read_only"] = {{"joint", f.cia402_read_only_joint},
+                                  {"index", f.cia402_read_only_index},
+                                  {"subindex", f.cia402_read_only_subindex}};
   if (f.random.any()) {
     json kinds = json::array();
     if (f.random.loss_burst) kinds.push_back("loss_burst");

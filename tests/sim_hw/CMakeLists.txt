@@ -3,7 +3,8 @@
 fj_add_test(fj_sim_hw unit SOURCES
   sim_can_bus_test.cpp sim_drive_test.cpp sim_link_encoder_test.cpp hardware_rig_test.cpp static_can_bus_test.cpp
   LIBS fj_sim)
-fj_add_test(fj_sim_cia402_drive unit SOURCES sim_cia402_drive_test.cpp sim_cia402_sdo_test.cpp LIBS fj_sim)
+fj_add_test(fj_sim_cia402_drive unit SOURCES sim_cia402_drive_test.cpp sim_cia402_sdo_test.cpp cia402_fault_keys_test.cpp
+            LIBS fj_sim)
 # The master's boot by SDO (Cia402DriveBus) against that drive, its faults named.
 fj_add_test(fj_cia402_sdo_boot unit SOURCES cia402_sdo_boot_test.cpp LIBS fj_sim)
 # EDS files and fj-canopen-config (libinih; host_sim/drives/).

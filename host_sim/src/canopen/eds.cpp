@@ -224,8 +224,23 @@ struct Builder {
     }
     if (ot != 0x8 && ot != 0x9)
       return fail("EDS object " + obj + ": ObjectType=" + std::to_string(ot) + " (expected 0x2, 0x7, 0x8 or 0x9)");
+    if (const std::string* cs = key(*s, "compactsubobj")) {
+      // CiA 306 compact storage: sub 0 (UNSIGNED8, ro, the count) and subs 1..N with the
+      // object's own DataType, AccessType, PDOMapping and DefaultValue.
+      const auto n = parse_integer(*cs);
+      if (!n || *n < 1 || *n > 254) return fail("EDS object " + obj + ": CompactSubObj=" + *cs + " (expected 1..254)");
+      std::map<std::string, std::string> count = {{"parametername", "Highest sub-index supported"},
+                                                  {"datatype", "0x0005"},
+                                                  {"accesstype", "ro"},
+                                                  {"defaultvalue", std::to_string(*n)}};
+      if (!entry(count, index, 0, object_name(index, 0))) return false;
+      for (std::int64_t k = 1; k <= *n; ++k)
+        if (!entry(*s, index, static_cast<std::uint8_t>(k), object_name(index, static_cast<std::uint8_t>(k))))
+          return false;
+      return true;
+    }
     const std::string* sn = key(*s, "subnumber");
-    if (sn == nullptr) return fail("EDS object " + obj + ": SubNumber missing (an ARRAY or RECORD)");
+    if (sn == nullptr) return fail("EDS object " + obj + ": SubNumber (or CompactSubObj) missing (an ARRAY or RECORD)");
     const auto n = parse_integer(*sn);
     if (!n || *n < 1 || *n > 255) return fail("EDS object " + obj + ": SubNumber=" + *sn + " (expected 1..255)");
     std::int64_t found = 0;

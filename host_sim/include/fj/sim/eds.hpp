@@ -7,7 +7,7 @@
 // ObjectType 0x7) or [XXXXsubY] sections (ARRAY 0x8 / RECORD 0x9, SubNumber of them). Every
 // entry needs DataType and AccessType; DefaultValue (decimal, 0x hex, octal with a leading 0,
 // optionally $NODEID+ before or after it), LowLimit, HighLimit and PDOMapping are optional.
-// DOMAIN objects (ObjectType 0x2) and entries of the data types ObjectEntry has no room for
+// CompactSubObj=N (compact storage) gives sub 0 and subs 1..N of the object's type. DOMAIN objects (ObjectType 0x2) and entries of the data types ObjectEntry has no room for
 // (REAL32, 64-bit, OCTET_STRING, ...) are listed in `unsupported`, not in `entries`. Any other
 // defect is an error naming the object (e.g. "EDS object 0x1400sub1: DataType missing"), or
 // the line for text that is not INI.

@@ -86,8 +86,17 @@ HardwareParams<N> hardware_params(const HardwareSpec& h) {
 
 template <std::size_t N>
 FirmwarePathConfig<N> build_firmware_path_config(const Scenario& sc) {
-  const FirmwarePathConfig<N> c =
+  FirmwarePathConfig<N> c =
       firmware_path_config<N>(hardware_params<N>(sc.hardware), sc.period_s, sc.plant_substeps);
+  // faults.cia402_*: the simulated drives' faults (joint indices checked by the parser).
+  const FaultSpec& f = sc.faults;
+  if (f.cia402_wrong_identity >= 0) c.rig.cia402_faults.at(static_cast<std::size_t>(f.cia402_wrong_identity)).wrong_identity = true;
+  if (f.cia402_sdo_silent >= 0) c.rig.cia402_faults.at(static_cast<std::size_t>(f.cia402_sdo_silent)).sdo_silent = true;
+  if (f.cia402_read_only_joint >= 0) {
+    auto& ro = c.rig.cia402_faults.at(static_cast<std::size_t>(f.cia402_read_only_joint));
+    ro.read_only_index = f.cia402_read_only_index;
+    ro.read_only_subindex = f.cia402_read_only_subindex;
+  }
   if (c.period_us == 0)
     throw ScenarioError(sc.name + ": control.period_s: the firmware path needs a whole number of microseconds");
   const ConfigStatus s = c.loop.validate();

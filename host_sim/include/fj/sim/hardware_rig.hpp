@@ -67,6 +67,8 @@ struct HardwareRigOptions {
   bool cia402_sdo_boot = false;
   std::array<protocol::cia402::BusBootTable, N> cia402_boot_tables{};
   protocol::canopen::BootTimeouts cia402_boot_timeouts{};
+  // CiA 402 only: faults of each simulated drive (scenario faults.cia402_*).
+  std::array<SimCia402DriveFaults, N> cia402_faults{};
   std::array<SimLinkEncoderOptions, N> link_encoders{};  // rate, noise, seed
   // RK4 steps per advance(); 10 at a 1 ms period = 0.1 ms, the direct path's default
   // (scenario `plant_substeps`), which resolves the fastest plant mode.
@@ -184,6 +186,7 @@ class HardwareRig {
     o.torque_scale = options_.cia402[j].torque;
     o.encoder_scale = options_.cia402[j].encoder;
     o.factory_defaults = options_.cia402_sdo_boot;
+    o.faults = options_.cia402_faults[j];
     return o;
   }
 

@@ -222,6 +222,14 @@ struct FaultSpec {
   double glitch_at_s = -1;
   int glitch_frames = 1;
   double malformed_at_s = -1; // one Get_Encoder_Estimates of drive 0 with DLC 4 (must be 8)
+  // Simulated CiA 402 drives' faults from the start, for the boot by SDO (SimCia402DriveFaults):
+  // the drive of the joint (0-based; -1: none) reports another product code in 0x1018 sub 2,
+  // never answers SDO, or refuses writes of one object (index, sub) with abort 0x06010002.
+  int cia402_wrong_identity = -1;
+  int cia402_sdo_silent = -1;
+  int cia402_read_only_joint = -1;
+  std::uint16_t cia402_read_only_index = 0;
+  std::uint8_t cia402_read_only_subindex = 0;
   RandomFaultSpec random;
   bool any() const {
     return silence_at_s >= 0 || reboot_at_s >= 0 || glitch_at_s >= 0 || malformed_at_s >= 0 || random.any();

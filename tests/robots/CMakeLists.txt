@@ -28,16 +28,17 @@ foreach(t ${fj_robot_tests})
   target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 endforeach()
 fj_tier_needs(unit fj-dynamics fj-chain-header)
-# fj-chain-codegen's closed forms against SerialChain: the 3-joint arm's compiled in the unit
-# tier; the 7-joint arm's (47 s of compile under ASan -Og) in closed_loop, which runs in release.
-fj_add_test(fj_robots_codegen unit SOURCES chain_codegen_test.cpp LIBS fj_chain_codegen)
+# fj-chain-codegen's closed forms against SerialChain, in closed_loop (release only): under ASan
+# -Og the recording on the Expr scalar costs 185 s of compile in chain_codegen_test.cpp and the
+# iiwa's header 47 s (measured, g++ -Og -g), against 11 s and 1.6 s at -O2.
+fj_add_test(fj_robots_codegen closed_loop SOURCES chain_codegen_test.cpp LIBS fj_chain_codegen)
 fj_add_test(fj_robots_codegen_iiwa closed_loop SOURCES chain_codegen_iiwa_test.cpp)
 foreach(t fj_robots_codegen fj_robots_codegen_iiwa)
   target_compile_definitions(${t} PRIVATE FJ_CHAIN_CODEGEN_BIN="$<TARGET_FILE:fj-chain-codegen>"
                                           FJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(${t} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 endforeach()
-fj_tier_needs(unit fj-chain-codegen)
+fj_tier_needs(closed_loop fj-chain-codegen)
 # fj-excite on the 3-joint arm: limits, rest, condition number, the fragment in a scenario
 # (NLopt missing: no fj-excite, named by the failing test setup.missing.NLopt).
 if(TARGET fj-excite)

@@ -2,7 +2,7 @@
 // g(q) and C q' + g against SerialChain's recursive algorithms, to 1e-12 relative (in norm) at
 // seeded random states; M positive definite there; the committed headers are what the tool
 // writes today. The 3-joint arm's header is compiled here; the 7-joint arm's in
-// chain_codegen_iiwa_test.cpp (closed_loop tier: 47 s of compile under ASan -Og, measured).
+// chain_codegen_iiwa_test.cpp. Both in the closed_loop tier (tests/robots/CMakeLists.txt).
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>

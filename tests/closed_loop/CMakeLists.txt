@@ -11,6 +11,9 @@ target_compile_definitions(fj_closed_loop_observer PRIVATE
 add_test(NAME fj_sim_can_fd COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/can_fd_test.py
                                     $<TARGET_FILE:fj-sim> ${PROJECT_SOURCE_DIR}/host_sim/scenarios)
 set_tests_properties(fj_sim_can_fd PROPERTIES LABELS closed_loop TIMEOUT 300)
+add_test(NAME fj_sim_float_rerun COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_sim_float_rerun_test.sh $<TARGET_FILE:fj-sim>)
+set_tests_properties(fj_sim_float_rerun PROPERTIES LABELS closed_loop)
+fj_tier_needs(closed_loop fj-sim)
 fj_add_test(fj_closed_loop_interaction closed_loop SOURCES interaction_test.cpp LIBS fj_sim fj_sim_chains)
 target_compile_definitions(fj_closed_loop_interaction PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")

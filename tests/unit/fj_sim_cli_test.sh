@@ -17,11 +17,6 @@ done
 
 "$sim" --scenario "$out/a/summary.json" --out "$out/b"
 cmp "$out/a/trace.csv" "$out/b/trace.csv" || { echo "rerun from summary.json differs"; exit 1; }
-# A float run reruns in float from its summary.json (the scalar is not part of `params`).
-"$sim" --scenario paper-case1 --controller passivity_based --scalar float --duration 0.5 --out "$out/f"
-"$sim" --scenario "$out/f/summary.json" --out "$out/g"
-grep -q '"scalar": "float"' "$out/g/summary.json" || { echo "rerun from a float summary.json not in float"; exit 1; }
-cmp "$out/f/trace.csv" "$out/g/trace.csv" || { echo "float rerun from summary.json differs"; exit 1; }
 
 # shellcheck source=../support/expect_error.sh
 . "$(dirname "$0")/../support/expect_error.sh"

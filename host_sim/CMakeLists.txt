@@ -181,7 +181,12 @@ endif()
 # runs, so that make test compiles it); fj-dynamics, fj-chain-header and fj-stream it leaves to
 # host-asan, which builds and tests them (CMakePresets.json; 47 s of compile at -O2).
 set(fj_tools fj-dynamics fj-chain-header fj-chain-codegen fj-sim fj-jitter fj-sweep)
-foreach(t fj-identify fj-excite fj-canopen-config)
+# fj-collision: the momentum observer offline on a log of fj-identify's columns (its reader).
+if(TARGET fj_identify)
+  add_executable(fj-collision src/fj_collision_main.cpp)
+  target_link_libraries(fj-collision PRIVATE fj_identify fj_sim CLI11::CLI11 nlohmann_json::nlohmann_json fj_warnings)
+endif()
+foreach(t fj-identify fj-excite fj-canopen-config fj-collision)
   if(TARGET ${t})
     list(APPEND fj_tools ${t})
   endif()

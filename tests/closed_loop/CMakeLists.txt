@@ -28,3 +28,11 @@ target_compile_definitions(fj_closed_loop_impedance PRIVATE FJ_ROBOT_DIR="${PROJ
 # The iiwa's static stiffness under the joint impedance law (docs/interaction.md); by name only.
 add_executable(fj_impedance_iiwa EXCLUDE_FROM_ALL joint_impedance_iiwa_main.cpp)
 target_link_libraries(fj_impedance_iiwa PRIVATE fj_core fj_sim fj_warnings)
+# fj-collision replays fj-sim's logs: its events against the loop's monitor, free space, bad input.
+if(TARGET fj-collision)
+  add_test(NAME fj_collision_cli COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fj_collision_test.py
+                                         $<TARGET_FILE:fj-sim> $<TARGET_FILE:fj-collision>
+                                         ${PROJECT_SOURCE_DIR}/host_sim/scenarios ${PROJECT_SOURCE_DIR}/host_sim/robots)
+  set_tests_properties(fj_collision_cli PROPERTIES LABELS closed_loop TIMEOUT 120)
+  fj_tier_needs(closed_loop fj-collision)
+endif()

@@ -339,6 +339,7 @@ int run(const HilCli& o) {
                      {"bridged_samples", l["bridged_samples"]},
                      {"max_bridged_age_ticks", l["max_bridged_age_ticks"]},
                      {"bus_frames_dropped", lockstep ? ps["frames_dropped_in_run"] : ps["frames_dropped"]}};
+    if (l.contains("cia402_boot")) s["firmware"]["cia402_boot"] = l["cia402_boot"];  // boot by SDO
     s["plant"] = ps;
   } catch (const std::exception& e) {
     if (error.empty()) error = e.what();

@@ -45,10 +45,13 @@ add_test(NAME hil_runs
 fj_tier_needs(hil fj-hil fj-plant fj-controller fj-sim)
 # TIMEOUT guards against a hang only (every lockstep wait has its own 2 s limit): measured 420 s
 # idle and 844 s beside the host-asan build on 2 cores, so it has ample room.
+# FJ_GUEST_STAGE (toolchain/guest-init): the three tools every run executes, paged from the
+# guest's RAM rather than over 9p.
 set_tests_properties(hil_runs PROPERTIES LABELS hil TIMEOUT 2400 SKIP_RETURN_CODE 77
-                     FIXTURES_SETUP fj_hil_runs)
+                     FIXTURES_SETUP fj_hil_runs
+                     ENVIRONMENT "FJ_GUEST_STAGE=$<TARGET_FILE:fj-hil>:$<TARGET_FILE:fj-plant>:$<TARGET_FILE:fj-controller>")
 
-foreach(check case1 repeat case2 cia402 streamed canfd 10khz silence reboot glitch malformed drop latency sigint
+foreach(check case1 repeat case2 cia402 cia402_sdo streamed canfd 10khz silence reboot glitch malformed drop latency sigint
               dead_plant dead_controller realtime_clean realtime_silence
               iiwa14_torque_feedback iiwa14_four_buses case2_adaptive_passivity)
   add_test(NAME hil_${check}

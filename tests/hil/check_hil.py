@@ -269,6 +269,17 @@ def main():
         if states != ["switch on disabled"] * len(states):
             fail("the CiA 402 drives were left in %s" % states)
         print("the CiA 402 drives were left in %s" % states)
+    elif c == "cia402_sdo":
+        s = check_lockstep(a, "lockstep/cia402-sdo", "cia402-sdo", 0.3, must_stop=False)
+        ref = load(os.path.join(a.runs, "fj-sim", "lockstep-cia402-sdo", "summary.json"))  # check_lockstep's run
+        hil_boot, sim_boot = s["firmware"].get("cia402_boot"), ref["firmware"].get("cia402_boot")
+        if hil_boot is None or hil_boot != sim_boot:
+            fail("the boots by SDO differ (HIL %s, fj-sim %s)" % (hil_boot, sim_boot))
+        if any(b["phase"] != "done" or b["fault"] or b["sdo_frames_received"] == 0 for b in hil_boot):
+            fail("a drive was not configured by SDO: %s" % hil_boot)
+        print("every drive configured by SDO over vcan0 as in fj-sim: %s" % [
+            {k: b[k] for k in ("node", "boot_ticks", "sdo_frames_sent", "sdo_frames_received", "retries")}
+            for b in hil_boot])
     elif c == "streamed":
         s = check_lockstep(a, "lockstep/streamed", "streamed", 2, must_stop=False)
         _, ref = fj_sim(a.fj_sim, a.runs, "streamed", 2, "lockstep-streamed")

@@ -6,6 +6,8 @@
 #   lockstep/case1-2s-a, -b        paper-case1, 2 s, twice (byte-identical files)
 #   lockstep/cia402                paper-case1-cia402 (CiA 402 drives: PDOs and the firmware's
 #                                  SYNC over vcan0), 2 s
+#   lockstep/cia402-sdo            paper-case1-cia402-sdo: factory-default drives configured by
+#                                  SDO at boot over vcan0 (64 ticks a drive), 0.3 s of Run
 #   lockstep/case1-10khz           paper-case1 at 10 kHz (period 100 us, one RK4 substep), 0.5 s
 #   lockstep/streamed              paper-case1-streamed: fj-plant's planner streams the sinusoid
 #                                  at 100 Hz as waypoint frames over vcan0, 2 s
@@ -37,15 +39,23 @@ rm -rf "$out"; mkdir -p "$out/scenarios" "$out/lockstep" "$out/realtime"
 if [ "${FJ_IN_UML:-0}" = 1 ]; then echo "guest ${FJ_GUEST:-uml}" > "$out/where"; else echo host > "$out/where"; fi
 py=/usr/bin/python3
 
-# variant NAME BASE 'python statements editing the YAML text s': OUT/scenarios/NAME.yaml
-variant() {
-  "$py" - "$scen_dir/$2.yaml" "$out/scenarios/$1.yaml" "$1" "$3" <<'PY'
+# variant NAME BASE PYTHON: $out/scenarios/NAME.yaml is host_sim/scenarios/BASE.yaml renamed,
+# then edited by PYTHON (on the text s). Queued, then written by one python3 (make_variants): a
+# python3 start costs about 0.6 s in the emulated guest.
+specs=$out/scenarios/specs
+: > "$specs"
+variant() { printf '%s\0%s\0%s\0' "$1" "$2" "$3" >> "$specs"; }
+make_variants() {
+  "$py" - "$scen_dir" "$out/scenarios" "$specs" <<'PY'
 import sys
-s = open(sys.argv[1]).read()
-name = sys.argv[3]
-s = s.replace('\nname: ', '\nname: %s  # from ' % name, 1) if '\nname: ' in s else s.replace('name: ', 'name: %s  # from ' % name, 1)
-exec(sys.argv[4])
-open(sys.argv[2], 'w').write(s)
+scen_dir, out_dir, specs = sys.argv[1:4]
+fields = open(specs).read().split('\0')[:-1]
+for i in range(0, len(fields), 3):
+    name, base, code = fields[i:i + 3]
+    s = open('%s/%s.yaml' % (scen_dir, base)).read()
+    s = s.replace('\nname: ', '\nname: %s  # from ' % name, 1) if '\nname: ' in s else s.replace('name: ', 'name: %s  # from ' % name, 1)
+    exec(code)
+    open('%s/%s.yaml' % (out_dir, name), 'w').write(s)
 PY
 }
 hw='s = s.replace("hardware:\n", "hardware:\n" + extra, 1) if "hardware:\n" in s else s + "hardware:\n" + extra'
@@ -54,6 +64,7 @@ law() { echo 'import re; s = re.sub(r"\ncontroller:\n(?:[ #].*\n|\n)*", "\ncontr
 variant case1 paper-case1 ''
 variant case2 paper-case2 ''
 variant cia402 paper-case1-cia402 ''
+variant cia402-sdo paper-case1-cia402-sdo ''
 variant streamed paper-case1-streamed ''
 variant iiwa14-tf iiwa14-move "$(law torque_feedback)"
 variant iiwa14-ap-4bus iiwa14-four-buses "$(law adaptive_passivity)"
@@ -85,6 +96,8 @@ else
   rt_extra=()
 fi
 
+make_variants || { echo "hil_runs: writing the scenario variants failed"; exit 1; }
+
 status=0
 # hil NAME SCENARIO [fj-hil options...]
 hil() {
@@ -105,6 +118,7 @@ hil lockstep/case1 case1 --duration 6
 hil lockstep/case2 case2 --duration 6
 hil lockstep/case1-2s-a case1 --duration 2
 hil lockstep/cia402 cia402 --duration 2
+hil lockstep/cia402-sdo cia402-sdo --duration 0.3
 hil lockstep/streamed streamed --duration 2
 hil lockstep/canfd canfd --duration 2
 hil lockstep/case1-2s-b case1 --duration 2

@@ -27,6 +27,7 @@
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/any_drive_bus.hpp"
 #include "fj/sim/builders.hpp"
+#include "fj/sim/cia402_boot_json.hpp"
 #include "fj/sim/fault_schedule.hpp"
 #include "fj/sim/firmware_path_config.hpp"
 #include "fj/sim/hardware_rig.hpp"
@@ -271,21 +272,8 @@ class FirmwarePath {
         {"buses", per_bus},
     };
     if (faults_.any()) s["firmware"]["faults_injected"] = faults_.injected();
-    if (drives_.cia402_boot(0) != nullptr) {
-      // Boot by SDO: each drive's ticks from NMT reset communication to NMT start (of its last
-      // boot), reboots configured again, SDO frames exchanged, and any latched boot fault.
-      nlohmann::json boot = nlohmann::json::array();
-      for (std::size_t j = 0; j < N; ++j) {
-        const auto& b = *drives_.cia402_boot(j);
-        boot.push_back({{"node", b.node()}, {"phase", describe(b.phase())}, {"boot_ticks", b.boot_ticks()},
-                        {"restarts", b.restarts()}, {"retries", b.retries()},
-                        {"sdo_frames_sent", b.sdo().frames_sent()},
-                        {"sdo_frames_received", b.sdo().frames_received()},
-                        {"fault", b.faulted() ? std::string(protocol::canopen::format_boot_fault(b.fault()).data())
-                                              : std::string()}});
-      }
-      s["firmware"]["cia402_boot"] = boot;
-    }
+    // Boot by SDO: each drive's boot (cia402_boot_json.hpp).
+    if (nlohmann::json boot = cia402_boot_json(drives_); !boot.is_null()) s["firmware"]["cia402_boot"] = boot;
     if (policy_.any()) {
       s["firmware"]["resumes_requested"] = policy_.resumes_requested();
       s["firmware"]["recoveries_requested"] = policy_.recoveries_requested();

@@ -19,6 +19,7 @@
 #include "fj/control/adaptive_controller.hpp"
 #include "fj/control/nonadaptive_controller.hpp"
 #include "fj/loop/firmware_loop.hpp"
+#include "fj/sim/cia402_boot_json.hpp"
 #include "fj/sim/runner.hpp"
 #include "fj/sim/scenario.hpp"
 #include "fj/sim/trace_stream.hpp"
@@ -165,7 +166,7 @@ nlohmann::json loop_counters_json(const Loop& loop) {
   const auto& rc = loop.reject_counters();
   nlohmann::json reasons = nlohmann::json::array();
   for (const auto n : rc.rejected) reasons.push_back(n);
-  return {
+  nlohmann::json j = {
       {"ticks", st.ticks},
       {"run_ticks", st.run_ticks},
       {"missed_ticks", st.missed_ticks},
@@ -185,6 +186,10 @@ nlohmann::json loop_counters_json(const Loop& loop) {
       {"final_state", describe(loop.state())},
       {"latched_fault", static_cast<int>(loop.latched_fault())},
   };
+  // Boot by SDO (the drives of fj-controller and fj-replay are an AnyDriveBus): fj-sim's keys.
+  if constexpr (requires { cia402_boot_json(loop.drives()); })
+    if (nlohmann::json boot = cia402_boot_json(loop.drives()); !boot.is_null()) j["cia402_boot"] = boot;
+  return j;
 }
 
 }  // namespace fj::sim::hil

@@ -15,8 +15,9 @@
 //   URDF's effort or --max-effort-Nm (tau_link by the rigid inverse dynamics of the URDF; J from
 //   --motor-inertia-kgm2, 0 by default; qm = q + tau_link / K with --stiffness-Nm-per-rad, else
 //   qm = q). The limits are checked again on a grid 8 times finer; the result is scaled down if
-//   it misses one there. The start point is a seeded random guess scaled into the limits; its
-//   condition number is printed beside the optimised one.
+//   it misses one there. The start point is a seeded random guess scaled to half of each limit's
+//   headroom above the arm at rest at q0 (gravity at q0 uses part of the effort); its condition
+//   number is printed beside the optimised one.
 // Writes FILE: a scenario's `trajectory:` section (type: fourier), to paste; prints one JSON
 // object on stdout (condition numbers, evaluations, the peak use of each limit).
 // Bad input (missing URDF, period not > 0, harmonics outside 3..8, wrong list lengths, q0
@@ -91,6 +92,8 @@ class Problem {
     }
     Na_ = Eigen::JacobiSVD<Eigen::MatrixXd>(Ca, Eigen::ComputeFullV).matrixV().rightCols(L_ - 2);
     Nb_ = Eigen::JacobiSVD<Eigen::MatrixXd>(Cb, Eigen::ComputeFullV).matrixV().rightCols(L_ - 2);
+    rest_use_ = evaluate(std::vector<double>(static_cast<std::size_t>(variables()), 0.0), 1, false).use;
+    for (double& r : rest_use_) r = std::min(r, 1.0 - 1e-9);  // at the limit: refused by the caller's check
   }
 
   int variables() const { return N * 2 * (L_ - 2); }
@@ -172,11 +175,22 @@ class Problem {
 
   static double max_use(const Evaluation& e) { return *std::max_element(e.use.begin(), e.use.end()); }
 
-  // x scaled down until every limit's use is at most `target` on the fine grid (the torque is
-  // not linear in the scale: repeated).
+  // The largest use of a limit's headroom above the arm at rest at q0: (use - rest) / (1 - rest)
+  // per limit, rest the use with every coefficient 0 (0 but for the effort, which gravity at q0
+  // uses). A trajectory scaled towards 0 takes it towards 0, so a target in (0, 1] is reachable
+  // whenever the rest is within the limits; measured against the use itself, the paper arm with
+  // --max-effort-Nm 15 could not be scaled to half its effort: gravity at q0 = 0 alone uses 0.53.
+  double max_headroom_use(const Evaluation& e) const {
+    double m = -kInf;
+    for (std::size_t c = 0; c < e.use.size(); ++c) m = std::max(m, (e.use[c] - rest_use_[c]) / (1.0 - rest_use_[c]));
+    return m;
+  }
+
+  // x scaled down until every limit's headroom use is at most `target` on the fine grid (the
+  // torque is not linear in the scale: repeated). target 1 is the limits themselves.
   std::vector<double> scaled_into_limits(std::vector<double> x, double target) const {
     for (int it = 0; it < 30; ++it) {
-      const double m = max_use(evaluate(x, 8, false));
+      const double m = max_headroom_use(evaluate(x, 8, false));
       if (m <= target) return x;
       const double f = std::min(0.99, target / m);
       for (double& v : x) v *= f;
@@ -192,6 +206,7 @@ class Problem {
   double period_s_;
   int L_, samples_;
   Eigen::MatrixXd Na_, Nb_;
+  std::vector<double> rest_use_;  // each limit's use at rest at q0 (< 1: checked before)
 };
 
 template <int N>

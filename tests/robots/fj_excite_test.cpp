@@ -126,6 +126,48 @@ TEST(FjExcite, ThreeJointArmWithinLimitsAtRestAndBetterConditionedThanItsStart) 
   EXPECT_THROW(parse_scenario(bad, std::string(FJ_SOURCE_DIR) + "/host_sim/scenarios/excite.yaml"), std::exception);
 }
 
+// The paper arm at q0 = 0 with a 15 N m effort limit: gravity alone takes 7.95 N m of joint 1's
+// limit (0.53 of it), so a start guess scaled to half the limit's use cannot exist; scaled to half
+// the headroom above gravity it does. The trajectory must come out within 15 N m and use it.
+TEST(FjExcite, ScalesIntoAnEffortLimitThatGravityAtRestHalfUses) {
+  const std::string out = (kDir / "paper.yaml").string();
+  constexpr double kEffort_Nm = 15;
+  const ToolRun r = run("--robot " + kRobots + "/paper_arm.urdf --period 10 --harmonics 5 --q0-rad 0,0 " +
+                        "--max-effort-Nm 15 --evaluations 200 --out " + out);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(std::isfinite(j.at("condition_number").get<double>()));
+  const ChainDescription d = load_urdf_chain(kRobots + "/paper_arm.urdf");
+  const SerialChain<double, 2> chain = make_chain<2>(d);
+  const YAML::Node t = YAML::Load(slurp(out))["trajectory"];
+  ASSERT_TRUE(t);
+  FourierSeries<double, 2> f;
+  f.period_s = t["period_s"].as<double>();
+  f.harmonics = static_cast<int>(t["a"][0].size());
+  for (int i = 0; i < 2; ++i) {
+    f.q0_rad(i) = t["q0_rad"][i].as<double>();
+    for (int l = 0; l < f.harmonics; ++l) {
+      f.a_rad_s(i, l) = t["a"][i][l].as<double>();
+      f.b_rad_s(i, l) = t["b"][i][l].as<double>();
+    }
+  }
+  ASSERT_TRUE(f.validate().ok());
+  const double rest_Nm = std::fabs(chain.gravity(f.q0_rad)(0));
+  EXPECT_GT(rest_Nm, 0.5 * kEffort_Nm);  // the case: gravity at rest above half the limit
+  double peak_Nm = 0, peak_velocity_use = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const auto s = f.sample(f.period_s * (k + 0.5) / 2000);
+    const Vec<double, 2> tau = chain.dynamics<double>(s.q_rad, s.dq_rad_s, s.dq_rad_s, s.ddq_rad_s2, true);
+    peak_Nm = std::max(peak_Nm, tau.cwiseAbs().maxCoeff());
+    for (int i = 0; i < 2; ++i)
+      peak_velocity_use = std::max(peak_velocity_use, std::fabs(s.dq_rad_s(i)) / d.velocity_limit_rad_s[static_cast<std::size_t>(i)]);
+  }
+  EXPECT_LE(peak_Nm, kEffort_Nm * (1 + 1e-6));
+  EXPECT_GT(peak_Nm, rest_Nm);
+  // It moves the arm, not only holds it (measured: 0.70 of the URDF's 3 rad/s, 8.2 N m peak).
+  EXPECT_GT(peak_velocity_use, 0.3);
+}
+
 TEST(IdentificationRegressor, ConditionNumberIgnoresColumnUnitsAndSeesCollinearity) {
   Eigen::MatrixXd A(4, 2);
   A << 1, 0, 0, 1, 1, 0, 0, 1;  // orthogonal columns

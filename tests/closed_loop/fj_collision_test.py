@@ -8,6 +8,7 @@
    event is on the loop's joint, within 1 ms of the loop's event with central-difference
    velocities and within 5 ms with the loop's velocity estimator. The same K from a model.json
    gives the same events.
+   The paper's arm (paper-case1-collision) likewise, with central differences.
 2. A free-space log (three_joint-move, 2 s, no wall) gives no event at the same thresholds.
 3. Bad input exits 2 with a message naming the problem.
 """
@@ -74,6 +75,21 @@ with tempfile.TemporaryDirectory() as tmp:
                         for k in range(onset - 1) for i in (1, 2, 3))
             print(f"central: max |r - loop's r| in free motion (to {loop_rows[onset - 2]['t']} s) {worst:.3g} N m")
             check(worst < 1e-3, "central: r within 1e-3 N m of the loop's in free motion")
+
+    # The paper's arm (the two-link model in the loop, its URDF offline): the same event.
+    paper = os.path.join(scenarios, "paper-case1-collision.yaml")
+    sim = run([fj_sim, "--scenario", paper, "--out", os.path.join(tmp, "paper")])
+    check(sim.returncode == 0, "fj-sim paper-case1-collision runs")
+    with open(os.path.join(tmp, "paper", "summary.json")) as f:
+        paper_hit = next(e for e in json.load(f)["interaction"]["events"] if e["level"] == "collision")
+    ev = os.path.join(tmp, "ev_paper.csv")
+    res = run([fj_collision, "--robot", os.path.join(robots, "paper_arm.urdf"), "--scenario", paper, "--log",
+               os.path.join(tmp, "paper", "trace.csv"), "--velocity", "central", "--out",
+               os.path.join(tmp, "r_paper.csv"), "--events", ev])
+    hit = next((e for e in events(ev) if e[2] == "collision"), None) if res.returncode == 0 else None
+    print(f"paper arm: loop {paper_hit}, fj-collision {hit}")
+    check(hit is not None and hit[1] == paper_hit["joint"] and abs(hit[0] - paper_hit["t_s"]) <= 1e-3,
+          "paper arm, central: the loop's joint, within 1 ms of its event")
 
     # The same K from a model.json (as fj-identify writes it) and explicit thresholds.
     model = os.path.join(tmp, "model.json")

@@ -14,6 +14,7 @@
 #include "fj/control/rigid_computed_torque_controller.hpp"
 #include "fj/sim/builders.hpp"
 #include "fj/sim/firmware_path.hpp"
+#include "fj/sim/joint_impedance_spec.hpp"
 #include "fj/sim/law_from_spec.hpp"
 #include "fj/sim/lyapunov.hpp"
 #include "fj/sim/runner.hpp"
@@ -125,6 +126,11 @@ struct Probe<TorqueFeedbackController<Model>> : BaselineProbe<TorqueFeedbackCont
 template <class Model>
 struct Probe<AdaptivePassivityController<Model>> : BaselineProbe<AdaptivePassivityController<Model>> {
   static const auto& q_md(const AdaptivePassivityController<Model>& c) { return c.last().q_md; }
+};
+// Joint impedance: qmd is theta_d, the motor angles that hold the reference at rest.
+template <class Model>
+struct Probe<JointImpedanceController<Model>> : BaselineProbe<JointImpedanceController<Model>> {
+  static const auto& q_md(const JointImpedanceController<Model>& c) { return c.last().theta_d_rad; }
 };
 template <class Model>
 struct Probe<MotorPdGravityController<Model>> : BaselineProbe<MotorPdGravityController<Model>> {
@@ -521,6 +527,21 @@ RunResult simulate_in(const Scenario& sc, const Model& truth, const ProgressFn& 
       traj.stream = &sender->ref;
     } else {
       throw ScenarioError(sc.name + ": --scalar float: a streamed trajectory runs in double only");
+    }
+  }
+  // joint_impedance (interaction_law_types): instantiated here only, on the direct path in double
+  // and on the arms of two joints or more, to keep its compile out of the other paths and the
+  // HIL tools (with_law refuses it by name everywhere else).
+  if constexpr (kDouble && N >= 2) {
+    if (sc.controller.type == "joint_impedance" && sc.path != "firmware") {
+      const Model model = build_controller_model(truth, sc.controller);
+      JointImpedanceController<Model> c(model, traj, build_joint_impedance_gains<double, N>(sc.controller), sc.period_s);
+      if (sc.controller.friction_compensation.enabled)
+        c.set_friction_compensation(build_friction_compensation<double, N>(sc.controller));
+      if (!c.config_status().ok())
+        throw ScenarioError(sc.name + ": " + c.config_status().field + ": " + describe(c.config_status().error));
+      DirectPath<Model, JointImpedanceController<Model>> path(sc, truth);
+      return run(sc, truth, c, path, progress, sender.get());
     }
   }
   // The law from sc.controller (law_from_spec.hpp, shared with the HIL tools), its

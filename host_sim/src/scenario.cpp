@@ -17,6 +17,7 @@
 #include "fj/control/adaptive_passivity_controller.hpp"
 #include "fj/control/computed_torque_gains.hpp"
 #include "fj/control/feedback_linearization_gains.hpp"
+#include "fj/control/joint_impedance_controller.hpp"
 #include "fj/control/motor_pd_gravity_controller.hpp"
 #include "fj/control/passivity_based_controller.hpp"
 #include "fj/control/singular_perturbation_controller.hpp"
@@ -67,6 +68,10 @@ std::vector<std::string> controller_keys(const std::string& type) {
     return {"lead_corner_rad_s", "spring_share", "cross_position_per_s", "cross_lead", "adaptation_gain",
             "estimate_filter_rad_s", "motor_bandwidth_rad_s", "theta_hat0", "theta_min", "theta_max",
             "model_scale"};
+  if (type == "joint_impedance")
+    return {"stiffness_Nm_per_rad", "damping_Nms_per_rad", "inertia_ratio", "lower_limit_rad", "upper_limit_rad",
+            "wall_width_rad", "wall_stiffness_Nm_per_rad", "wall_damping_Nms_per_rad", "velocity_limit_rad_s",
+            "velocity_damping_Nms_per_rad", "model_scale"};
   return {};
 }
 
@@ -87,7 +92,8 @@ ControllerSpec parse_controller(const Reader& r, const YAML::Node& ctl, int dof,
   if (!ctl.IsMap()) r.fail("controller", "expected a mapping");
   const std::string declared = r.text(ctl, "controller", "type");
   c.type = override_type.empty() ? declared : override_type;
-  const auto& types = controller_types();
+  std::vector<std::string> types = controller_types();
+  for (const auto& t : interaction_law_types()) types.push_back(t);
   std::string known;
   for (const auto& t : types) known += (known.empty() ? "" : ", ") + t;
   for (const std::string& t : {declared, c.type})
@@ -188,6 +194,33 @@ ControllerSpec parse_controller(const Reader& r, const YAML::Node& ctl, int dof,
     c.friction_observer_rad_s = r.vector(ctl, "controller", "friction_observer_rad_s", dof, false);
     for (double v : c.friction_observer_rad_s)
       if (!(v >= 0) || !std::isfinite(v)) r.fail("controller.friction_observer_rad_s", "must be >= 0");
+  }
+  if (c.type == "joint_impedance") {
+    const JointImpedanceGains<double, 1> d;
+    const auto at_least = [&](const char* key, double fallback, double low, bool above) {
+      std::vector<double> v = vector_or(r, ctl, key, dof, fallback);
+      for (double x : v)
+        if (above ? !(x > low) : !(x >= low)) r.fail(std::string("controller.") + key, std::string("must be ") + (above ? "> " : ">= ") + std::to_string(static_cast<int>(low)));
+      return v;
+    };
+    c.stiffness_Nm_per_rad = at_least("stiffness_Nm_per_rad", d.stiffness_Nm_per_rad(0), 0, false);
+    c.damping_Nms_per_rad = at_least("damping_Nms_per_rad", d.damping_Nms_per_rad(0), 0, false);
+    c.inertia_ratio = at_least("inertia_ratio", d.inertia_ratio(0), 1, false);
+    c.lower_limit_rad = r.vector(ctl, "controller", "lower_limit_rad", dof, false);
+    c.upper_limit_rad = r.vector(ctl, "controller", "upper_limit_rad", dof, false);
+    if (c.lower_limit_rad.empty() != c.upper_limit_rad.empty())
+      r.fail("controller.lower_limit_rad", "lower_limit_rad and upper_limit_rad go together (the walls)");
+    c.wall_width_rad = at_least("wall_width_rad", d.guard.wall_width_rad(0), 0, false);
+    for (std::size_t i = 0; i < c.lower_limit_rad.size(); ++i)
+      if (!(c.lower_limit_rad[i] + c.wall_width_rad[i] < c.upper_limit_rad[i] - c.wall_width_rad[i]))
+        r.fail("controller.upper_limit_rad[" + std::to_string(i) + "]",
+               "must exceed lower_limit_rad by more than 2 wall_width_rad");
+    c.wall_stiffness_Nm_per_rad = at_least("wall_stiffness_Nm_per_rad", 0, 0, false);
+    c.wall_damping_Nms_per_rad = at_least("wall_damping_Nms_per_rad", 0, 0, false);
+    c.velocity_limit_rad_s = r.vector(ctl, "controller", "velocity_limit_rad_s", dof, false);
+    for (double x : c.velocity_limit_rad_s)
+      if (!(x > 0)) r.fail("controller.velocity_limit_rad_s", "must be > 0");
+    c.velocity_damping_Nms_per_rad = at_least("velocity_damping_Nms_per_rad", 0, 0, false);
   }
   if (const YAML::Node fc = ctl["friction_compensation"]; fc && ff_law(c.type)) {
     const std::string fp = "controller.friction_compensation";
@@ -762,6 +795,15 @@ nlohmann::json to_json(const Scenario& s) {
   }
   if (c.type == "torque_feedback" && !c.friction_observer_rad_s.empty())
     ctl["friction_observer_rad_s"] = c.friction_observer_rad_s;
+  if (c.type == "joint_impedance") {
+    ctl.update({{"stiffness_Nm_per_rad", c.stiffness_Nm_per_rad}, {"damping_Nms_per_rad", c.damping_Nms_per_rad},
+                {"inertia_ratio", c.inertia_ratio}, {"wall_width_rad", c.wall_width_rad},
+                {"wall_stiffness_Nm_per_rad", c.wall_stiffness_Nm_per_rad},
+                {"wall_damping_Nms_per_rad", c.wall_damping_Nms_per_rad},
+                {"velocity_damping_Nms_per_rad", c.velocity_damping_Nms_per_rad}});
+    if (!c.lower_limit_rad.empty()) ctl.update({{"lower_limit_rad", c.lower_limit_rad}, {"upper_limit_rad", c.upper_limit_rad}});
+    if (!c.velocity_limit_rad_s.empty()) ctl["velocity_limit_rad_s"] = c.velocity_limit_rad_s;
+  }
   if (c.friction_compensation.enabled) {
     const FrictionCompensationSpec& f = c.friction_compensation;
     json fc = {{"smoothing_velocity_rad_s", f.smoothing_velocity_rad_s}};

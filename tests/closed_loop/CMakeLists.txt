@@ -23,8 +23,10 @@ target_compile_definitions(fj_closed_loop_delay PRIVATE
 fj_add_test(fj_closed_loop_resume closed_loop SOURCES resume_after_loss_test.cpp LIBS fj_sim)
 target_compile_definitions(fj_closed_loop_resume PRIVATE
   FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
-fj_add_test(fj_closed_loop_impedance closed_loop SOURCES joint_impedance_test.cpp LIBS fj_sim)
-target_compile_definitions(fj_closed_loop_impedance PRIVATE FJ_ROBOT_DIR="${PROJECT_SOURCE_DIR}/host_sim/robots")
+fj_add_test(fj_closed_loop_impedance closed_loop SOURCES joint_impedance_test.cpp hand_guiding_test.cpp
+            LIBS fj_sim fj_sim_chains)
+target_compile_definitions(fj_closed_loop_impedance PRIVATE FJ_ROBOT_DIR="${PROJECT_SOURCE_DIR}/host_sim/robots"
+  FJ_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/host_sim/scenarios")
 # The iiwa's static stiffness under the joint impedance law (docs/interaction.md); by name only.
 add_executable(fj_impedance_iiwa EXCLUDE_FROM_ALL joint_impedance_iiwa_main.cpp)
 target_link_libraries(fj_impedance_iiwa PRIVATE fj_core fj_sim fj_warnings)

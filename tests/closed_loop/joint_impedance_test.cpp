@@ -49,7 +49,11 @@ TEST(JointImpedance, RefusesAStiffnessOutsideZeroToTheSpringsAndAnInertiaRatioBe
     return !JointImpedanceController<Arm>(arm, hold<Arm>(kQ0), g, kPeriod_s).config_status().ok();
   };
   EXPECT_TRUE(refused([](auto& g) { g.stiffness_Nm_per_rad(1) = 5000; }));  // = K
-  EXPECT_TRUE(refused([](auto& g) { g.stiffness_Nm_per_rad(0) = 0; }));
+  EXPECT_TRUE(refused([](auto& g) { g.stiffness_Nm_per_rad(0) = -1; }));
+  EXPECT_FALSE(refused([](auto& g) { g.stiffness_Nm_per_rad.setZero(); }));  // hand-guiding: 0 is allowed
+  EXPECT_TRUE(refused([](auto& g) { g.guard.wall_stiffness_Nm_per_rad(1) = -1; }));
+  EXPECT_TRUE(refused([](auto& g) { g.guard.velocity_limit_rad_s(2) = 0; }));
+  EXPECT_TRUE(refused([](auto& g) { g.guard.lower_limit_rad(0) = 0.5, g.guard.upper_limit_rad(0) = 0.6; }));
   EXPECT_TRUE(refused([](auto& g) { g.damping_Nms_per_rad(2) = -1; }));
   EXPECT_TRUE(refused([](auto& g) { g.inertia_ratio(0) = 0.5; }));
 }

@@ -51,6 +51,9 @@ decltype(auto) with_law(const Scenario& sc, const Model& truth,
   };
   const std::string& type = sc.controller.type;
   const S period = static_cast<S>(sc.period_s);
+  if (type == "joint_impedance")  // runner_impl.hpp's simulate_in builds it where it runs
+    throw ScenarioError(sc.name + ": controller.type: joint_impedance runs in fj-sim only, on the direct path "
+                        "(path: direct), in double, on the two-link arm and the serial chains");
   if constexpr (kDouble) {
     if (type == "adaptive") {
       AdaptiveController<Model> c(truth, traj, build_tracking_gains<double, N>(sc.controller),

@@ -127,6 +127,14 @@ struct ControllerSpec {
   FrictionCompensationSpec friction_compensation;
   // torque_feedback's friction observer (docs/derivation_passivity.md, 2.2); per joint, 0: off.
   std::vector<double> friction_observer_rad_s;
+  // joint_impedance (docs/interaction.md, Joint impedance in a scenario); per joint. K_q [N m/rad]
+  // and D [N m s/rad] default JointImpedanceGains'; inertia_ratio (above) is its rho. The guards
+  // (fj/interaction/joint_guard.hpp) on the motor angle: limits [rad] (empty: no walls), wall
+  // width [rad], k_w [N m/rad], d_w [N m s/rad], the velocity limit [rad/s] (empty: none), d_v
+  // [N m s/rad].
+  std::vector<double> stiffness_Nm_per_rad, damping_Nms_per_rad;
+  std::vector<double> lower_limit_rad, upper_limit_rad, wall_width_rad, wall_stiffness_Nm_per_rad,
+      wall_damping_Nms_per_rad, velocity_limit_rad_s, velocity_damping_Nms_per_rad;
 };
 
 // The controller types of `controller.type` and fj-sim --controller.
@@ -135,6 +143,14 @@ inline const std::vector<std::string>& controller_types() {
                                           "singular_perturbation", "feedback_linearization",
                                           "passivity_based", "torque_feedback",
                                           "adaptive_passivity"};
+  return v;
+}
+
+// The laws of `controller.type` that are not in controller_types() (the tracking laws that the
+// sweeps, the firmware path and the HIL tools run): joint_impedance runs in fj-sim on the direct
+// path, in double, on the two-link arm and the serial chains.
+inline const std::vector<std::string>& interaction_law_types() {
+  static const std::vector<std::string> v{"joint_impedance"};
   return v;
 }
 

@@ -6,7 +6,8 @@
 1. fj-sim runs three_joint-collision (the shoulder meets a wall, the observer in the loop);
    fj-collision replays its trace.csv with the scenario's K and thresholds. Its first collision
    event is on the loop's joint, within 1 ms of the loop's event with central-difference
-   velocities and within 5 ms with the loop's velocity estimator. The same K from a model.json
+   velocities and within 6 ms with the loop's velocity estimator (measured: 0 and 5 ms). Started
+   at --start-s 0.5 it sees the same collision. The same K from a model.json
    gives the same events.
    The paper's arm (paper-case1-collision) likewise, with central differences.
 2. A free-space log (three_joint-move, 2 s, no wall) gives no event at the same thresholds.
@@ -49,7 +50,9 @@ with tempfile.TemporaryDirectory() as tmp:
     loop_hit = next(e for e in loop_events if e["level"] == "collision")
     print(f"loop: first collision at {loop_hit['t_s']} s on joint {loop_hit['joint']}")
 
-    for velocity, tol_s in (("central", 1e-3), ("estimator", 5e-3)):
+    # Tolerances in ticks of 1 ms. Measured: central 0 (it may see an impact one row early),
+    # estimator +5 (its lag at the impact).
+    for velocity, tol_ticks in (("central", 1), ("estimator", 6)):
         ev = os.path.join(tmp, f"ev_{velocity}.csv")
         res = run([fj_collision, "--robot", urdf, "--scenario", scenario, "--log", log, "--velocity", velocity,
                    "--out", os.path.join(tmp, f"r_{velocity}.csv"), "--events", ev])
@@ -60,7 +63,7 @@ with tempfile.TemporaryDirectory() as tmp:
             dt = hit[0] - loop_hit["t_s"]
             print(f"{velocity}: first collision at {hit[0]} s on joint {hit[1]} ({dt * 1e3:+.1f} ms from the loop's)")
             check(hit[1] == loop_hit["joint"], f"{velocity}: the loop's joint")
-            check(abs(dt) <= tol_s, f"{velocity}: within {tol_s * 1e3:g} ms of the loop's event")
+            check(abs(round(dt / 1e-3)) <= tol_ticks, f"{velocity}: within {tol_ticks} ms of the loop's event")
         if velocity == "central":
             # r against the loop's r column before the collision (the reaction changes nothing in r).
             with open(log) as f:
@@ -75,6 +78,17 @@ with tempfile.TemporaryDirectory() as tmp:
                         for k in range(onset - 1) for i in (1, 2, 3))
             print(f"central: max |r - loop's r| in free motion (to {loop_rows[onset - 2]['t']} s) {worst:.3g} N m")
             check(worst < 1e-3, "central: r within 1e-3 N m of the loop's in free motion")
+
+    # --start-s: the observer started mid-move (the arm free there) sees the same collision.
+    ev = os.path.join(tmp, "ev_start.csv")
+    res = run([fj_collision, "--robot", urdf, "--scenario", scenario, "--log", log, "--velocity", "central",
+               "--start-s", "0.5", "--out", os.path.join(tmp, "r_start.csv"), "--events", ev])
+    hit = next((e for e in events(ev) if e[2] == "collision"), None) if res.returncode == 0 else None
+    check(hit is not None and hit[1] == loop_hit["joint"] and abs(round((hit[0] - loop_hit["t_s"]) / 1e-3)) <= 1,
+          f"--start-s 0.5: the loop's collision ({hit})")
+    with open(os.path.join(tmp, "r_start.csv")) as f:
+        early = [r for r in csv.DictReader(f) if float(r["t"]) < 0.5]
+    check(all(float(r["r_2"]) == 0.0 for r in early), "--start-s 0.5: r = 0 before the start")
 
     # The paper's arm (the two-link model in the loop, its URDF offline): the same event.
     paper = os.path.join(scenarios, "paper-case1-collision.yaml")

@@ -14,16 +14,21 @@ add_library(fj_warnings INTERFACE)
 target_compile_options(fj_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror)
 
-# Sanitizers: ASan and UBSan, minus UBSan's null and alignment checks. Those two guard every
-# Eigen element access and nearly double the compile time of the Eigen-heavy translation units
-# (model_properties_test.cpp at -O1: 28.4 s with them, 18.5 s without, measured 2026-12-15);
-# a null dereference still stops the test as ASan's SEGV report, and fixed-size Eigen objects'
-# alignment is Eigen's own assertion, on in this build (no NDEBUG). Uninitialised locals are
+# Sanitizers: ASan and UBSan, minus UBSan's null, alignment and pointer-overflow checks. Null
+# and alignment guard every Eigen element access and nearly double the compile time of the
+# Eigen-heavy translation units (model_properties_test.cpp at -O1: 28.4 s with them, 18.5 s
+# without, measured 2026-12-15); a null dereference still stops the test as ASan's SEGV report,
+# and fixed-size Eigen objects' alignment is Eigen's own assertion, on in this build (no NDEBUG).
+# Uninitialised locals are
 # filled with 0xFE bytes (a float of -1.7e38, a double of -5.5e303), so a read before the first
 # write (an Eigen matrix of jets is uninitialised, fj/math/jet.hpp) shows as a wrong result.
+# pointer-overflow (wrap-around of pointer arithmetic, every Eigen index expression) cost 18 % of
+# the compile of the unit tier's largest unit (tests/unit's fj_unit_model, g++ 12 -Og -g1:
+# 87 CPU-s with it, 72 s without); an access out of bounds is still ASan's report, and the
+# clang fuzz builds (tests/protocol/run_fuzz*.sh) keep the whole of UBSan.
 if(FJ_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -ftrivial-auto-var-init=pattern)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment,pointer-overflow
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer -ftrivial-auto-var-init=pattern)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

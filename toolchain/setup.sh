@@ -17,7 +17,7 @@ esac
 
 # fj-sim and the figures (host-release configures with only these: the test tiers' packages
 # are optional there, CMake names each one that is missing).
-demo_pkgs=(cmake make g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+demo_pkgs=(cmake make ninja-build g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
            liburdfdom-dev python3 python3-matplotlib python3-numpy)
 
 # The test tiers (group test only from here): GoogleTest, Google Benchmark and cyclictest.

@@ -28,6 +28,10 @@ t_start=$(date +%s)
 
 note() { echo "$*" | tee -a "$times"; }
 
+# New build trees use Ninja (toolchain/setup.sh installs ninja-build): it compiles a target's
+# sources as soon as their inputs exist, where Make's generator first waits for every library
+# the target links. An existing tree keeps the generator it was made with.
+command -v ninja > /dev/null && export CMAKE_GENERATOR=${CMAKE_GENERATOR:-Ninja}
 python=/usr/bin/python3
 gate_args=(--allowlist tests/skip_allowlist.txt)
 [ "${CI:-}" = true ] && gate_args+=(--ci)

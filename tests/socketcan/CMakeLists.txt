@@ -62,7 +62,14 @@ file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/guest_batch.txt CONTENT "${fj_b
 add_test(NAME socketcan_guest
   COMMAND ${FJ_WITH_VCAN} --iface vcan0 --iface vcan1 ${CMAKE_CURRENT_SOURCE_DIR}/guest_batch.sh
           ${fj_guest_out} ${CMAKE_CURRENT_BINARY_DIR}/guest_batch.txt)
-set_tests_properties(socketcan_guest PROPERTIES LABELS socketcan TIMEOUT 900 FIXTURES_SETUP fj_socketcan_guest)
+set(fj_guest_stage $<TARGET_FILE:fj_socketcan_test>)
+if(TARGET fj-stream)
+  string(APPEND fj_guest_stage ":$<TARGET_FILE:fj-stream>")
+endif()
+# FJ_GUEST_STAGE (toolchain/guest-init): the binaries the batch executes, paged from the guest's
+# RAM rather than over 9p.
+set_tests_properties(socketcan_guest PROPERTIES LABELS socketcan TIMEOUT 900 FIXTURES_SETUP fj_socketcan_guest
+                     ENVIRONMENT "FJ_GUEST_STAGE=${fj_guest_stage}")
 fj_tier_needs(socketcan fj_socketcan_test)
 
 # fj_guest_test(TEST STEP): the ctest test reporting STEP's verdict.

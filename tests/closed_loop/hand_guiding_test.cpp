@@ -7,8 +7,8 @@
 // - scenario iiwa14-handguide (2 s): the pushed arm yields, the base joint stops in its wall
 //   short of the joint limit, its speed stays at the velocity limit within the margin the
 //   damping gives; without the push the arm stays at rest;
-// - the scenario law on the paper's two-link arm holds its commanded stiffness, and the paths
-//   it does not run on refuse it by name.
+// - the scenario law on the 3-joint arm is the law stepped on the plant directly; on the paper's
+//   two-link arm it yields to a push; the paths it does not run on refuse it by name.
 // Measured numbers are printed.
 #include <gtest/gtest.h>
 
@@ -282,32 +282,50 @@ std::string run_error(const Scenario& sc) {
   return "";
 }
 
-TEST(JointImpedanceScenario, OnThePapersArmItIsTheLawSteppedOnThePlantAndOtherPathsRefuseIt) {
-  const Scenario sc = parse_scenario(paper_impedance_yaml("path: direct\n"), "paper-impedance.yaml");
+// three_joint-impedance held at its start (K_q 600/1000/400, D 60/150/30, rho 2: the gains of
+// joint_impedance_test.cpp) with a 10 N m push on joint 1 for the whole second: fj-sim's run is
+// the law stepped on the plant directly (the harness), number for number.
+TEST(JointImpedanceScenario, OnTheThreeJointArmItIsTheLawSteppedOnThePlant) {
+  enable_serial_chains();
+  Scenario sc = load_scenario(resolve_scenario_path("three_joint-impedance"));
+  sc.duration_s = 1;
+  sc.trajectory.goal_rad = sc.trajectory.start_rad;
+  sc.external_torques.push_back({1, 10.0, 0.0, 1.0});
   const RunResult run = simulate(sc);
   ASSERT_FALSE(run.summary.at("diverged").get<bool>()) << run.summary.at("diverged_reason");
   EXPECT_EQ(run.summary.at("controller"), "joint_impedance");
-  using Paper = TwoLinkPlanarArm<double>;
-  const Paper arm = build_model<Paper>(sc.model);
-  JointImpedanceGains<double, 2> g;
-  g.stiffness_Nm_per_rad << 40, 30;
-  g.damping_Nms_per_rad << 4, 2;
-  g.inertia_ratio << 2, 2;
-  const Vec<double, 2> q0(1.1, 1.1);
-  JointImpedanceController<Paper> law(arm, hold<Paper>(q0), g, kPeriod_s);
-  PlantState<double, 2> x = static_state(arm, q0);
-  (void)simulate(arm, law, x, Vec<double, 2>(0, 2), 0.999, q0);  // the trace's last row is t = 0.999 s
+  const Arm3 arm = guided_arm();
+  JointImpedanceGains<double, 3> g;
+  g.stiffness_Nm_per_rad << 600, 1000, 400;
+  g.damping_Nms_per_rad << 60, 150, 30;
+  g.inertia_ratio.setConstant(2);
+  const Vec<double, 3> q0(0, -0.5, 1);
+  JointImpedanceController<Arm3> law(arm, hold<Arm3>(q0), g, kPeriod_s);
+  PlantState<double, 3> x = static_state(arm, q0);
+  (void)simulate(arm, law, x, Vec<double, 3>(0, 10, 0), 0.999, q0);  // the trace's last row is t = 0.999 s
   const TraceTable& tr = run.trace;
   const std::size_t last = tr.rows() - 1;
   double diff = 0;
-  for (int j = 0; j < 2; ++j) {
+  for (int j = 0; j < 3; ++j) {
     diff = std::max(diff, std::abs(tr.at(last, tr.column("ql_" + std::to_string(j + 1))) - x.ql_rad(j)));
     diff = std::max(diff, std::abs(tr.at(last, tr.column("qm_" + std::to_string(j + 1))) - x.qm_rad(j)));
   }
-  std::printf("paper arm, joint_impedance from the scenario vs the law on the plant: max |diff| %.1e rad; "
-              "joint 2 moved %.4f rad under 2 N m\n", diff, x.ql_rad(1) - q0(1));
+  std::printf("3-joint arm, joint_impedance from the scenario vs the law on the plant: max |diff| %.1e rad; "
+              "joint 1 moved %.5f rad under 10 N m (10 / K_q = %.5f)\n", diff, x.ql_rad(1) - q0(1), 10.0 / 1000);
   EXPECT_LT(diff, 1e-9);
-  EXPECT_GT(x.ql_rad(1) - q0(1), 0.02);  // it yields to the push
+  EXPECT_GT(x.ql_rad(1) - q0(1), 0.005);  // it yields to the push
+}
+
+// The paper's arm runs it (1 s, a 2 N m push on joint 1); the paths it does not run on refuse it
+// by name, and bad keys are named.
+TEST(JointImpedanceScenario, OnThePapersArmItYieldsAndOtherPathsRefuseIt) {
+  const Scenario sc = parse_scenario(paper_impedance_yaml("path: direct\n"), "paper-impedance.yaml");
+  const RunResult run = simulate(sc);
+  ASSERT_FALSE(run.summary.at("diverged").get<bool>()) << run.summary.at("diverged_reason");
+  const TraceTable& tr = run.trace;
+  const double moved = tr.at(tr.rows() - 1, tr.column("ql_2")) - 1.1;
+  std::printf("paper arm, joint_impedance: joint 2 moved %.4f rad under 2 N m by 1 s\n", moved);
+  EXPECT_GT(moved, 0.02);
   // The firmware path, float and the HIL tools' with_law refuse it by name.
   const std::string firmware = run_error(parse_scenario(paper_impedance_yaml("path: firmware\n"), "f.yaml"));
   EXPECT_NE(firmware.find("joint_impedance runs in fj-sim only, on the direct path"), std::string::npos) << firmware;

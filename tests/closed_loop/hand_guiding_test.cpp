@@ -357,6 +357,10 @@ TEST(JointImpedanceScenario, OnThePapersArmItYieldsAndOtherPathsRefuseIt) {
       << e;
   e = parse_error(edited("  inertia_ratio: [2, 2]", "  inertia_ratio: [2, 2]\n  velocity_limit_rad_s: [1, 0]"));
   EXPECT_NE(e.find("controller.velocity_limit_rad_s: must be > 0"), std::string::npos) << e;
+  // The keys round-trip through the resolved scenario (summary.json params).
+  const auto js = to_json(load_scenario(resolve_scenario_path("iiwa14-handguide")));
+  EXPECT_EQ(to_json(parse_scenario(js.dump(), "rt.json")), js);
+  EXPECT_EQ(js.at("controller").at("velocity_limit_rad_s").size(), 7u);
 }
 
 }  // namespace

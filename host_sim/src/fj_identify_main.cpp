@@ -46,11 +46,14 @@ int main(int argc, char** argv) {
   double candump_gear = 100, candump_motor_cpr = 131072, candump_rated_mNm = 0;
   auto* log_opt = app.add_option("--log", log_path, "CSV log with columns t, ql_i, qm_i, tau_i (fj-sim's trace.csv)");
   auto* dump_opt = app.add_option("--candump", candump_path,
-                                  "a candump -L log of a CiA 402 run instead of --log (docs/identification.md)");
+                                  "a candump -L log of a CiA 402 or CANSimple run instead of --log (docs/identification.md)");
   log_opt->excludes(dump_opt);
+  std::string candump_protocol = "cia402";
+  app.add_option("--drive-protocol", candump_protocol, "--candump: the drives' protocol, cia402 or cansimple (odrive, the scenario's name, too; default cia402)")
+      ->check(CLI::IsMember({"cia402", "cansimple", "odrive"}));
   app.add_option("--gear-ratio", candump_gear, "--candump: motor rev per joint rev (default 100)");
   app.add_option("--motor-counts-per-rev", candump_motor_cpr, "--candump: the drives' encoder counts per motor rev (default 131072)");
-  app.add_option("--rated-torque-mNm", candump_rated_mNm, "--candump: the drives' rated torque 0x6076, motor side [mN m]");
+  app.add_option("--rated-torque-mNm", candump_rated_mNm, "--candump cia402: the drives' rated torque 0x6076, motor side [mN m]");
   app.add_option("--out", out_dir, "output directory (created)")->required();
   app.add_option("--cutoff-hz", o.cutoff_hz, "zero-phase low-pass cut-off [Hz] (default 10)");
   app.add_option("--torque-delay-s", o.torque_delay_s, "transport delay of the commanded torque [s] (default 0)");
@@ -85,13 +88,16 @@ int main(int argc, char** argv) {
     id::JointLog log;
     if (!candump_path.empty()) {
 #ifdef FJ_IDENTIFY_CANDUMP
-      if (!(candump_rated_mNm >= 1 && candump_rated_mNm < 4.3e9) || !(candump_motor_cpr >= 1 && candump_motor_cpr < 4.3e9) ||
-          !(candump_gear > 0 && std::isfinite(candump_gear)))
-        throw std::runtime_error("--candump needs --rated-torque-mNm, and a positive --gear-ratio and --motor-counts-per-rev");
-      log = id::read_candump_cia402(candump_path, id::CandumpLayout::firmware_path(
-                                                      robot.dof(), candump_gear, static_cast<std::uint32_t>(candump_motor_cpr),
-                                                      static_cast<std::uint32_t>(candump_rated_mNm),
-                                                      static_cast<std::uint32_t>(o.link_counts_per_rev)));
+      const bool cansimple = candump_protocol != "cia402";
+      if (!cansimple && !(candump_rated_mNm >= 1 && candump_rated_mNm < 4.3e9))
+        throw std::runtime_error("--candump of a CiA 402 run needs --rated-torque-mNm (the drives' 0x6076)");
+      if (!(candump_motor_cpr >= 1 && candump_motor_cpr < 4.3e9) || !(candump_gear > 0 && std::isfinite(candump_gear)))
+        throw std::runtime_error("--candump needs a positive --gear-ratio and --motor-counts-per-rev");
+      log = id::read_candump(candump_path, id::CandumpLayout::firmware_path(
+                                               robot.dof(), candump_gear, static_cast<std::uint32_t>(candump_motor_cpr),
+                                               static_cast<std::uint32_t>(cansimple ? 0 : candump_rated_mNm),
+                                               static_cast<std::uint32_t>(o.link_counts_per_rev),
+                                               cansimple ? id::CandumpProtocol::kCanSimple : id::CandumpProtocol::kCia402));
       log_path = candump_path;
 #else
       throw std::runtime_error("--candump: this build has no candump reader (fj_hil, which needs SocketCAN headers)");

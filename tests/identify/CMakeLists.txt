@@ -7,7 +7,7 @@ if(NOT TARGET fj_identify)
 endif()
 set(fj_identify_test_sources identify_test.cpp filter_test.cpp closed_loop_proof_test.cpp)
 if(TARGET fj_hil)
-  list(APPEND fj_identify_test_sources candump_test.cpp)  # fj-identify --candump (fj_hil's reader)
+  list(APPEND fj_identify_test_sources candump_test.cpp cansimple_candump_test.cpp)  # fj-identify --candump (fj_hil's reader)
 endif()
 fj_add_test(fj_identify_test closed_loop SOURCES ${fj_identify_test_sources}
             LIBS fj_identify fj_sim fj_sim_chains)

@@ -3,7 +3,8 @@
 //                 [--no-rt] [--priority P] [--auto-recover S] [--boot-timeout S]
 //                 [--max-missed-ticks N] [--mode realtime|lockstep] [--lockstep-timeout S]
 // The controller comes from the scenario, the loop options and bus layout from
-// build_firmware_path_config (the same mapping fj-sim's firmware path and fj-plant use).
+// build_firmware_path_config (the same mapping fj-sim's firmware path and fj-plant use), and
+// the law runs behind the scenario's hardware.delay_compensation as there (hil/compensated_law.hpp).
 // --mode realtime (default): the loop wakes with clock_nanosleep(CLOCK_MONOTONIC,
 // TIMER_ABSTIME) at origin + k T; a late wake runs the tick of the period it is in (whole periods
 // are skipped and counted; the loop sees the tick number jump).
@@ -31,6 +32,7 @@
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/any_drive_bus.hpp"
 #include "fj/sim/firmware_path.hpp"
+#include "fj/sim/hil/compensated_law.hpp"
 #include "fj/sim/operator_policy.hpp"
 #include "fj/sim/trace_stream.hpp"
 #include "fj/sim/waypoint_sender.hpp"
@@ -73,8 +75,8 @@ class IfaceError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-template <class Controller>
-int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
+template <class Model, class Controller>
+int run(const ControllerCli& o, const fj::sim::Scenario& sc, const Model& truth, Controller& ctrl,
         fj::StreamedReference<double, Controller::N>* stream) {
   constexpr std::size_t N = static_cast<std::size_t>(Controller::N);
   auto cfg = fj::sim::build_firmware_path_config<N>(sc);
@@ -133,7 +135,12 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
   auto report_all = [&](fj::LoopState state, ReportKind kind) {
     for (std::size_t b = buses; b-- > 0;) (void)stepped_buses[b]->send_report(state, kind);
   };
-  fj::FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, bus);
+  // The law behind the scenario's delay compensation, as fj-sim's firmware path runs it.
+  fj::sim::hil::CompensatedLaw<Model, Controller> law(sc, truth, ctrl, cfg.delay);
+  fj::FirmwareLoop<typename decltype(law)::Controller, decltype(drives)> loop(cfg.loop, law.controller(), drives, bus);
+  law.attach(loop);
+  // The run time a trace row's reference is sampled at (FirmwarePath::period_ns).
+  const std::uint32_t law_period_ns = fj::whole_period_ns(static_cast<double>(cfg.period_us) * 1e-6);
   // A streamed reference comes over the bus: the waypoint frames of the scenario's planner.
   std::optional<fj::WaypointAssembler<double, Controller::N>> waypoints;
   if (stream != nullptr) {
@@ -248,7 +255,14 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
     if (have_run && policy.any()) policy.after_tick(now, loop);
     if (have_run) rss.tick(static_cast<std::size_t>(now - first_run));
     if (ran || (have_run && policy.any())) {
-      trace.record(static_cast<double>(now - first_run) * sc.period_s, loop, ctrl, k_before);
+      const fj::Tick row = now - first_run;
+      if (law.law_time_shifted()) {
+        const fj::Vec<double, Controller::N> q_ld =
+            ctrl.trajectory().sample(fj::RunTime<double>::of_ticks(row, law_period_ns)).q_rad;
+        trace.record(static_cast<double>(row) * sc.period_s, loop, ctrl, k_before, &q_ld);
+      } else {
+        trace.record(static_cast<double>(row) * sc.period_s, loop, ctrl, k_before);
+      }
       if (trace.last_abs_error_rad() > sc.divergence_threshold_rad) {
         diverged = true;
         reason = "measured link error above divergence_threshold_rad";
@@ -361,6 +375,7 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
   lj["resident_memory"] = rss.json();
   lj["interrupted"] = interrupted;
   s["loop"] = lj;
+  s["delay_compensation"] = law.summary_json();
   if (waypoints) {
     s["stream"] = fj::sim::stream_summary(*stream, sc.trajectory.stream_period_s, &*waypoints);
     s["stream"]["over_bus"] = true;
@@ -427,11 +442,9 @@ int fj_controller_tool(int argc, char** argv) {
     if (o.duration_s > 0) sc.duration_s = o.duration_s;
     if (o.rate_hz > 0) sc.period_s = 1.0 / o.rate_hz;
     sc.path = "hil-" + o.mode;
-    // Delay compensation is fj-sim's firmware path only (docs/delay.md): refused, not ignored.
-    if (sc.hardware.delay_compensation != "none")
-      throw fj::sim::ScenarioError(sc.name + ": hardware.delay_compensation: '" + sc.hardware.delay_compensation +
-                                   "' runs in fj-sim only; fj-controller has no delay compensation");
-    return with_scenario_controller(sc, [&](const auto&, auto& ctrl, auto* stream) { return run(o, sc, ctrl, stream); });
+    return with_scenario_controller(sc, [&](const auto& truth, auto& ctrl, auto* stream) {
+      return run(o, sc, truth, ctrl, stream);
+    });
   } catch (const IfaceError& e) {
     std::fprintf(stderr, "fj-controller: %s\n", e.what());
     return 1;

@@ -1,8 +1,8 @@
 // fj-replay: feeds a recorded `candump -L` log through the firmware loop offline.
 //   fj-replay --log FILE.log --scenario NAME [--rate-hz HZ] [--out DIR] [--auto-recover S]
-// The loop (controller from the scenario, options from build_firmware_path_config, as
-// fj-controller) ticks at the scenario period from the first frame's time: tick k at
-// t0 + k T receives every frame logged at or before that time, in timestamp order. Commands a
+// The loop (controller from the scenario, behind its delay compensation; options from
+// build_firmware_path_config; as fj-controller) ticks at the scenario period from the first
+// frame's time: tick k at t0 + k T receives every frame logged at or before that time, in timestamp order. Commands a
 // host sends to the drives (the recorded controller's own frames, which its socket never
 // received: see sent_by_host; either drive protocol, as the scenario says) are not fed; what the loop sends
 // goes nowhere. The replay ends with the log. Writes DIR/trace.csv and DIR/summary.json as
@@ -21,6 +21,7 @@
 #include "fj/sim/any_drive_bus.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/hil/candump_log.hpp"
+#include "fj/sim/hil/compensated_law.hpp"
 #include "fj/sim/hil/measured_trace.hpp"
 #include "fj/sim/hil/replay_bus.hpp"
 #include "fj/sim/hil/scenario_controller.hpp"
@@ -59,8 +60,8 @@ bool sent_by_host(const fj::hal::CanFrame& f, const fj::protocol::BusLayout<N>& 
   return drive && (cmd == 0x02 || cmd == 0x07 || cmd == 0x0E || cmd == 0x18);
 }
 
-template <class Controller>
-int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
+template <class Model, class Controller>
+int run(const ReplayCli& o, const fj::sim::Scenario& sc, const Model& truth, Controller& ctrl,
         fj::StreamedReference<double, Controller::N>* stream) {
   constexpr std::size_t N = static_cast<std::size_t>(Controller::N);
   const auto cfg = fj::sim::build_firmware_path_config<N>(sc);
@@ -82,7 +83,11 @@ int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
 
   ReplayBus bus(fed, origin_us);
   auto drives = fj::sim::AnyDriveBus<N>::for_rig(cfg.rig);
-  fj::FirmwareLoop<Controller, decltype(drives)> loop(cfg.loop, ctrl, drives, bus);
+  // The law behind the scenario's delay compensation, as in fj-controller and fj-sim.
+  fj::sim::hil::CompensatedLaw<Model, Controller> law(sc, truth, ctrl, cfg.delay);
+  fj::FirmwareLoop<typename decltype(law)::Controller, decltype(drives)> loop(cfg.loop, law.controller(), drives, bus);
+  law.attach(loop);
+  const std::uint32_t law_period_ns = fj::whole_period_ns(static_cast<double>(cfg.period_us) * 1e-6);
   std::optional<fj::WaypointAssembler<double, Controller::N>> waypoints;  // a streamed reference
   if (stream != nullptr) {
     waypoints.emplace(*stream);
@@ -104,7 +109,14 @@ int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
         have_run = true;
         first_run = k;
       }
-      trace.record(static_cast<double>(k - first_run) * sc.period_s, loop, ctrl, k_before);
+      const fj::Tick row = k - first_run;
+      if (law.law_time_shifted()) {  // the reference at the row's tick, as fj-controller's trace
+        const fj::Vec<double, Controller::N> q_ld =
+            ctrl.trajectory().sample(fj::RunTime<double>::of_ticks(row, law_period_ns)).q_rad;
+        trace.record(static_cast<double>(row) * sc.period_s, loop, ctrl, k_before, &q_ld);
+      } else {
+        trace.record(static_cast<double>(row) * sc.period_s, loop, ctrl, k_before);
+      }
       if (trace.last_abs_error_rad() > sc.divergence_threshold_rad) {
         diverged = true;
         reason = "measured link error above divergence_threshold_rad";
@@ -132,6 +144,7 @@ int run(const ReplayCli& o, const fj::sim::Scenario& sc, Controller& ctrl,
   lj["run_start_tick"] = have_run ? first_run : 0;
   lj["recoveries_requested"] = recoveries;
   s["loop"] = lj;
+  s["delay_compensation"] = law.summary_json();
   s["replay"] = {{"log", o.log},
                  {"log_frames", log.frames.size()},
                  {"frames_fed", bus.frames_fed()},
@@ -171,7 +184,9 @@ int fj_replay_tool(int argc, char** argv) {
     fj::sim::Scenario sc = fj::sim::load_scenario(fj::sim::resolve_scenario_path(o.scenario));
     if (o.rate_hz > 0) sc.period_s = 1.0 / o.rate_hz;
     sc.path = "replay";
-    return with_scenario_controller(sc, [&](const auto&, auto& ctrl, auto* stream) { return run(o, sc, ctrl, stream); });
+    return with_scenario_controller(sc, [&](const auto& truth, auto& ctrl, auto* stream) {
+      return run(o, sc, truth, ctrl, stream);
+    });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fj-replay: %s\n", e.what());
     return 2;

@@ -306,6 +306,18 @@ def main():
         if len(per_bus) != 4 or min(per_bus) == 0:
             fail("fj-sim's firmware path did not use four buses: %s" % ref["firmware"]["buses"])
         print("fj-sim's four buses carried %s frames; the HIL run crossed %s" % (per_bus, s["hil"]["iface"]))
+    elif c == "iiwa14_four_buses_predict":
+        # delay_compensation: predict over the four buses: the controller predicted as fj-sim's
+        # firmware path did (the same delays and horizon), and the run equals it at every tick.
+        s = check_lockstep(a, "lockstep/iiwa14-predict", "iiwa14-predict", 0.5, must_stop=False)
+        check_law_arm(s, "passivity_based", 7, 4)
+        ref = load(os.path.join(a.runs, "fj-sim", "lockstep-iiwa14-predict", "summary.json"))  # check_lockstep's run
+        hil_d, sim_d = s.get("delay_compensation"), ref.get("delay_compensation")
+        if hil_d is None or hil_d != sim_d:
+            fail("the delay compensation differs (HIL %s, fj-sim %s)" % (hil_d, sim_d))
+        if hil_d["mode"] != "predict" or hil_d["horizon_substeps"] == 0 or min(hil_d["command_delay_s"]) <= 0:
+            fail("nothing was predicted: %s" % hil_d)
+        print("predicted as fj-sim: %s" % hil_d)
     elif c == "case2_adaptive_passivity":
         s = check_lockstep(a, "lockstep/case2-ap", "case2-ap", 3, must_stop=False)
         check_law_arm(s, "adaptive_passivity", 2, 1)

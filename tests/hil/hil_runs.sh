@@ -17,6 +17,8 @@
 #                                  about 5 ms a tick: 2 s took 11.4 s of wall time)
 #   lockstep/iiwa14-ap-4bus        adaptive_passivity on iiwa14-four-buses: 7 joints over four
 #                                  buses, vcan0..vcan3, 1 s
+#   lockstep/iiwa14-predict        iiwa14-four-buses-predict: passivity_based at full gains over
+#                                  the four buses with delay_compensation: predict, 0.5 s
 #   lockstep/case2-ap              adaptive_passivity on paper-case2 (theta from zero), 3 s
 #   lockstep/<fault>               paper-case1 with one scenario `faults` entry or hardware
 #                                  setting: silence, reboot, drop, latency, glitch, malformed;
@@ -68,6 +70,7 @@ variant cia402-sdo paper-case1-cia402-sdo ''
 variant streamed paper-case1-streamed ''
 variant iiwa14-tf iiwa14-move "$(law torque_feedback)"
 variant iiwa14-ap-4bus iiwa14-four-buses "$(law adaptive_passivity)"
+variant iiwa14-predict iiwa14-four-buses-predict ''
 variant case2-ap paper-case2 "$(law adaptive_passivity '  theta_hat0: [0, 0, 0, 0, 0]\n')"
 # The link encoders' state as CAN FD frames (bit-rate switch, 5 Mbit/s data phase), over vcan0.
 variant canfd paper-case1-streamed 'extra = "  link_encoder_frames: can_fd\n  bus_data_bitrate_bps: 5000000\n"; '"$hw"
@@ -124,6 +127,7 @@ hil lockstep/canfd canfd --duration 2
 hil lockstep/case1-2s-b case1 --duration 2
 hil lockstep/iiwa14-tf iiwa14-tf --duration 1
 hil lockstep/iiwa14-ap-4bus iiwa14-ap-4bus --duration 1
+hil lockstep/iiwa14-predict iiwa14-predict --duration 0.5
 hil lockstep/case2-ap case2-ap --duration 3
 hil lockstep/case1-10khz case1-10khz --duration 0.5
 for f in silence reboot glitch malformed drop latency; do hil "lockstep/$f" "$f" --duration 2; done

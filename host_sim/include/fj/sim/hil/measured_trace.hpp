@@ -64,15 +64,20 @@ class MeasuredTrace {
   void close() { writer_.close(); }
 
   /// Context: loop, after a tick in which the loop ran the controller. `k_before`: the
-  /// controller's k before that tick (as fj-sim records it). No allocation within capacity.
+  /// controller's k before that tick (as fj-sim records it). `q_ld_rad`, when given: the row's
+  /// reference (qld, el) instead of the law's own sample (a law stepped off the tick by delay
+  /// compensation: the trajectory at the row's tick, as fj-sim's reference_at_row). No
+  /// allocation within capacity.
   template <class Loop>
-  void record(double t_s, const Loop& loop, const Controller& ctrl, double k_before) {
+  void record(double t_s, const Loop& loop, const Controller& ctrl, double k_before,
+              const Vec<double, N>* q_ld_rad = nullptr) {
     if (!writer_.is_open() && table_.data.size() + width_ > table_.data.capacity()) {
       ++rows_not_stored_;
       return;
     }
     const auto& y = loop.last_measurement();
     const auto& ev = ctrl.last();
+    const Vec<double, N> q_ld = q_ld_rad != nullptr ? *q_ld_rad : Vec<double, N>(ev.desired.q_rad.template cast<double>());
     row_.clear();
     auto push = [&](const auto& v) {
       for (Eigen::Index i = 0; i < v.size(); ++i) row_.push_back(static_cast<double>(v(i)));
@@ -81,7 +86,7 @@ class MeasuredTrace {
       for (int i = 0; i < N; ++i) row_.push_back(kNaN);
     };
     row_.push_back(t_s);
-    push(ev.desired.q_rad);
+    push(q_ld);
     push(y.ql_rad);
     push(y.dql_rad_s);
     push(y.qm_rad);
@@ -101,8 +106,8 @@ class MeasuredTrace {
     else if constexpr (requires { ev.s_m; }) push(ev.s_m);
     else push_nan();
     row_.push_back(kPaperLaw ? k_before : kNaN);
-    push(y.ql_rad - ev.desired.q_rad);
-    const double e = (y.ql_rad - ev.desired.q_rad).cwiseAbs().maxCoeff();
+    push(y.ql_rad - q_ld);
+    const double e = (y.ql_rad - q_ld).cwiseAbs().maxCoeff();
     last_abs_error_rad_ = e;
     if (writer_.is_open()) {
       writer_.row(row_.data());

@@ -5,7 +5,10 @@
 # (docs/drives.md). Against the CANSimple run this adds what CiA 402 costs: the target torque is
 # quantised to one per mille of 0.5 N m (0.05 N m at the joint through the 100:1 gear), the motor
 # angle to 2^17 counts per motor turn, and the motor feedback is the state sampled at the last
-# SYNC, one period old when the loop reads it. Otherwise paper-case1, whose notes follow.
+# SYNC, one period old when the loop reads it. The drives boot with factory defaults and the
+# firmware configures them by SDO before enabling them (hardware.cia402_boot: sdo, 64 ticks a
+# drive; `cia402_boot: none` runs drives that stored the mapping: from Run on the same trace).
+# Otherwise paper-case1, whose notes follow.
 #
 # The paper's Section 5, Case I: nonadaptive law (7)-(8), all parameters known exactly.
 #
@@ -64,6 +67,7 @@ hardware:
   drive_protocol: cia402
   cia402_rated_torque_mNm: 500     # motor side: the loop's 50 N m joint limit through the gear
   cia402_counts_per_rev: 131072    # 17-bit motor encoder
+  cia402_boot: sdo                 # factory-default drives, configured by SDO at boot (docs/drives.md)
   gear_ratio: [100, 100]
   link_encoder_counts_per_rev: [1048576, 1048576]
   bus_bitrate_bps: 0

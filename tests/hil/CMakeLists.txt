@@ -51,7 +51,7 @@ set_tests_properties(hil_runs PROPERTIES LABELS hil TIMEOUT 2400 SKIP_RETURN_COD
                      FIXTURES_SETUP fj_hil_runs
                      ENVIRONMENT "FJ_GUEST_STAGE=$<TARGET_FILE:fj-hil>:$<TARGET_FILE:fj-plant>:$<TARGET_FILE:fj-controller>")
 
-foreach(check case1 repeat case2 cia402 cia402_sdo streamed canfd 10khz silence reboot glitch malformed drop latency sigint
+foreach(check case1 repeat case2 cia402 cia402_stored streamed canfd 10khz silence reboot glitch malformed drop latency sigint
               dead_plant dead_controller realtime_clean realtime_silence
               iiwa14_torque_feedback iiwa14_four_buses case2_adaptive_passivity
               iiwa14_four_buses_predict)

@@ -264,14 +264,8 @@ def main():
         check_lockstep(a, "lockstep/case2", "case2", 6, must_stop=False)
     elif c == "cia402":
         s = check_lockstep(a, "lockstep/cia402", "cia402", 2, must_stop=False)
-        states = [d["cia402_state"] for d in s["plant"]["drives"]]
-        # fj-controller's parting RPDOs (disable voltage, zero torque) and SYNC leave them off.
-        if states != ["switch on disabled"] * len(states):
-            fail("the CiA 402 drives were left in %s" % states)
-        print("the CiA 402 drives were left in %s" % states)
-    elif c == "cia402_sdo":
-        s = check_lockstep(a, "lockstep/cia402-sdo", "cia402-sdo", 0.3, must_stop=False)
-        ref = load(os.path.join(a.runs, "fj-sim", "lockstep-cia402-sdo", "summary.json"))  # check_lockstep's run
+        # Boot by SDO over vcan0: each drive's boot as fj-sim's (phase, ticks, retries, SDO frames).
+        ref = load(os.path.join(a.runs, "fj-sim", "lockstep-cia402", "summary.json"))  # check_lockstep's run
         hil_boot, sim_boot = s["firmware"].get("cia402_boot"), ref["firmware"].get("cia402_boot")
         if hil_boot is None or hil_boot != sim_boot:
             fail("the boots by SDO differ (HIL %s, fj-sim %s)" % (hil_boot, sim_boot))
@@ -280,6 +274,19 @@ def main():
         print("every drive configured by SDO over vcan0 as in fj-sim: %s" % [
             {k: b[k] for k in ("node", "boot_ticks", "sdo_frames_sent", "sdo_frames_received", "retries")}
             for b in hil_boot])
+        states = [d["cia402_state"] for d in s["plant"]["drives"]]
+        # fj-controller's parting RPDOs (disable voltage, zero torque) and SYNC leave them off.
+        if states != ["switch on disabled"] * len(states):
+            fail("the CiA 402 drives were left in %s" % states)
+        print("the CiA 402 drives were left in %s" % states)
+    elif c == "cia402_stored":
+        # cia402_boot: none: drives that stored the mapping; no SDO on either side.
+        s = check_lockstep(a, "lockstep/cia402-stored", "cia402-stored", 0.3, must_stop=False)
+        ref = load(os.path.join(a.runs, "fj-sim", "lockstep-cia402-stored", "summary.json"))  # check_lockstep's
+        if "cia402_boot" in s["firmware"] or "cia402_boot" in ref["firmware"]:
+            fail("a boot by SDO ran with cia402_boot: none (HIL %s, fj-sim %s)" % (
+                s["firmware"].get("cia402_boot"), ref["firmware"].get("cia402_boot")))
+        print("stored configuration: no boot by SDO, Run at tick %d in both" % s["firmware"]["boot_ticks"])
     elif c == "streamed":
         s = check_lockstep(a, "lockstep/streamed", "streamed", 2, must_stop=False)
         _, ref = fj_sim(a.fj_sim, a.runs, "streamed", 2, "lockstep-streamed")

@@ -5,6 +5,11 @@ on the host with docs/can/cia402.dbc and docs/can/flexjoint.dbc (python3-canmatr
 project's decoder tools/decode_candump.py), independently of the C++ codecs. Checked, per drive:
   - every frame of the drives' protocol decodes with its DBC size (no unknown id but the harness's
     own lockstep frames, no DLC mismatch);
+  - the firmware configures each drive by SDO at boot (paper-case1-cia402: cia402_boot: sdo): an
+    NMT reset communication (command 0x82) answered by a boot-up heartbeat (state 0), then
+    SDO requests (0x600 + node) each answered by one response (0x580 + node), none an abort
+    (command 0x80), the first an upload of the identity 0x1018:01; its NMT start after the last
+    SDO answer and no SDO frame afterwards;
   - the firmware is NMT master: an NMT start (command 1) for the node before its first operational
     heartbeat (state 5), and SYNC producer: one CANopen SYNC (DLC 0) per RPDO1 to each drive;
   - the statusword walks switch on disabled -> ready to switch on -> switched on -> operation
@@ -94,8 +99,26 @@ def main():
         rpdo = by.get(f"{name}_RPDO1", [])
         tpdo1 = by.get(f"{name}_TPDO1", [])
         hb = by.get(f"{name}_Heartbeat", [])
-        if len(rpdo) != syncs or syncs < 300:
-            errors.append(f"{name}: {len(rpdo)} RPDO1 for {syncs} SYNC (one each per tick, >= 300 ticks)")
+        # Boot by SDO: reset communication, boot-up, one answer per request, then the NMT start.
+        req, resp = by.get(f"{name}_SDO_Request", []), by.get(f"{name}_SDO_Response", [])
+        reset = [d for d in by.get("NMT", []) if d["signals"]["Node_Id"] == n and d["signals"]["Command"] == 0x82]
+        # The drive's boot-up answering the reset (it sent one at power-on too).
+        bootup = next((d["t"] for d in hb if d["signals"]["NMT_State"] == 0 and reset and d["t"] > reset[0]["t"]), None)
+        start = next((d["t"] for d in by.get("NMT", []) if d["signals"]["Node_Id"] == n and d["signals"]["Command"] == 1), None)
+        aborts = [d for d in req + resp if d["signals"]["Command"] == 0x80]
+        if not reset or bootup is None:
+            errors.append(f"{name}: NMT reset communication {len(reset)}x, no boot-up heartbeat after it")
+        if not req or len(req) != len(resp) or aborts:
+            errors.append(f"{name}: {len(req)} SDO requests, {len(resp)} responses, {len(aborts)} aborts")
+        elif (req[0]["signals"]["Command"] >> 5, req[0]["signals"]["Index"], req[0]["signals"]["Subindex"]) != (2, 0x1018, 1):
+            errors.append(f"{name}: first SDO request {req[0]['signals']} (want the upload of 0x1018:01)")
+        elif start is None or start < resp[-1]["t"] or req[0]["t"] < bootup:
+            errors.append(f"{name}: SDO from {req[0]['t']} to {resp[-1]['t']}, boot-up {bootup}, NMT start {start}")
+        # From its NMT start on (a drive being configured gets no PDO).
+        syncs_started = sum(1 for d in by.get("SYNC", []) if start is not None and d["t"] >= start)
+        if len(rpdo) != syncs_started or syncs_started < 300:
+            errors.append(f"{name}: {len(rpdo)} RPDO1 for {syncs_started} SYNC after its NMT start "
+                          f"(one each per tick, >= 300 ticks)")
         nmt = [d for d in by.get("NMT", []) if d["signals"]["Node_Id"] == n and d["signals"]["Command"] == 1]
         first_op = next((d["t"] for d in hb if d["signals"]["NMT_State"] == 5), None)
         if not nmt or first_op is None or nmt[0]["t"] > first_op:
@@ -126,7 +149,8 @@ def main():
                     [abs(d["signals"]["Torque_Actual"]) for d in tpdo1] + [0])
         if worst > 1000:
             errors.append(f"{name}: a torque of {worst} per mille of the rated torque")
-        print(f"{name}: {len(rpdo)} RPDO1, {len(tpdo1)} TPDO1, {len(by.get(f'{name}_TPDO2', []))} TPDO2, "
+        print(f"{name}: {len(req)} SDO requests and {len(resp)} responses between the boot-up and the NMT start; "
+              f"{len(rpdo)} RPDO1, {len(tpdo1)} TPDO1, {len(by.get(f'{name}_TPDO2', []))} TPDO2, "
               f"{len(hb)} heartbeats; statusword {[hex(v) for v in status]}, controlword "
               f"{[hex(v) for v in control]}; largest torque {worst} per mille")
     if errors:
@@ -134,7 +158,7 @@ def main():
             print("FAIL:", e)
         return 1
     print(f"PASS: a {len(frames)}-frame candump of paper-case1-cia402 over {IFACE} decoded by the DBCs: "
-          f"NMT start, {syncs} SYNC, the CiA 402 state machine up and back down, torques within rating")
+          f"the boot by SDO, NMT start, {syncs} SYNC, the CiA 402 state machine up and back down, torques within rating")
     return 0
 
 

@@ -4,10 +4,10 @@
 #   lockstep/case1, case2          paper-case1 and paper-case2, 6 s at 1 kHz (the trace's
 #                                  last 5 s: the error window)
 #   lockstep/case1-2s-a, -b        paper-case1, 2 s, twice (byte-identical files)
-#   lockstep/cia402                paper-case1-cia402 (CiA 402 drives: PDOs and the firmware's
-#                                  SYNC over vcan0), 2 s
-#   lockstep/cia402-sdo            paper-case1-cia402-sdo: factory-default drives configured by
-#                                  SDO at boot over vcan0 (64 ticks a drive), 0.3 s of Run
+#   lockstep/cia402                paper-case1-cia402 (CiA 402 drives configured by SDO at boot,
+#                                  64 ticks a drive; PDOs and the firmware's SYNC over vcan0), 2 s
+#   lockstep/cia402-stored         the same with cia402_boot: none (drives that stored the
+#                                  mapping, no SDO), 0.3 s of Run
 #   lockstep/case1-10khz           paper-case1 at 10 kHz (period 100 us, one RK4 substep), 0.5 s
 #   lockstep/streamed              paper-case1-streamed: fj-plant's planner streams the sinusoid
 #                                  at 100 Hz as waypoint frames over vcan0, 2 s
@@ -66,7 +66,7 @@ law() { echo 'import re; s = re.sub(r"\ncontroller:\n(?:[ #].*\n|\n)*", "\ncontr
 variant case1 paper-case1 ''
 variant case2 paper-case2 ''
 variant cia402 paper-case1-cia402 ''
-variant cia402-sdo paper-case1-cia402-sdo ''
+variant cia402-stored paper-case1-cia402 's = s.replace("\n  cia402_boot: sdo", "\n  cia402_boot: none", 1); assert "\n  cia402_boot: none" in s'
 variant streamed paper-case1-streamed ''
 variant iiwa14-tf iiwa14-move "$(law torque_feedback)"
 variant iiwa14-ap-4bus iiwa14-four-buses "$(law adaptive_passivity)"
@@ -121,7 +121,7 @@ hil lockstep/case1 case1 --duration 6
 hil lockstep/case2 case2 --duration 6
 hil lockstep/case1-2s-a case1 --duration 2
 hil lockstep/cia402 cia402 --duration 2
-hil lockstep/cia402-sdo cia402-sdo --duration 0.3
+hil lockstep/cia402-stored cia402-stored --duration 0.3
 hil lockstep/streamed streamed --duration 2
 hil lockstep/canfd canfd --duration 2
 hil lockstep/case1-2s-b case1 --duration 2

@@ -79,6 +79,19 @@ def write_log(db, path, cia=None):
     return len(lines), counts
 
 
+def stored_cia402_scenario(workdir):
+    """paper-case1-cia402 with cia402_boot: none: the log starts with drives already configured
+    and operational (no boot by SDO in it; fj-replay does not feed the host's SDO requests)."""
+    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "host_sim", "scenarios",
+                       "paper-case1-cia402.yaml")
+    text = open(src, encoding="utf-8").read().replace("\n  cia402_boot: sdo", "\n  cia402_boot: none", 1)
+    if "\n  cia402_boot: none" not in text:
+        raise SystemExit(f"FAIL: {src} has no hardware.cia402_boot: sdo line to replace")
+    path = os.path.join(workdir, "paper-case1-cia402-stored.yaml")
+    open(path, "w", encoding="utf-8").write(text)
+    return path
+
+
 def replay(binary, log, out, scenario="paper-case1"):
     return subprocess.run([binary, "--log", log, "--scenario", scenario, "--out", out],
                           capture_output=True, text=True, timeout=120)
@@ -87,7 +100,7 @@ def replay(binary, log, out, scenario="paper-case1"):
 def check_rest(binary, db, cia, workdir, errors):
     """Replays the robot at rest; appends what is wrong to errors. Returns (log, lines, rows)."""
     tag = "cia402" if cia is not None else "cansimple"
-    scenario = "paper-case1-cia402" if cia is not None else "paper-case1"
+    scenario = "paper-case1" if cia is None else stored_cia402_scenario(workdir)
     log = os.path.join(workdir, f"rest-{tag}.log")
     n_lines, counts = write_log(db, log, cia)
     out = os.path.join(workdir, f"rest-{tag}")

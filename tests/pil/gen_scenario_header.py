@@ -24,7 +24,7 @@ HARDWARE_ORDER = ("gear_ratio", "link_encoder_counts_per_rev", "link_encoder_noi
                   "link_velocity", "motor_velocity", "estimator_bandwidth_rad_s",
                   "bus_bitrate_bps", "bus_latency_us", "bus_latency_jitter_us",
                   "bus_drop_probability", "seed", "watchdog_timeout_us", "drive_protocol",
-                  "cia402_rated_torque_mNm", "cia402_counts_per_rev", "loop_torque_limit_Nm",
+                  "cia402_rated_torque_mNm", "cia402_counts_per_rev", "cia402_boot", "loop_torque_limit_Nm",
                   "loop_torque_slew_Nm_per_s", "stale_after_s", "heartbeat_timeout_s",
                   "max_deflection_rad", "max_start_offset_rad", "start_blend_s")
 VELOCITY_SOURCES = {"reported": "fj::VelocitySource::kReported",
@@ -46,6 +46,10 @@ def hardware(section, where):
             if value not in VELOCITY_SOURCES:
                 fail(f"{where}.{key}: must be 'reported' or 'estimated'")
             fields.append(f".{key} = {VELOCITY_SOURCES[value]}")
+        elif key == "cia402_boot":  # HardwareParams::cia402_sdo_boot (the image boots by SDO)
+            if value not in ("none", "sdo"):
+                fail(f"{where}.{key}: must be 'none' or 'sdo'")
+            fields.append(f".cia402_sdo_boot = {'true' if value == 'sdo' else 'false'}")
         elif key == "drive_protocol":
             if value not in DRIVE_PROTOCOLS:
                 fail(f"{where}.{key}: must be 'odrive' or 'cia402'")

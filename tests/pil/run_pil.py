@@ -98,6 +98,10 @@ def main():
                 "frames_accepted", "frames_sent"):
         if fw[key] != hfw.get(key):
             errors.append(f"firmware.{key}: image {fw[key]} != host {hfw.get(key)}")
+    # Boot by SDO (hardware.cia402_boot: sdo): each drive's boot exactly as fj-sim's.
+    if "cia402_boot" in hfw or "cia402_boot" in fw:
+        if fw.get("cia402_boot") != hfw.get("cia402_boot"):
+            errors.append(f"firmware.cia402_boot: image {fw.get('cia402_boot')} != host {hfw.get('cia402_boot')}")
     for key in ("frames_rejected", "send_busy", "send_error", "link_frames_lost", "missed_ticks",
                 "bus_rx_overruns"):
         if fw[key] != 0:

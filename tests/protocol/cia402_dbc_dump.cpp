@@ -4,7 +4,8 @@
 //   <dir>/expected.jsonl  one line per frame: the DBC message name and every signal's physical
 //                         value in DBC units (per mille of rated torque, counts, counts/s, raw
 //                         integers)
-// Nodes 1 and 2 (Drive1, Drive2), NMT and the counter-less SYNC. Before writing, each frame's id
+// Nodes 1 and 2 (Drive1, Drive2), NMT, the counter-less SYNC and the SDO frames of a boot
+// (fj/protocol/canopen_sdo.hpp). Before writing, each frame's id
 // must classify as its function and node, and the frame must decode back through the C++
 // decoder to its inputs; exit status 1 otherwise. Every value is an integer, written exactly.
 #include <array>
@@ -16,6 +17,7 @@
 
 #include "dbc_dump_writer.hpp"
 
+#include "fj/protocol/canopen_sdo.hpp"
 #include "fj/protocol/cia402.hpp"
 
 namespace {
@@ -191,6 +193,42 @@ void heartbeats(Writer& w) {
     }
 }
 
+// The SDO frames a boot exchanges (expedited writes and reads, a segmented read's initiate, an
+// abort), in the DBC's layout: byte 0 the command specifier, the index, the subindex, 4 bytes.
+void sdo(Writer& w) {
+  namespace co = fj::protocol::canopen;
+  const auto sdo_fields = [](const CanFrame& f) {
+    return field("Command", std::int64_t{f.data[0]}) + ", " + field("Index", std::int64_t{co::sdo_index(f)}) +
+           ", " + field("Subindex", std::int64_t{co::sdo_subindex(f)}) + ", " +
+           field("Data", std::int64_t{co::sdo_data_u32(f)});
+  };
+  constexpr std::uint8_t kMode[] = {10};
+  constexpr std::uint8_t kCobId[] = {0x81, 0x01, 0x00, 0x80};  // 0x80000181: RPDO1 disabled
+  constexpr std::uint8_t kVendor[] = {0x78, 0x56, 0x34, 0x12};
+  for (const std::uint8_t node : kNodes) {
+    const CanFrame requests[] = {
+        co::encode_sdo_download_expedited(node, 0x6060, 0, kMode, 1),
+        co::encode_sdo_download_expedited(node, 0x1400, 1, kCobId, 4),
+        co::encode_sdo_upload_initiate(node, 0x1018, 1),
+        co::encode_sdo_abort(node, 0x1018, 2, 0x05040000, true),
+    };
+    for (const CanFrame& f : requests) {
+      w.check(f.id == co::cob_id_sdo_rx(node) && f.dlc == co::kSdoDlc && f.flags == 0, "sdo request id/dlc");
+      w.add(f, drive(node) + "_SDO_Request", sdo_fields(f));
+    }
+    const CanFrame responses[] = {
+        co::encode_sdo_download_response(node, 0x6060, 0),
+        co::encode_sdo_upload_expedited_response(node, 0x1018, 1, kVendor, 4),
+        co::encode_sdo_upload_initiate_response(node, 0x1008, 0, 27),
+        co::encode_sdo_abort(node, 0x6076, 0, 0x06010002, false),
+    };
+    for (const CanFrame& f : responses) {
+      w.check(f.id == co::cob_id_sdo_tx(node) && f.dlc == co::kSdoDlc && f.flags == 0, "sdo response id/dlc");
+      w.add(f, drive(node) + "_SDO_Response", sdo_fields(f));
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -208,5 +246,6 @@ int main(int argc, char** argv) {
   rpdo1(w);
   tpdo2(w);
   heartbeats(w);
+  sdo(w);
   return w.finish();
 }

@@ -53,11 +53,14 @@ consteval std::uint32_t systick_counts_for_period(double period_s) {
 }
 
 // The drives' protocol endpoint for the rig's layout: CANSimple, or CiA 402 (the firmware then
-// produces SYNC).
+// produces SYNC; with hardware.cia402_boot: sdo it configures the factory-default simulated
+// drives by SDO at boot from the rig's boot tables, as fj-sim's firmware path does).
 template <class Drives, std::size_t N>
 Drives make_drives(const sim::HardwareRigOptions<N>& rig) {
   if constexpr (std::is_same_v<Drives, protocol::cia402::Cia402DriveBus<N>>)
-    return Drives(rig.layout.drive_node_ids, rig.cia402);
+    return rig.cia402_sdo_boot
+               ? Drives(rig.layout.drive_node_ids, rig.cia402, rig.cia402_boot_tables, rig.cia402_boot_timeouts)
+               : Drives(rig.layout.drive_node_ids, rig.cia402);
   else
     return Drives(rig.layout.drive_node_ids);
 }
@@ -251,7 +254,7 @@ class LoopImage {
   // The keys run_pil.py compares with fj-sim's summary.firmware.
   board::Console& firmware_json(board::Console& c, std::uint32_t boot_ticks) const {
     const LoopStats& st = loop_.stats();
-    return c.text("{\"boot_ticks\":").u64(boot_ticks)
+    c.text("{\"boot_ticks\":").u64(boot_ticks)
         .text(",\"final_state\":\"").text(describe(loop_.state()))
         .text("\",\"latched_fault\":").u64(static_cast<std::uint64_t>(loop_.latched_fault()))
         .text(",\"frames_received\":").u64(st.frames_received)
@@ -261,7 +264,29 @@ class LoopImage {
         .text(",\"send_busy\":").u64(st.send_busy).text(",\"send_error\":").u64(st.send_error)
         .text(",\"link_frames_lost\":").u64(st.link_frames_lost)
         .text(",\"missed_ticks\":").u64(st.missed_ticks)
-        .text(",\"bus_rx_overruns\":").u64(firmware_endpoint_.rx_overrun_count()).text("}");
+        .text(",\"bus_rx_overruns\":").u64(firmware_endpoint_.rx_overrun_count());
+    boot_json(c);
+    return c.text("}");
+  }
+
+  // Boot by SDO: fj-sim's firmware.cia402_boot keys (host_sim/include/fj/sim/cia402_boot_json.hpp).
+  void boot_json(board::Console& c) const {
+    if constexpr (requires { drives_.sdo_boot(); }) {
+      if (!drives_.sdo_boot()) return;
+      c.text(",\"cia402_boot\":[");
+      for (std::size_t j = 0; j < kJoints; ++j) {
+        const auto& b = drives_.boot(j);
+        (j ? c.text(",") : c).text("{\"node\":").u64(b.node())
+            .text(",\"phase\":\"").text(describe(b.phase()))
+            .text("\",\"boot_ticks\":").u64(b.boot_ticks())
+            .text(",\"restarts\":").u64(b.restarts()).text(",\"retries\":").u64(b.retries())
+            .text(",\"sdo_frames_sent\":").u64(b.sdo().frames_sent())
+            .text(",\"sdo_frames_received\":").u64(b.sdo().frames_received())
+            .text(",\"fault\":\"").text(b.faulted() ? protocol::canopen::format_boot_fault(b.fault()).data() : "")
+            .text("\"}");
+      }
+      c.text("]");
+    }
   }
 
   const sim::FirmwarePathConfig<kJoints>& path_;

@@ -62,7 +62,7 @@ test: setup
 BENCH_PRESETS ?= cortex-m4f cortex-m7
 bench: setup
 	cmake --preset host-release
-	cmake --build --preset host-release -j $(JOBS) --target fj_bench fj-jitter fj-sim _flexjoint fj-excite fj-identify fj-identify-proof
+	cmake --build --preset host-release -j $(JOBS) --target fj_bench fj-jitter fj-sim _flexjoint fj-excite fj-identify fj-identify-proof fj-sweep
 	@mkdir -p build/bench; : > build/bench/target_presets.txt; \
 	for p in $(BENCH_PRESETS); do \
 	  echo "== bench: preset $$p (its whole ctest: pil, budget, bench)"; \

@@ -136,7 +136,7 @@ target_link_libraries(fj-jitter PRIVATE fj_sim CLI11::CLI11 fj_warnings)
 # The controller comparison: Monte Carlo trials over mismatch and hardware.
 target_sources(fj_sim PRIVATE src/sweep.cpp)
 add_executable(fj-sweep src/fj_sweep_main.cpp)
-target_link_libraries(fj-sweep PRIVATE fj_sim CLI11::CLI11 fj_warnings)
+target_link_libraries(fj-sweep PRIVATE fj_sim fj_sim_chains CLI11::CLI11 fj_warnings)
 
 # Identification from a position log: fj-identify and the library its tests call
 # (docs/identification.md). Ceres fits the consistent inertials; tinyxml (urdfdom's XML parser)

@@ -2,6 +2,8 @@
 //   fj-sweep [--controllers A,B] [--trajectories paper,p2p] [--levels 0,0.1,0.3]
 //            [--motor-coulomb-Nm 0,0.2] [--friction-compensation]
 //            [--trials-per-cell N] [--duration S] [--seed S] [--shard I/N] [--out FILE]
+//            [--scenarios NAME,...] [--interaction] [--observer-gain-per-s K]
+//            [--contact-threshold-Nm C] [--collision-threshold-Nm D]
 //   fj-sweep --merge OUT SHARD_FILE...
 // Writes one JSON object per trial (JSON lines) for the trials with index = I mod N; --merge
 // checks and joins shard files into one table sorted by trial. A progress bar goes to stderr
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "fj/sim/serial_chains.hpp"
 #include "fj/sim/sweep.hpp"
 
 namespace {
@@ -95,6 +98,21 @@ int main(int argc, char** argv) {
   app.add_option("--settle", cfg.settle_s, "error metrics over t >= this [s]")->check(CLI::NonNegativeNumber);
   app.add_option("--fail-error", cfg.fail_error_rad, "failed if settled max |e| exceeds this [rad]")
       ->check(CLI::PositiveNumber);
+  auto* scen = app.add_option("--scenarios", cfg.scenarios,
+                               "scenarios (names or paths), each a cell, instead of the controller-trajectory grid")
+                   ->delimiter(',');
+  scen->excludes(app.get_option("--controllers"))->excludes(app.get_option("--trajectories"));
+  app.add_flag("--interaction", cfg.interaction,
+               "the interaction monitor in every trial (the scenario's interaction block)");
+  app.add_option("--observer-gain-per-s", cfg.observer_gain_per_s,
+                 "the monitor's K_O [1/s], one value or one per joint (implies --interaction)")
+      ->delimiter(',');
+  app.add_option("--contact-threshold-Nm", cfg.contact_threshold_Nm,
+                 "the monitor's contact levels [N m], one value or one per joint (implies --interaction)")
+      ->delimiter(',');
+  app.add_option("--collision-threshold-Nm", cfg.collision_threshold_Nm,
+                 "the monitor's collision levels [N m], one value or one per joint (implies --interaction)")
+      ->delimiter(',');
   app.add_option("--shard", shard_arg, "run the trials with index = I mod N");
   app.add_option("--out", out_path, "output file (JSON lines)");
   app.add_option("--merge", merge, "OUT SHARD_FILE...: merge shard files into OUT")->expected(2, -1);
@@ -113,6 +131,7 @@ int main(int argc, char** argv) {
       write_rows(fj::sim::merge_rows(files), merge.front());
       return 0;
     }
+    fj::sim::enable_serial_chains();  // the arms from a URDF (iiwa14-move and the like)
     const Shard shard = parse_shard(shard_arg);
     const auto trials = fj::sim::make_trials(cfg);
     std::vector<const fj::sim::Trial*> mine;

@@ -80,13 +80,81 @@ TrialMetrics trial_metrics(const TraceTable& tr, int dof, double period_s, doubl
   return m;
 }
 
+// The largest |r_j| per joint over the rows where every true external torque is zero (all rows
+// when the trace has no tau_ext columns); the monitor's columns r_1..N.
+std::vector<double> free_space_residual_Nm(const TraceTable& tr, int dof) {
+  const auto n = static_cast<std::size_t>(dof);
+  const std::size_t c_r = tr.column("r_1");
+  const bool ext = std::find(tr.columns.begin(), tr.columns.end(), "tau_ext_1") != tr.columns.end();
+  const std::size_t c_ext = ext ? tr.column("tau_ext_1") : 0;
+  std::vector<double> out(n, 0.0);
+  for (std::size_t r = 0; r < tr.rows(); ++r) {
+    bool free = true;
+    for (std::size_t j = 0; ext && j < n; ++j) free = free && tr.at(r, c_ext + j) == 0.0;
+    if (!free) continue;
+    for (std::size_t j = 0; j < n; ++j) out[j] = std::max(out[j], std::fabs(tr.at(r, c_r + j)));
+  }
+  return out;
+}
+
+// The per-joint list of an option: one value for every joint, or one per joint.
+std::vector<double> per_joint(const std::vector<double>& v, std::size_t dof, const std::string& what,
+                              const std::string& scenario) {
+  if (v.size() == 1) return std::vector<double>(dof, v.front());
+  if (v.size() == dof) return v;
+  throw std::invalid_argument(scenario + ": " + what + ": expected 1 or " + std::to_string(dof) +
+                              " values, got " + std::to_string(v.size()));
+}
+
+// The sweep's interaction monitor on a trial's scenario (SweepConfig::interaction_on()).
+void apply_interaction(const SweepConfig& cfg, Scenario& sc) {
+  const auto dof = static_cast<std::size_t>(sc.model.dof());
+  InteractionSpec& it = sc.interaction;
+  if (!it.enabled) it = InteractionSpec{};  // reaction none
+  it.enabled = true;
+  if (!cfg.observer_gain_per_s.empty())
+    it.observer_gain_per_s = per_joint(cfg.observer_gain_per_s, dof, "observer gain", sc.name);
+  if (!cfg.contact_threshold_Nm.empty())
+    it.contact_threshold_Nm = per_joint(cfg.contact_threshold_Nm, dof, "contact threshold", sc.name);
+  if (!cfg.collision_threshold_Nm.empty())
+    it.collision_threshold_Nm = per_joint(cfg.collision_threshold_Nm, dof, "collision threshold", sc.name);
+  if (it.contact_threshold_Nm.size() != dof || it.collision_threshold_Nm.size() != dof)
+    throw std::invalid_argument(sc.name + ": the interaction monitor needs contact and collision thresholds "
+                                "(the scenario has no interaction block)");
+  if (it.observer_gain_per_s.empty()) it.observer_gain_per_s.assign(dof, 50.0);
+  for (std::size_t i = 0; i < dof; ++i) {
+    const double g = it.observer_gain_per_s[i], c = it.contact_threshold_Nm[i], k = it.collision_threshold_Nm[i];
+    if (!(g > 0) || g * sc.period_s > 1)
+      throw std::invalid_argument(sc.name + ": observer gain must be > 0 and at most 1 / control.period_s");
+    if (!(c > 0) || !(c <= k) || !std::isfinite(k))
+      throw std::invalid_argument(sc.name + ": contact threshold must be > 0 and at most the collision threshold, "
+                                  "joint by joint");
+  }
+}
+
 }  // namespace
 
 std::vector<Trial> make_trials(const SweepConfig& cfg) {
   std::vector<Trial> out;
-  for (const auto& c : cfg.controllers)
-    for (const auto& tj : cfg.trajectories) {
-      const Scenario base = load_scenario(resolve_scenario_path(scenario_name(c, tj)));
+  struct Cell {
+    std::string scenario, controller, trajectory;
+  };
+  std::vector<Cell> cells;
+  if (cfg.scenarios.empty()) {
+    for (const auto& c : cfg.controllers)
+      for (const auto& tj : cfg.trajectories) cells.push_back({"", c, tj});
+  } else {
+    for (const auto& name : cfg.scenarios) {
+      const Scenario base = load_scenario(resolve_scenario_path(name));
+      cells.push_back({name, base.controller.type, base.name});
+    }
+  }
+  for (const Cell& cell : cells) {
+      const std::string& c = cell.controller;
+      const std::string& tj = cell.trajectory;
+      Scenario base = load_scenario(
+          resolve_scenario_path(cell.scenario.empty() ? scenario_name(c, tj) : cell.scenario));
+      if (cfg.interaction_on()) apply_interaction(cfg, base);  // refuses bad options before any trial
       const auto dof = static_cast<std::size_t>(base.model.dof());
       const auto params = static_cast<std::size_t>(base.model.param_count());  // theta's length
       for (double level : cfg.mismatch_levels)
@@ -96,6 +164,7 @@ std::vector<Trial> make_trials(const SweepConfig& cfg) {
           t.index = out.size();
           t.controller = c;
           t.trajectory = tj;
+          t.scenario = cell.scenario;
           t.mismatch_level = level;
           t.seed = trial_seed(cfg.seed, t.index);
           TrialRandom rng(t.seed);
@@ -121,7 +190,8 @@ std::vector<Trial> make_trials(const SweepConfig& cfg) {
 }
 
 Scenario trial_scenario(const SweepConfig& cfg, const Trial& t) {
-  Scenario sc = load_scenario(resolve_scenario_path(scenario_name(t.controller, t.trajectory)));
+  Scenario sc = load_scenario(
+      resolve_scenario_path(t.scenario.empty() ? scenario_name(t.controller, t.trajectory) : t.scenario));
   sc.name += "-trial-" + std::to_string(t.index);
   sc.duration_s = cfg.duration_s;
   sc.path = "firmware";  // latency, loss and quantisation live on the simulated hardware
@@ -142,6 +212,7 @@ Scenario trial_scenario(const SweepConfig& cfg, const Trial& t) {
     sc.controller.friction_compensation.enabled = true;
     sc.controller.friction_compensation.motor_coulomb_Nm.assign(dof, t.motor_coulomb_Nm * t.friction_compensation_scale);
   }
+  if (cfg.interaction_on()) apply_interaction(cfg, sc);
   return sc;
 }
 
@@ -163,7 +234,14 @@ nlohmann::json run_trial(const SweepConfig& cfg, const Trial& t) {
       {"duration_s", cfg.duration_s},
       {"settle_s", cfg.settle_s},
   };
+  if (!t.scenario.empty()) row["scenario"] = t.scenario;
   const Scenario sc = trial_scenario(cfg, t);
+  const bool monitor = cfg.interaction_on();
+  if (monitor) {
+    row["observer_gain_per_s"] = sc.interaction.observer_gain_per_s;
+    row["contact_threshold_Nm"] = sc.interaction.contact_threshold_Nm;
+    row["collision_threshold_Nm"] = sc.interaction.collision_threshold_Nm;
+  }
   try {
     const RunResult r = simulate(sc);
     const TrialMetrics m = trial_metrics(r.trace, sc.model.dof(), sc.period_s, cfg.settle_s);
@@ -191,11 +269,19 @@ nlohmann::json run_trial(const SweepConfig& cfg, const Trial& t) {
                 {"failed", diverged || large_error},
                 {"failure", failure},
                 {"reason", r.summary.at("diverged_reason")}});
+    if (monitor) {
+      const auto& in = r.summary.at("interaction");
+      row.update({{"contact_events", in.at("contact_events")},
+                  {"collision_events", in.at("collision_events")},
+                  {"max_abs_residual_Nm", free_space_residual_Nm(r.trace, sc.model.dof())}});
+    }
   } catch (const ScenarioError& e) {  // e.g. the scaled model breaks Tomei's condition
     row.update({{"simulated_s", 0.0}, {"rms_error_rad", nullptr}, {"max_abs_error_rad", nullptr},
                 {"max_abs_error_all_rad", nullptr}, {"max_abs_torque_Nm", nullptr},
                 {"max_abs_torque_rate_Nm_per_s", nullptr}, {"diverged", false}, {"failed", true}, {"failure", "rejected"},
                 {"reason", std::string("rejected: ") + e.what()}});
+    if (monitor)
+      row.update({{"contact_events", nullptr}, {"collision_events", nullptr}, {"max_abs_residual_Nm", nullptr}});
   }
   return row;
 }

@@ -50,3 +50,11 @@ add_test(NAME fj_sweep_slurm_array
 set_tests_properties(fj_sweep_slurm_array PROPERTIES LABELS cluster SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE TIMEOUT 600)
 fj_tier_needs(cluster fj-sweep)
+
+# fj-sweep with the collision monitor on the iiwa (closed_loop: the serial chain runs in
+# host-release only): no event in free space at generous thresholds, events below the measured
+# residual, the rows without the monitor unchanged, bad thresholds exit 2.
+add_test(NAME fj_sweep_interaction
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sweep_interaction_test.py $<TARGET_FILE:fj-sweep>)
+set_tests_properties(fj_sweep_interaction PROPERTIES LABELS closed_loop TIMEOUT 120)
+fj_tier_needs(closed_loop fj-sweep)

@@ -4,7 +4,8 @@
 # Env: BENCH_OUT (build/bench), BENCH_JITTER_S (30 s per cyclictest/fj-jitter run),
 #      BENCH_RATES ("1000 10000"), BENCH_MIN_TIME (Google Benchmark --benchmark_min_time, 0.5),
 #      BENCH_RUN_NAME (bench-<UTC date-time>), BENCH_LONG_S (86400: the float/double long run),
-#      BENCH_SOAK_S (600: the lockstep HIL soak with random faults, ~15 min of wall time).
+#      BENCH_SOAK_S (600: the lockstep HIL soak with random faults, ~15 min of wall time),
+#      BENCH_FP_TRIALS (1000: free-space trials of the collision monitor on the iiwa, ~700 CPU-s).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=${BENCH_OUT:-build/bench}
@@ -42,6 +43,9 @@ tools/bench/hil_soak.sh --bin "$bin/host_sim" --out "$out/hil_soak" --duration "
 
 echo "== bench: the closed-loop identification proof, paper arm and iiwa (identify_proof.sh)"
 tools/bench/identify_proof.sh --bin "$bin" --out "$out/identify"
+
+echo "== bench: the collision monitor's false positives on the iiwa (interaction_false_positives.sh; ${BENCH_FP_TRIALS:-1000} trials)"
+tools/bench/interaction_false_positives.sh --bin "$bin/host_sim" --out "$out/interaction" --trials "${BENCH_FP_TRIALS:-1000}"
 
 echo "== bench: collect"
 /usr/bin/python3 tools/bench/collect.py --dir "$out" --run-name "$run_name" --load-start "$load_start" \

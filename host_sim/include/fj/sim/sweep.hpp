@@ -9,6 +9,10 @@
 // to the plant (plant.motor_coulomb_Nm, the same on every joint) and optionally the laws'
 // feed-forward (controller.friction_compensation) with its level scaled by one more factor of
 // the trial's mismatch range.
+// Named scenarios (SweepConfig::scenarios) replace the controller-trajectory grid, and the
+// interaction monitor can run in every trial (the scenario's `interaction` block, or K_O and the
+// thresholds given here); its rows then carry the events and the largest |r| per joint over the
+// rows with no external torque (free space).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -37,11 +41,25 @@ struct SweepConfig {
   // failed: rejected by the controller's validation or the boot, stopped (diverged, or the
   // firmware loop left Run), or a settled max |e| above this: a gross failure, not a ranking.
   double fail_error_rad = 0.5;
+  // Scenarios by name (host_sim/scenarios/NAME.yaml) or path, each a cell of its own, instead of
+  // the <controller>-<trajectory> grid (controllers and trajectories are then not used).
+  std::vector<std::string> scenarios;
+  // The interaction monitor in every trial: on when `interaction` is set or any list below is
+  // given. Each list holds one value for every joint or one per joint; an empty list keeps the
+  // scenario's (K_O 50 1/s without one; the thresholds are then required). The reaction is the
+  // scenario's, or none.
+  bool interaction = false;
+  std::vector<double> observer_gain_per_s, contact_threshold_Nm, collision_threshold_Nm;
+  bool interaction_on() const {
+    return interaction || !observer_gain_per_s.empty() || !contact_threshold_Nm.empty() ||
+           !collision_threshold_Nm.empty();
+  }
 };
 
 struct Trial {
   std::size_t index = 0;
   std::string controller, trajectory;
+  std::string scenario;  // SweepConfig::scenarios' entry; empty: <controller>-<trajectory>
   double mismatch_level = 0;
   std::uint64_t seed = 0;  // from (config seed, index)
   std::vector<double> theta_scale, J_scale, K_scale;
@@ -56,11 +74,18 @@ struct Trial {
 // model's parameter count and dof: taken from each controller's scenario.
 std::vector<Trial> make_trials(const SweepConfig& cfg);
 
-// The scenario of a trial: the shipped one with the trial's model_scale, hardware and duration.
+// The scenario of a trial: the shipped one with the trial's model_scale, hardware and duration
+// (and the sweep's interaction monitor). Throws std::invalid_argument when the monitor's options
+// do not fit the scenario (a list of the wrong length, no thresholds, contact above collision,
+// K_O T > 1); make_trials checks every cell the same way before any trial runs.
 Scenario trial_scenario(const SweepConfig& cfg, const Trial& t);
 
 // Runs one trial; the row of the results table (one JSON object, no timing: rows are
-// reproducible bit for bit).
+// reproducible bit for bit). With named scenarios the row also has `scenario` (the cell's
+// `trajectory` is then the scenario's name and `controller` its law); with the monitor on it
+// also has observer_gain_per_s, contact_threshold_Nm, collision_threshold_Nm (per joint),
+// contact_events and collision_events (rising edges, summary.json's interaction counters) and
+// max_abs_residual_Nm (per joint, over the rows whose true external torque is zero).
 nlohmann::json run_trial(const SweepConfig& cfg, const Trial& t);
 
 // Reads JSON-lines shard files and returns their rows sorted by trial index. Throws

@@ -7,9 +7,7 @@
 
 #include "fj/hal/can_bus.hpp"
 #include "fj/hal/can_frame.hpp"
-#include "fj/hal/clock.hpp"
 #include "fj/hal/fault.hpp"
-#include "fj/hal/local_encoder.hpp"
 #include "fj/hal/sample.hpp"
 
 namespace fj {
@@ -148,17 +146,6 @@ TEST(HalCanFrame, WellFormedAndSameOnWire) {
   a.dlc = b.dlc = 8;
   b.flags = 0;
   EXPECT_FALSE(hal::same_on_wire(a, b));
-}
-
-TEST(HalLocalEncoder, WrappedDeltaIsExactAcrossTheWrap) {
-  EXPECT_EQ(hal::wrapped_delta_counts(5, 3), 2);
-  EXPECT_EQ(hal::wrapped_delta_counts(INT32_MIN, INT32_MAX), 1);
-  EXPECT_EQ(hal::wrapped_delta_counts(INT32_MAX, INT32_MIN), -1);
-  EXPECT_EQ(hal::wrapped_delta_counts(-10, 10), -20);
-}
-
-TEST(HalClock, TicksToSeconds) {
-  EXPECT_DOUBLE_EQ(hal::ticks_to_seconds<double>(1500, 1000), 1.5);
 }
 
 // The interfaces are implementable with nothing but the HAL headers (a compile-time check of

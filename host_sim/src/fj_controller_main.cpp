@@ -2,6 +2,7 @@
 //   fj-controller --iface vcan0[,vcan1,...] [--rate-hz 1000] --scenario NAME [--duration S] [--out DIR]
 //                 [--no-rt] [--priority P] [--auto-recover S] [--boot-timeout S]
 //                 [--max-missed-ticks N] [--mode realtime|lockstep] [--lockstep-timeout S]
+//                 [--boot-table FILE.json]
 // The controller comes from the scenario, the loop options and bus layout from
 // build_firmware_path_config (the same mapping fj-sim's firmware path and fj-plant use), and
 // the law runs behind the scenario's hardware.delay_compensation as there (hil/compensated_law.hpp).
@@ -31,6 +32,7 @@
 #include "fj/hal/socketcan/socket_can_bus.hpp"
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/sim/any_drive_bus.hpp"
+#include "fj/sim/canopen_boot_table_file.hpp"
 #include "fj/sim/firmware_path.hpp"
 #include "fj/sim/hil/compensated_law.hpp"
 #include "fj/sim/operator_policy.hpp"
@@ -68,6 +70,7 @@ struct ControllerCli {
   double startup_timeout_s = 60;  // lockstep: READY repeated until the plant answers
   bool exit_on_stop = false;      // end the run at the first SafeStop or Fault
   long crash_after_ticks = -1;    // test hook: _exit(9) after this tick, before its report
+  std::string boot_table;         // CiA 402: boot by SDO from fj-canopen-config's table (JSON)
 };
 
 class IfaceError : public std::runtime_error {
@@ -81,6 +84,15 @@ int run(const ControllerCli& o, const fj::sim::Scenario& sc, const Model& truth,
   constexpr std::size_t N = static_cast<std::size_t>(Controller::N);
   auto cfg = fj::sim::build_firmware_path_config<N>(sc);
   if (o.max_missed_ticks >= 0) cfg.loop.max_missed_ticks = static_cast<std::uint32_t>(o.max_missed_ticks);
+  // --boot-table: the drives are configured by SDO from the file fj-canopen-config wrote (one
+  // table per drive node), not from the scenario's default tables.
+  if (!o.boot_table.empty()) {
+    if (cfg.rig.drive_protocol != fj::sim::DriveProtocol::kCia402)
+      throw fj::sim::ScenarioError(sc.name + ": --boot-table needs hardware.drive_protocol: cia402");
+    cfg.rig.cia402_boot_tables = fj::sim::read_boot_table_file<N>(o.boot_table, cfg.rig.layout.drive_node_ids);
+    cfg.rig.cia402_boot_timeouts = fj::sim::cia402_boot_timeouts(cfg.period_us, cfg.rig);
+    cfg.rig.cia402_sdo_boot = true;
+  }
   const bool lockstep = o.mode == "lockstep";
   if (lockstep)
     if (const std::string why = check_lockstep_layout(cfg.loop.bus, cfg.rig.drive_protocol); !why.empty())
@@ -427,6 +439,9 @@ int fj_controller_tool(int argc, char** argv) {
   app.add_option("--crash-after-ticks", o.crash_after_ticks,
                  "test hook: exit 9 at once after this tick (no report, no parting frames)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--boot-table", o.boot_table,
+                 "CiA 402: configure the drives by SDO at boot from this table (fj-canopen-config --out "
+                 "FILE.json) instead of the scenario's default tables");
   app.add_option("--boot-timeout", o.boot_timeout_s, "give up if Run is not reached within [s]")
       ->check(CLI::PositiveNumber);
   try {

@@ -40,4 +40,14 @@ for tool in "$ctl" "$plant"; do
   expect 2 "puts the joints on 4 buses, but --iface names 1 interface" "$tool" --scenario iiwa14-four-buses \
     --mode lockstep --iface vcan0 --out "$out/x"
 done
+# --boot-table (a CiA 402 boot table as fj-canopen-config writes it): read before the bus is
+# opened; a CANSimple scenario, a malformed file and a missing node exit 2 and say why.
+node() { echo '{"node_id": '"$1"', "identity": {"vendor_id": 1, "product_code": 2, "revision": 3}, "writes": [{"index": 24672, "subindex": 0, "size_bytes": 1, "value": 10}]}'; }
+echo '{"format": "flexjoint-canopen-boot-table", "version": 1, "nodes": ['"$(node 1)"']}' > "$out/one.json"
+echo '{"format": "flexjoint-canopen-boot-table", "version": 1, "nodes": ['"$(node 1), $(node 2)"']}' > "$out/two.json"
+echo '{"format": ' > "$out/bad.json"
+expect 1 "$no_bus" "$ctl" --scenario paper-case1-cia402 --boot-table "$out/two.json" --mode lockstep --iface fjnone0 --out "$out/c"
+expect 2 "no table for node 2 \\(joint 2\\)" "$ctl" --scenario paper-case1-cia402 --boot-table "$out/one.json" --mode lockstep --iface fjnone0 --out "$out/c"
+expect 2 "bad.json: not JSON" "$ctl" --scenario paper-case1-cia402 --boot-table "$out/bad.json" --mode lockstep --iface fjnone0 --out "$out/c"
+expect 2 "--boot-table needs hardware.drive_protocol: cia402" "$ctl" --scenario paper-case1 --boot-table "$out/two.json" --mode lockstep --iface fjnone0 --out "$out/c"
 echo "fj-controller composed $n scenarios (every law, the 3- and 7-joint arms) up to the bus; fj-plant the URDF arms; one interface for four buses refused"

@@ -7,6 +7,8 @@ fj_add_test(fj_sim_cia402_drive unit SOURCES sim_cia402_drive_test.cpp sim_cia40
             LIBS fj_sim)
 # The master's boot by SDO (Cia402DriveBus) against that drive, its faults named.
 fj_add_test(fj_cia402_sdo_boot unit SOURCES cia402_sdo_boot_test.cpp LIBS fj_sim)
+# The boot table file fj-canopen-config writes, read back as fj-controller --boot-table does.
+fj_add_test(fj_canopen_boot_table_file unit SOURCES canopen_boot_table_file_test.cpp LIBS fj_sim)
 # EDS files and fj-canopen-config (libinih; host_sim/drives/).
 if(TARGET fj_canopen_eds)
   fj_add_test(fj_canopen_eds_test unit SOURCES canopen_eds_test.cpp LIBS fj_canopen_eds)

@@ -19,6 +19,7 @@ target_compile_options(fj_protocol_firmware_flags PRIVATE -fno-exceptions -fno-r
 # Writes frames made by the C++ encoders as a candump log plus the values they carry.
 add_executable(fj_protocol_dbc_dump dbc_frame_dump.cpp)
 target_link_libraries(fj_protocol_dbc_dump PRIVATE fj_core fj_odrive fj_warnings)
+target_include_directories(fj_protocol_dbc_dump PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 fj_tier_needs(unit fj_protocol_dbc_dump fj_protocol_firmware_flags)
 
 add_test(NAME protocol_dbc_crosscheck

@@ -14,7 +14,7 @@
 #include "dbc_dump_writer.hpp"
 #include <variant>
 
-#include "fj/protocol/frame_decoder.hpp"
+#include "frame_decoder.hpp"
 #include "fj/protocol/waypoint_frame.hpp"
 
 namespace {

@@ -20,7 +20,6 @@
 #include "fj/protocol/cia402.hpp"
 #include "fj/protocol/cia402_drive_bus.hpp"
 #include "fj/protocol/drive_conversion.hpp"
-#include "fj/protocol/frame_decoder.hpp"
 #include "fj/protocol/link_encoder_config.hpp"
 #include "fj/protocol/link_encoder_frame.hpp"
 #include "fj/protocol/odrive_cansimple.hpp"
@@ -31,7 +30,6 @@
 
 namespace fj::protocol {
 
-template class FrameDecoder<2>;
 template class odrive::OdriveDriveBus<2>;
 template class cia402::Cia402DriveBus<7>;
 static_assert(hal::DriveBus<odrive::OdriveDriveBus<7>>);
@@ -40,9 +38,7 @@ template struct DriveConversion<float>;
 template struct DriveConversion<double>;
 
 // Decoding is a constant expression: the whole path is constexpr, allocation-free.
-static_assert(classify(*odrive::encode_encoder_estimates(1, {1.0f, 2.0f}),
-                       reference_two_joint_layout())
-                  .accepted());
+static_assert(odrive::decode_encoder_estimates(*odrive::encode_encoder_estimates(1, {1.0f, 2.0f})).ok());
 
 }  // namespace fj::protocol
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "alloc_trap.hpp"
-#include "fj/protocol/frame_decoder.hpp"
+#include "frame_decoder.hpp"
 #include "fj/protocol/odrive_drive_bus.hpp"
 #include "frame_helpers.hpp"
 

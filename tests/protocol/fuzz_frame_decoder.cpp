@@ -20,7 +20,7 @@
 
 #include "fj/protocol/cia402_drive_bus.hpp"
 #include "fj/protocol/drive_conversion.hpp"
-#include "fj/protocol/frame_decoder.hpp"
+#include "frame_decoder.hpp"
 #include "fj/protocol/odrive_drive_bus.hpp"
 #include "fj/protocol/sequence_tracker.hpp"
 #include "fj/protocol/waypoint_frame.hpp"

@@ -30,7 +30,7 @@ echo "fuzz: clang syntax check of the HAL and protocol headers (-fno-exceptions 
 echo "fuzz: compiling with $("$cxx" --version | head -1)"
 "$cxx" -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion -Werror \
-  -I"$src/hal/include" -I"$src/hal/backends/odrive/include" -I"$src/hal/backends/cia402/include" -I"$src/firmware/include" -isystem /usr/include/eigen3 \
+  -I"$src/hal/include" -I"$src/tests/support" -I"$src/hal/backends/odrive/include" -I"$src/hal/backends/cia402/include" -I"$src/firmware/include" -isystem /usr/include/eigen3 \
   "$src/tests/protocol/fuzz_frame_decoder.cpp" -o "$work/fuzz_frame_decoder"
 
 # Seeds: one valid frame of each kind, in the input layout of the target

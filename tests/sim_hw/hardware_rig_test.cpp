@@ -14,7 +14,7 @@
 
 #include "fj/model/one_link_arm.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
-#include "fj/protocol/frame_decoder.hpp"
+#include "frame_decoder.hpp"
 #include "fj/protocol/link_encoder_frame.hpp"
 #include "fj/protocol/odrive_cansimple.hpp"
 #include "fj/sim/hardware_rig.hpp"

@@ -10,7 +10,7 @@
 
 #include "alloc_trap.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
-#include "fj/protocol/frame_decoder.hpp"
+#include "frame_decoder.hpp"
 #include "fj/protocol/odrive_cansimple.hpp"
 #include "fj/sim/hardware_rig.hpp"
 #include "fj/sim/static_can_bus.hpp"

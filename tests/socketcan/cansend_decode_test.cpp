@@ -8,7 +8,7 @@
 #include <variant>
 
 #include "fj/protocol/bus_layout.hpp"
-#include "fj/protocol/frame_decoder.hpp"
+#include "frame_decoder.hpp"
 #include "vcan_fixture.hpp"
 
 namespace {

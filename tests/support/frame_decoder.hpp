@@ -1,7 +1,9 @@
 #pragma once
-// Front-end for every received frame: classifies it by id against the bus layout, validates it
-// with the message's decoder, and returns a tagged result. A rejected frame carries only its
-// reason (std::variant: no way to read a value from it). FrameDecoder also counts.
+// A test and fuzzing utility, not used by the loop (which decodes in its DriveBus and
+// JointFeedback): the front-end for every received frame of a CANSimple bus with flexjoint link
+// encoders. It classifies a frame by id against the bus layout, validates it with the message's
+// decoder, and returns a tagged result. A rejected frame carries only its reason (std::variant:
+// no way to read a value from it). FrameDecoder also counts.
 //
 // Check order (first failure wins): error frame, extended id, RTR, id unknown for this layout,
 // DLC, then payload (non-finite float, out-of-range integer, sensor-error flag).

@@ -27,7 +27,7 @@ def fail(msg):
 
 
 def nearest_rank(sorted_values, p):
-    k = max(1, math.ceil(p / 100.0 * len(sorted_values)))
+    k = max(1, math.ceil(p * len(sorted_values) / 100.0 - 1e-9))  # 99.9 / 100 * 1000 is 999.0000000000001
     return sorted_values[k - 1]
 
 

@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
     std::printf("  base parameters: %d, %d identified; condition number %.3g\n", r.base.count(), identified,
                 r.condition_number);
     std::printf("  consistent URDF: base parameters within %.2g std of the estimate (%s)\n", fit.max_base_error_std,
-                fit.converged ? "converged" : "NOT converged");
+                fit.converged ? "converged" : fit.reason.c_str());
     std::printf("  wrote %s/{model.json, robot.urdf, scenario_fragment.yaml%s}\n", out_dir.c_str(),
                 template_path.empty() ? "" : ", scenario.yaml");
   } catch (const id::LogError& e) {

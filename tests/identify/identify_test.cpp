@@ -123,6 +123,32 @@ TEST(IdentifyFromAQuantisedLog, FindsStiffnessMotorInertiaAndViscousFrictionOfEv
   EXPECT_LT(r.condition_number, 1e3);  // measured 384
 }
 
+// The consistent fit says why it did not converge. A diagonal inertia of the estimate made
+// negative (-10 times its value, to 0.1 % of it) is beyond every consistent body: the fit ends
+// at the boundary, far in std from it, and is not reported as converged; the true estimate is.
+TEST(IdentifyFromAQuantisedLog, ConsistentFitReportsAnUnreachableEstimateAsNotConverged) {
+  const Identified& x = excite();
+  EXPECT_EQ(x.fit.status, "converged");
+  EXPECT_TRUE(x.fit.reason.empty()) << x.fit.reason;
+  id::IdentifyResult r = x.result;
+  std::size_t k = r.base_names.size();
+  for (std::size_t j = 0; j < r.base_names.size(); ++j) {
+    const std::string& n = r.base_names[j];
+    if (n.size() > 4 && n.compare(n.size() - 4, 4, ".Izz") == 0 && r.base_parameters[j].value > 0) k = j;
+  }
+  ASSERT_LT(k, r.base_names.size());
+  r.base_parameters[k].value *= -10;
+  r.base_parameters[k].std = 1e-3 * std::abs(r.base_parameters[k].value);
+  const fj::sim::ChainDescription robot = fj::sim::load_urdf_chain(robot_path());
+  const id::ConsistentFit fit = id::fit_consistent_inertials(robot, r);
+  EXPECT_FALSE(fit.converged) << fit.report;
+  EXPECT_NE(fit.status, "converged");
+  EXPECT_NE(fit.reason.find("Ceres did not converge"), std::string::npos) << fit.reason;
+  EXPECT_GT(fit.max_base_error_std, 100.0);
+  std::printf("%s: %s; %s (%.3g std)\n", r.base_names[k].c_str(), fit.status.c_str(), fit.reason.c_str(),
+              fit.max_base_error_std);
+}
+
 TEST(IdentifyFromAQuantisedLog, WritesAConsistentUrdfWhoseBaseParametersAreTheEstimate) {
   const Identified& x = excite();
   ASSERT_TRUE(x.fit.converged) << x.fit.report;

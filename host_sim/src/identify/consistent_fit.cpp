@@ -11,6 +11,13 @@ namespace fj::sim::identify {
 namespace {
 
 constexpr int kP = spatial::kBodyParams;
+// The last continuation step's iteration limit. Measured on the identification proof's paper-arm
+// log: with 200 it stopped at the limit 1.5e-4 std from the estimate; it converges in 1472
+// (1.8e-8 std, 0.07 s for the whole fit).
+constexpr int kFinalIterations = 3000;
+// A link whose pseudo-inertia's smallest eigenvalue ends below this fraction of its trace is at
+// the boundary of the consistent set (d_i < -9 or so; the proof's fits end at 1e-9 to 1e-17).
+constexpr double kBoundaryEigenvalueOverTrace = 1e-8;
 
 // xi = (a, d1, d2, d3, s12, s23, s13, t1, t2, t3) -> (m, h, I about the link origin).
 template <class T>
@@ -191,6 +198,7 @@ ConsistentFit fit_consistent_inertials(const ChainDescription& prior, const Iden
 
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
+  // 200 per warm-start step; the last step, whose termination is reported, up to kFinalIterations.
   options.max_num_iterations = 200;
   options.function_tolerance = 1e-14;
   options.parameter_tolerance = 1e-14;
@@ -205,11 +213,40 @@ ConsistentFit fit_consistent_inertials(const ChainDescription& prior, const Iden
   ceres::Solver::Summary summary;
   for (double g : {1e-4, 1e-3, 1e-2, 1e-1, 1.0}) {
     gain = g;
+    if (g == 1.0) options.max_num_iterations = kFinalIterations;
     ceres::Solve(options, &problem, &summary);
     iterations += static_cast<int>(summary.iterations.size());
   }
   fit.converged = summary.termination_type == ceres::CONVERGENCE;
   fit.report = std::to_string(iterations) + " iterations over 5 continuation steps; last: " + summary.BriefReport();
+  // Where the fit ends near a singular pseudo-inertia, the nearest consistent body is on the
+  // boundary of the consistent set (a flat or degenerate body: the triangle inequality an
+  // equality, or a moment 0), which the log-Cholesky coordinates reach only as a d_i goes to
+  // -infinity. Measured on the identification proof's iiwa log: five of seven links end at 1e-9
+  // to 1e-15 of their trace, the cost still falling after 3000 iterations of the last step (1.27
+  // to 0.92; 0.87 with 2000 in every step), so Ceres stops at its iteration limit.
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Matrix4d P = fj::sim::pseudo_inertia(params_from_log_cholesky(xi[static_cast<std::size_t>(i)].data()));
+    const double ratio = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(P).eigenvalues()(0) / P.trace();
+    fit.min_eigenvalue_over_trace.push_back(ratio);
+    if (ratio < kBoundaryEigenvalueOverTrace) fit.boundary_links.push_back(prior.link_names[static_cast<std::size_t>(i)]);
+  }
+  if (fit.converged) {
+    fit.status = "converged";
+  } else if (!fit.boundary_links.empty()) {
+    fit.status = "boundary";
+    std::string names;
+    for (const std::string& n : fit.boundary_links) names += (names.empty() ? "" : ", ") + n;
+    fit.reason = "Ceres did not converge (" + std::string(ceres::TerminationTypeToString(summary.termination_type)) +
+                 " after " + std::to_string(summary.iterations.size()) +
+                 " iterations of the last step): the nearest consistent inertials are on the boundary of physical "
+                 "consistency (a flat or degenerate body) on " + names +
+                 ", which the log-Cholesky coordinates reach only in the limit";
+  } else {
+    fit.status = "not converged";
+    fit.reason = "Ceres did not converge (" + std::string(ceres::TerminationTypeToString(summary.termination_type)) +
+                 " after " + std::to_string(summary.iterations.size()) + " iterations of the last step)";
+  }
   Eigen::VectorXd theta(kP * N);
   for (int i = 0; i < N; ++i) {
     fit.link_params.push_back(params_from_log_cholesky(xi[static_cast<std::size_t>(i)].data()));

@@ -96,6 +96,10 @@ nlohmann::json model_json(const IdentifyResult& r, const ConsistentFit& fit, con
   j["torque_zero_order_hold"] = o.torque_zero_order_hold;
   j["gravity_m_s2"] = o.gravity_m_s2;
   j["consistent_fit"] = {{"converged", fit.converged},
+                         {"status", fit.status},
+                         {"reason", fit.reason},
+                         {"boundary_links", fit.boundary_links},
+                         {"min_eigenvalue_over_trace", fit.min_eigenvalue_over_trace},
                          {"max_base_error_std", fit.max_base_error_std},
                          {"report", fit.report}};
   return j;

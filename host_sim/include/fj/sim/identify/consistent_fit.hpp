@@ -24,7 +24,14 @@ namespace fj::sim::identify {
 struct ConsistentFit {
   std::vector<Vec<double, spatial::kBodyParams>> link_params;  // per moving link, its own frame
   double max_base_error_std = 0.0;  // max over base parameters of |(B theta)_j - pi_j| / std_j
-  bool converged = false;
+  bool converged = false;           // Ceres' last continuation step met its tolerances
+  // "converged"; "boundary": not converged, and some link ends with a pseudo-inertia singular to
+  // 1e-8 of its trace (the nearest consistent body is flat or degenerate, reached by the
+  // log-Cholesky coordinates only in the limit); "not converged" otherwise.
+  std::string status;
+  std::string reason;                          // empty when converged
+  std::vector<std::string> boundary_links;     // the links at the boundary
+  std::vector<double> min_eigenvalue_over_trace;  // per link, of its fitted pseudo-inertia
   std::string report;               // Ceres' brief report
 };
 

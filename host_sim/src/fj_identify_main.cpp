@@ -1,6 +1,7 @@
 // fj-identify: the link base parameters, joint stiffness, motor inertia and motor friction of an
 // elastic-joint arm from a position log (docs/identification.md).
 //   fj-identify --robot ARM.urdf --log LOG.csv --out DIR
+//   fj-identify --robot ARM.urdf --candump RUN.log [--drive-protocol cia402|cansimple] --out DIR
 // writes DIR/model.json, DIR/robot.urdf (physically consistent, base parameters those of the
 // estimate) and DIR/scenario_fragment.yaml (and DIR/scenario.yaml from --scenario-template).
 // A log or robot that cannot be used: a message on stderr and exit status 2.

@@ -231,6 +231,19 @@ TEST(CanopenBoot, ALostAnswerIsRetriedAfterItsTimeoutAndTheBootCompletes) {
   EXPECT_EQ(lossy.bus.boot(0).retries(), 2u);
 }
 
+TEST(CanopenBoot, ADriveReportingOperationEnabledBeforeItsBootIsDoneIsNotEnabled) {
+  BootRig<1> rig({3});
+  rig.drives[0].answers_nmt = false;  // the reset is lost: the drive stays as it was, running
+  rig.tick();
+  ASSERT_FALSE(rig.bus.boot(0).done());
+  (void)rig.bus.receive(encode_heartbeat(3, NmtState::kOperational), rig.now);
+  (void)rig.bus.receive(encode_tpdo1(3, {statusword_of(State::kOperationEnabled), 0}), rig.now);
+  EXPECT_EQ(rig.bus.state(0), State::kOperationEnabled);  // what the drive says
+  EXPECT_EQ(rig.bus.status(0).value.state, hal::DriveState::kUnknown);  // not configured by this master
+  rig.tick();
+  EXPECT_EQ(rig.count_sent(cob_id_rpdo1(3)), 0u);
+}
+
 TEST(CanopenBoot, NoBootUpMessageIsATimeout) {
   BootRig<1> rig({5});
   rig.drives[0].answers_nmt = false;

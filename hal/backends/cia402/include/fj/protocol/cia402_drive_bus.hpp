@@ -288,7 +288,10 @@ class Cia402DriveBus {
   constexpr void update_status(std::size_t j, Tick now) {
     const Drive& d = drive_[j];
     hal::DriveStatus s;
-    s.state = drive_state_of(d.state);
+    // A drive its boot sequence has not configured is never enabled, whatever its TPDO1 says (it
+    // gets no RPDO1: a drive left running by an earlier master whose NMT reset was lost, or a
+    // replayed log of running drives, would otherwise let the loop run with no torque sent).
+    s.state = sdo_boot_ && !boot_[j].done() ? hal::DriveState::kUnknown : drive_state_of(d.state);
     const bool boot_fault = sdo_boot_ && boot_[j].faulted();
     s.error_code = d.emcy_code != 0 ? d.emcy_code : (boot_fault ? boot_[j].fault().abort_code : 0u);
     s.error = d.emcy_code != 0 || boot_fault;

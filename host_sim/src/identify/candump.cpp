@@ -14,6 +14,54 @@
 
 namespace fj::sim::identify {
 
+namespace {
+
+// Walks a candump -L file: calls on_frame(lf, line_no, fail) for every classic 11-bit data frame,
+// in order, after skipping blank lines and CAN FD, extended and error frames. A line that is not
+// a candump line, or a call of fail(why), throws LogError naming the file and the line.
+template <class OnFrame>
+void for_each_candump_frame(std::istream& in, const std::string& path, OnFrame&& on_frame) {
+  std::string line;
+  std::size_t line_no = 0;
+  const auto fail = [&](const std::string& why) {
+    throw LogError(path + ": line " + std::to_string(line_no) + ": " + why);
+  };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    hil::LoggedFrame lf;
+    std::string why;
+    if (!hil::parse_candump_line(line, lf, why)) {
+      if (why == "CAN FD") continue;
+      fail(why + " (expected a candump -L line: '(SECONDS.MICROS) IFACE ID#DATA')");
+    }
+    if (lf.frame.is_extended() || lf.frame.is_error()) continue;
+    on_frame(lf, line_no, fail);
+  }
+}
+
+// Joint j's link angle from its encoder frame f, unwrapped against the joint's previous one. A
+// rejected frame is fail(why) with the reason.
+struct LinkUnwrap {
+  std::vector<double> last_rad;
+  std::vector<bool> seen;
+  explicit LinkUnwrap(std::size_t n) : last_rad(n, 0.0), seen(n, false) {}
+  template <class Fail>
+  double angle_rad(const hal::CanFrame& f, std::size_t j, const protocol::link::LinkEncoderConfig& cfg, Fail&& fail) {
+    const auto d = protocol::link::decode_link_encoder_state(f, cfg);
+    if (!d.ok()) fail("link encoder frame of joint " + std::to_string(j + 1) + " rejected: " + protocol::describe(d.reason()));
+    constexpr double two_pi = 2 * std::numbers::pi;
+    double a = cfg.template position_rad<double>(d.get()->position_counts);
+    if (seen[j]) a += two_pi * std::round((last_rad[j] - a) / two_pi);  // unwrap
+    seen[j] = true;
+    last_rad[j] = a;
+    return a;
+  }
+};
+
+}  // namespace
+
 CandumpLayout CandumpLayout::firmware_path(int joints, double gear_ratio, std::uint32_t motor_counts_per_rev,
                                            std::uint32_t rated_torque_mNm, std::uint32_t link_counts_per_rev,
                                            CandumpProtocol protocol) {
@@ -47,8 +95,6 @@ JointLog read_candump_cia402(const std::string& path, const CandumpLayout& layou
   if (!in) throw LogError(path + ": cannot open the candump");
   const double two_pi = 2 * std::numbers::pi;
   std::vector<std::optional<double>> tau(n), qm(n), ql(n), tau_at_sync(n);
-  std::vector<double> last_link_rad(n, 0.0);
-  std::vector<bool> link_seen(n, false);
   std::vector<double> rows;  // t, ql..., qm..., tau...
   std::optional<double> sync_t;
   std::size_t sync_line = 0;
@@ -62,24 +108,10 @@ JointLog read_candump_cia402(const std::string& path, const CandumpLayout& layou
     for (const auto* v : {&ql, &qm, &tau_at_sync})
       for (std::size_t j = 0; j < n; ++j) rows.push_back(*(*v)[j]);
   };
-  std::string line;
-  std::size_t line_no = 0;
   std::size_t syncs = 0;
-  auto fail = [&](const std::string& why) {
-    throw LogError(path + ": line " + std::to_string(line_no) + ": " + why);
-  };
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    hil::LoggedFrame lf;
-    std::string why;
-    if (!hil::parse_candump_line(line, lf, why)) {
-      if (why == "CAN FD") continue;
-      fail(why + " (expected a candump -L line: '(SECONDS.MICROS) IFACE ID#DATA')");
-    }
+  LinkUnwrap link(n);
+  for_each_candump_frame(in, path, [&](const hil::LoggedFrame& lf, std::size_t line_no, const auto& fail) {
     const hal::CanFrame& f = lf.frame;
-    if (f.is_extended() || f.is_error()) continue;
     const double t = static_cast<double>(lf.time_us) * 1e-6;
     if (f.id == co::kCobIdSync) {
       close_row();
@@ -87,7 +119,7 @@ JointLog read_candump_cia402(const std::string& path, const CandumpLayout& layou
       sync_t = t;
       sync_line = line_no;
       tau_at_sync = tau;
-      continue;
+      return;
     }
     for (std::size_t j = 0; j < n; ++j) {
       const std::uint8_t node = layout.drive_node_ids[j];
@@ -100,16 +132,10 @@ JointLog read_candump_cia402(const std::string& path, const CandumpLayout& layou
         if (!d.ok()) fail("TPDO2 of node " + std::to_string(node) + " rejected: " + protocol::describe(d.reason()));
         qm[j] = d.get()->position_counts / double(layout.motor_counts_per_rev) * two_pi / layout.gear_ratio[j];
       } else if (f.id == protocol::link::state_can_id(layout.link_encoders[j].node_id)) {
-        const auto d = protocol::link::decode_link_encoder_state(f, layout.link_encoders[j]);
-        if (!d.ok()) fail("link encoder frame of joint " + std::to_string(j + 1) + " rejected: " + protocol::describe(d.reason()));
-        double a = layout.link_encoders[j].template position_rad<double>(d.get()->position_counts);
-        if (link_seen[j]) a += two_pi * std::round((last_link_rad[j] - a) / two_pi);  // unwrap
-        link_seen[j] = true;
-        last_link_rad[j] = a;
-        ql[j] = a;
+        ql[j] = link.angle_rad(f, j, layout.link_encoders[j], fail);
       }
     }
-  }
+  });
   close_row();
   if (syncs == 0) throw LogError(path + ": no SYNC frame (0x080): not a CiA 402 run with the loop as SYNC producer");
   const std::size_t width = 1 + 3 * n;
@@ -150,13 +176,10 @@ JointLog read_candump_cansimple(const std::string& path, const CandumpLayout& la
   }
   std::ifstream in(path);
   if (!in) throw LogError(path + ": cannot open the candump");
-  const double two_pi = 2 * std::numbers::pi;
   std::vector<std::optional<double>> qm(n), ql(n), tau_held(n), tick_tau(n), qm_at(n), ql_at(n);
   // Whether a joint's position frame arrived since the last tick opened (else it was lost, or the
   // drive reports slower than the loop ticks), at the tick and per row (ql..., qm...).
   std::vector<char> qm_new(n, 0), ql_new(n, 0), qm_new_at(n, 0), ql_new_at(n, 0), fresh;
-  std::vector<double> last_link_rad(n, 0.0);
-  std::vector<bool> link_seen(n, false);
   std::vector<double> rows;  // t, ql..., qm..., tau...
   std::vector<std::size_t> row_lines;  // the line of each row's first Set_Input_Torque
   bool tick_open = false;
@@ -178,23 +201,9 @@ JointLog read_candump_cansimple(const std::string& path, const CandumpLayout& la
     for (const auto* v : {&ql_at, &qm_at, &tau_held})
       for (std::size_t j = 0; j < n; ++j) rows.push_back(*(*v)[j]);
   };
-  std::string line;
-  std::size_t line_no = 0;
-  auto fail = [&](const std::string& why) {
-    throw LogError(path + ": line " + std::to_string(line_no) + ": " + why);
-  };
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    hil::LoggedFrame lf;
-    std::string why;
-    if (!hil::parse_candump_line(line, lf, why)) {
-      if (why == "CAN FD") continue;
-      fail(why + " (expected a candump -L line: '(SECONDS.MICROS) IFACE ID#DATA')");
-    }
+  LinkUnwrap link(n);
+  for_each_candump_frame(in, path, [&](const hil::LoggedFrame& lf, std::size_t line_no, const auto& fail) {
     const hal::CanFrame& f = lf.frame;
-    if (f.is_extended() || f.is_error()) continue;
     if (!first_us) first_us = lf.time_us;
     // Seconds from the first frame (a candump's epoch seconds would leave 2.4e-7 s of rounding).
     const double t = static_cast<double>(lf.time_us - *first_us) * 1e-6;
@@ -226,17 +235,11 @@ JointLog read_candump_cansimple(const std::string& path, const CandumpLayout& la
         qm[j] = conv[j].joint_position_rad(d.get()->position_rev);
         qm_new[j] = 1;
       } else if (f.id == protocol::link::state_can_id(layout.link_encoders[j].node_id)) {
-        const auto d = protocol::link::decode_link_encoder_state(f, layout.link_encoders[j]);
-        if (!d.ok()) fail("link encoder frame of joint " + std::to_string(j + 1) + " rejected: " + protocol::describe(d.reason()));
-        double a = layout.link_encoders[j].template position_rad<double>(d.get()->position_counts);
-        if (link_seen[j]) a += two_pi * std::round((last_link_rad[j] - a) / two_pi);  // unwrap
-        link_seen[j] = true;
-        last_link_rad[j] = a;
-        ql[j] = a;
+        ql[j] = link.angle_rad(f, j, layout.link_encoders[j], fail);
         ql_new[j] = 1;
       }
     }
-  }
+  });
   close_tick();
   if (commands == 0) throw LogError(path + ": no Set_Input_Torque of the configured drives: not a CANSimple run of this arm");
   const std::size_t width = 1 + 3 * n;

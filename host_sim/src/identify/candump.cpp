@@ -60,6 +60,27 @@ struct LinkUnwrap {
   }
 };
 
+// The layout's joint count; throws unless it gives a drive node, a link encoder and a gear ratio
+// per joint.
+std::size_t joint_count(const std::string& path, const CandumpLayout& layout) {
+  const std::size_t n = layout.drive_node_ids.size();
+  if (n == 0 || layout.link_encoders.size() != n || layout.gear_ratio.size() != n)
+    throw LogError(path + ": the candump layout needs a drive node, a link encoder and a gear ratio per joint");
+  return n;
+}
+
+// The log of rows laid out as t, ql..., qm..., tau... (n joints).
+template <class Rows>
+JointLog joint_log_from_rows(const Rows& m, std::size_t n) {
+  JointLog log;
+  const auto N = static_cast<Eigen::Index>(n);
+  log.t_s = m.col(0);
+  log.ql_rad = m.middleCols(1, N);
+  log.qm_rad = m.middleCols(1 + N, N);
+  log.tau_Nm = m.middleCols(1 + 2 * N, N);
+  return log;
+}
+
 }  // namespace
 
 CandumpLayout CandumpLayout::firmware_path(int joints, double gear_ratio, std::uint32_t motor_counts_per_rev,
@@ -86,9 +107,7 @@ CandumpLayout CandumpLayout::firmware_path(int joints, double gear_ratio, std::u
 
 JointLog read_candump_cia402(const std::string& path, const CandumpLayout& layout, Eigen::Index min_samples) {
   namespace co = protocol::cia402;
-  const std::size_t n = layout.drive_node_ids.size();
-  if (n == 0 || layout.link_encoders.size() != n || layout.gear_ratio.size() != n)
-    throw LogError(path + ": the candump layout needs a drive node, a link encoder and a gear ratio per joint");
+  const std::size_t n = joint_count(path, layout);
   if (layout.rated_torque_mNm == 0 || layout.motor_counts_per_rev == 0)
     throw LogError(path + ": the candump layout needs the drives' rated torque and encoder counts per rev");
   std::ifstream in(path);
@@ -153,20 +172,12 @@ JointLog read_candump_cia402(const std::string& path, const CandumpLayout& layou
                      std::to_string(step) + " s after the last complete period, mean " + std::to_string(dt) +
                      " s (the zero-phase filter needs a fixed rate)");
   }
-  JointLog log;
-  const auto N = static_cast<Eigen::Index>(n);
-  log.t_s = m.col(0);
-  log.ql_rad = m.middleCols(1, N);
-  log.qm_rad = m.middleCols(1 + N, N);
-  log.tau_Nm = m.middleCols(1 + 2 * N, N);
-  return log;
+  return joint_log_from_rows(m, n);
 }
 
 JointLog read_candump_cansimple(const std::string& path, const CandumpLayout& layout, Eigen::Index min_samples) {
   namespace od = protocol::odrive;
-  const std::size_t n = layout.drive_node_ids.size();
-  if (n == 0 || layout.link_encoders.size() != n || layout.gear_ratio.size() != n)
-    throw LogError(path + ": the candump layout needs a drive node, a link encoder and a gear ratio per joint");
+  const std::size_t n = joint_count(path, layout);
   std::vector<protocol::DriveConversion<double>> conv(n);
   for (std::size_t j = 0; j < n; ++j) {
     if (layout.drive_node_ids[j] > od::kMaxNodeId)
@@ -282,13 +293,7 @@ JointLog read_candump_cansimple(const std::string& path, const CandumpLayout& la
       last = k;
     }
   }
-  JointLog log;
-  const auto N = static_cast<Eigen::Index>(n);
-  log.t_s = m.col(0);
-  log.ql_rad = m.middleCols(1, N);
-  log.qm_rad = m.middleCols(1 + N, N);
-  log.tau_Nm = m.middleCols(1 + 2 * N, N);
-  return log;
+  return joint_log_from_rows(m, n);
 }
 
 JointLog read_candump(const std::string& path, const CandumpLayout& layout, Eigen::Index min_samples) {

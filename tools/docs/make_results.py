@@ -1,0 +1,201 @@
+#!/usr/bin/python3
+"""Writes the results files of docs/results/ that come from short fj-sim runs (seconds each),
+then tools/docs/fill_tables.py puts them into the docs.
+
+    tools/docs/make_results.py [--bin build/host-release/host_sim] [NAME...]
+
+NAME is one of the producers below (default: all). Each runs its fj-sim commands in a temporary
+directory and writes docs/results/NAME.json with the commands, the summary.json values it took
+and the tables they fill. Exit status 2 when a run fails or its output lacks a value.
+"""
+import argparse
+import csv
+import json
+import os
+import shlex
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+class RunFailed(Exception):
+    pass
+
+
+class Runner:
+    def __init__(self, bin_dir, tmp):
+        self.bin_dir, self.tmp, self.commands, self.n = bin_dir, tmp, [], 0
+
+    def sim(self, *args):
+        """Runs fj-sim with ARGS; returns (summary, out dir)."""
+        self.n += 1
+        out = os.path.join(self.tmp, f"run{self.n}")
+        cmd = [os.path.join(self.bin_dir, "fj-sim"), *args, "--out", out]
+        shown = "fj-sim " + " ".join(shlex.quote(a) for a in args)
+        self.commands.append(shown)
+        p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        if p.returncode != 0 or not os.path.exists(os.path.join(out, "summary.json")):
+            raise RunFailed(f"{shown}: exit {p.returncode}: {p.stderr.strip()[-400:]}")
+        with open(os.path.join(out, "summary.json")) as f:
+            return json.load(f), out
+
+
+def rms(summary):
+    return summary["rms_error_rad"]
+
+
+def drives(r):
+    runs = [("CANSimple (`paper-case1`, firmware path)", ["--scenario", "paper-case1", "--path", "firmware"]),
+            ("CiA 402 (`paper-case1-cia402`)", ["--scenario", "paper-case1-cia402", "--path", "firmware"])]
+    rows = []
+    for label, args in runs:
+        s, _ = r.sim(*args)
+        rows.append([label, *rms(s)])
+    return {"source": "summary.json rms_error_rad: link rms error over the last error_window_s (5 s) of 20 s",
+            "tables": {"drives-measured": {
+                "doc": "docs/drives.md",
+                "columns": [{"header": "drives"}, {"header": "link 1", "format": "{:.6g} rad"},
+                            {"header": "link 2", "format": "{:.6g} rad"}],
+                "rows": rows}}}
+
+
+def delay(r):
+    laws = ["passivity_based", "torque_feedback", "adaptive_passivity"]
+    rows = []
+    for law in laws:
+        row = [law]
+        for args in (["--scenario", "iiwa14-move"],
+                     ["--scenario", "iiwa14-four-buses-predict", "--delay-compensation", "none"],
+                     ["--scenario", "iiwa14-four-buses-predict"]):
+            s, _ = r.sim(*args, "--controller", law)
+            fw = s.get("firmware") or {}
+            if s["simulated_s"] < s["duration_s"]:
+                row.append(f"stops at {s['simulated_s']:.2g} s (fault {fw.get('latched_fault')})")
+            else:
+                row.append(rms(s))
+        rows.append(row)
+    cia = []
+    for label, args in (("direct path (`fj-sim --scenario paper-case1 --path direct`)",
+                         ["--scenario", "paper-case1", "--path", "direct"]),
+                        ("CiA 402 (`fj-sim --scenario paper-case1-cia402`)",
+                         ["--scenario", "paper-case1-cia402"]),
+                        ("CiA 402 with prediction (`... --delay-compensation predict`)",
+                         ["--scenario", "paper-case1-cia402", "--delay-compensation", "predict"])):
+        s, _ = r.sim(*args)
+        cia.append([label, *rms(s)])
+    seven = {"format": "{:.1e}"}
+    return {"source": "summary.json rms_error_rad (last error_window_s, 5 s); a run that stopped: "
+                      "simulated_s and firmware.latched_fault",
+            "tables": {
+                "delay-iiwa-four-buses": {
+                    "doc": "docs/delay.md",
+                    "columns": [{"header": "law"},
+                                dict(seven, header="direct path (`iiwa14-move`)"),
+                                dict(seven, header="four buses, no prediction"),
+                                dict(seven, header="four buses, prediction")],
+                    "rows": rows},
+                "delay-paper-cia402": {
+                    "doc": "docs/delay.md",
+                    "columns": [{"header": ""}, {"header": "link 1", "format": "{:.2e}"},
+                                {"header": "link 2", "format": "{:.2e}"}],
+                    "rows": cia}}}
+
+
+def same(v):
+    """One per-joint setting as the docs give it: the value when every joint has it."""
+    v = v if isinstance(v, list) else [v]
+    if len(set(v)) != 1:
+        return " / ".join(f"{x:g}" for x in v)
+    return f"{v[0]:g}"
+
+
+def interaction(r):
+    described = [
+        ("paper-case1-collision", "paper's arm, nonadaptive, direct (exact states)",
+         "joint 0 meets a wall at 0.7 rad, at 1.13 rad/s"),
+        ("three_joint-collision", "3-joint arm, direct", "joint 1 meets a wall"),
+        ("iiwa14-collision", "iiwa, passivity_based, direct", "joint 1 meets a wall at 0.1 rad, at 0.40 rad/s"),
+        ("iiwa14-impact", "iiwa, firmware path at 1 kHz, 2^17-count link encoders, reported link velocity",
+         "10 N m step on joint 1 at 1.5 s, mid-move"),
+    ]
+    rows = []
+    for name, arm, contact in described:
+        s, out = r.sim("--scenario", name)
+        inter = s.get("interaction") or {}
+        ia = s["params"].get("interaction") or {}
+        collisions = [e for e in inter.get("events", []) if e["level"] == "collision"]
+        if not collisions:
+            raise RunFailed(f"{name}: no collision event in summary.json")
+        with open(os.path.join(out, "trace.csv")) as f:
+            rd = csv.DictReader(f)
+            ext = sorted(k for k in rd.fieldnames if k.startswith("tau_ext_"))
+            res = sorted(k for k in rd.fieldnames if k.startswith("r_"))
+            onset, largest = None, [0.0] * len(res)
+            for row in rd:
+                if any(float(row[k]) != 0.0 for k in ext):
+                    onset = float(row["t"])
+                    break
+                largest = [max(m, abs(float(row[k]))) for m, k in zip(largest, res)]
+        if onset is None:
+            raise RunFailed(f"{name}: no row with a non-zero tau_ext")
+        delay_ms = (collisions[0]["t_s"] - onset) * 1e3
+        joint = collisions[0]["joint"]
+        others = [v for i, v in enumerate(largest) if i != joint]
+        worst = max(largest)
+        gain = ia.get("observer_gain_per_s")
+        levels = (ia.get("contact_threshold_Nm"), ia.get("collision_threshold_Nm"))
+        k_o = f"{same(gain)} 1/s, " + " / ".join(same(v) for v in levels) + " N m"
+        if name == "iiwa14-impact":  # a step, not a wall: the joint it hits carries the lead residual
+            rows.append([f"`{name}`", arm, contact, k_o, {"value": delay_ms, "format": "**{:.0f} ms**"},
+                         joint, {"value": largest[joint], "format": "{:.2f} N m (joint " + str(joint) + ")"}])
+        else:
+            rows.append([f"`{name}`", arm, contact, k_o, delay_ms, joint, worst])
+        rows[-1].append(max(others) if others else None)
+    table = {"doc": "docs/interaction.md",
+             "columns": [{"header": "Scenario"}, {"header": "Arm, path, sensors"}, {"header": "Contact"},
+                         {"header": "K_O, contact / collision"}, {"header": "Delay", "format": "{:.0f} ms"},
+                         {"header": "Joint", "format": "{:d}"},
+                         {"header": "Largest \\|r\\| before the onset", "format": "{:.1e} N m"}],
+             "rows": [row[:-1] for row in rows]}
+    return {"source": "summary.json interaction.events (the first collision) and trace.csv (the first row "
+                      "with a non-zero tau_ext_i is the onset; |r_i| before it); observer gain and "
+                      "thresholds from summary.json params.interaction",
+            "other_joints_max_abs_r_before_onset_Nm": {row[0].strip("`"): row[-1] for row in rows},
+            "tables": {"interaction-detection-delay": table}}
+
+
+PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--bin", default=os.path.join(ROOT, "build", "host-release", "host_sim"))
+    ap.add_argument("names", nargs="*", help="of " + ", ".join(PRODUCERS) + " (default all)")
+    a = ap.parse_args()
+    names = a.names or list(PRODUCERS)
+    unknown = [n for n in names if n not in PRODUCERS]
+    if unknown:
+        print(f"make_results: unknown {', '.join(unknown)}; known: {', '.join(PRODUCERS)}", file=sys.stderr)
+        return 2
+    for name in names:
+        with tempfile.TemporaryDirectory() as tmp:
+            r = Runner(a.bin, tmp)
+            try:
+                data = PRODUCERS[name](r)
+            except (RunFailed, KeyError, ValueError) as e:
+                print(f"make_results: {name}: {e}", file=sys.stderr)
+                return 2
+        out = {"command": f"tools/docs/make_results.py {name}", "runs": r.commands, **data}
+        path = os.path.join(ROOT, "docs", "results", f"{name}.json")
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "w") as f:
+            json.dump(out, f, indent=1, ensure_ascii=False)
+            f.write("\n")
+        print(f"make_results: {path} ({len(r.commands)} runs)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -38,7 +38,7 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(closed_loop)
-foreach(dir protocol sim_hw loop baselines socketcan bench hil comparison robots identify python)
+foreach(dir protocol sim_hw loop baselines socketcan bench hil comparison robots identify python docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

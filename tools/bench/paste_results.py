@@ -1,16 +1,35 @@
 #!/usr/bin/env python3
-"""Pastes build/bench/results.md into docs/benchmarks.md between the bench:results markers, so
-the published table is the run's file verbatim (no number typed by hand). Usage:
-  tools/bench/paste_results.py [build/bench/results.md] [docs/benchmarks.md]
+"""Keeps a `make bench` run as the results of docs/benchmarks.md: copies build/bench/results.md
+(and results.json, its numbers) to docs/results/bench/, names the run in docs/results/bench.json,
+then fills the bench-results table of docs/benchmarks.md with tools/docs/fill_tables.py, so the
+published tables are the run's file verbatim (no number typed by hand). Usage:
+  tools/bench/paste_results.py [build/bench/results.md]
 """
+import json
+import os
+import shutil
+import subprocess
 import sys
 
-src = sys.argv[1] if len(sys.argv) > 1 else "build/bench/results.md"
-doc = sys.argv[2] if len(sys.argv) > 2 else "docs/benchmarks.md"
-BEGIN, END = "<!-- bench:results begin (tools/bench/paste_results.py) -->", "<!-- bench:results end -->"
-text = open(doc).read()
-i, j = text.find(BEGIN), text.find(END)
-if i < 0 or j < i:
-    sys.exit(f"paste_results: {doc}: markers not found")
-open(doc, "w").write(text[: i + len(BEGIN)] + "\n" + open(src).read() + text[j:])
-print(f"paste_results: {src} -> {doc}")
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+src = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "build/bench/results.md")
+dest = os.path.join(ROOT, "docs/results/bench")
+if not os.path.isfile(src):
+    print(f"paste_results: {src}: no such file (run make bench first)", file=sys.stderr)
+    sys.exit(2)
+os.makedirs(dest, exist_ok=True)
+shutil.copyfile(src, os.path.join(dest, "results.md"))
+run = open(src).readline().strip()
+src_json = os.path.join(os.path.dirname(src), "results.json")
+if os.path.isfile(src_json):
+    shutil.copyfile(src_json, os.path.join(dest, "results.json"))
+meta = {"command": "make bench (tools/bench/run_all.sh: tools/bench/collect.py writes build/bench/results.md "
+                   "and results.json), then tools/bench/paste_results.py",
+        "source": f"build/bench/results.md verbatim; its first line: {run}",
+        "tables": {"bench-results": {"doc": "docs/benchmarks.md", "kind": "verbatim",
+                                     "file": "docs/results/bench/results.md"}}}
+with open(os.path.join(ROOT, "docs/results/bench.json"), "w") as f:
+    json.dump(meta, f, indent=1)
+    f.write("\n")
+sys.exit(subprocess.call([sys.executable, os.path.join(ROOT, "tools/docs/fill_tables.py"),
+                          os.path.join(ROOT, "docs/benchmarks.md")]))

@@ -1,0 +1,7 @@
+# The docs' measured tables against their results files (docs/results/, tools/docs/fill_tables.py):
+# the repository's docs as they are, and the checker on copies with a number changed.
+add_test(NAME fj_docs_tables
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/docs/fill_tables.py --check)
+add_test(NAME fj_docs_tables_check_fails
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fill_tables_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(fj_docs_tables fj_docs_tables_check_fails PROPERTIES LABELS "unit;docs")

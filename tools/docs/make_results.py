@@ -166,7 +166,25 @@ def interaction(r):
             "tables": {"interaction-detection-delay": table}}
 
 
-PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction}
+def reproduction(r):
+    rows = []
+    for case, label in ((1, "1, nonadaptive"), (2, "2, adaptive")):
+        s, _ = r.sim("--scenario", f"paper-case{case}", "--path", "firmware")
+        rows.append([label, s["rms_error_rad"], s["max_abs_error_rad"], s["max_abs_torque_Nm"], s["min_abs_k"],
+                     [s["k_zero_events"], s["ticks"]], s["k_energy_deficit"], "yes" if s["diverged"] else "no"])
+    vec = {"format": "{:.3g}", "template": "[{0}, {1}]"}
+    return {"source": "summary.json of each run (20 s; errors over the last error_window_s, 5 s)",
+            "tables": {"reproduction-results": {
+                "doc": "docs/reproduction.md",
+                "columns": [{"header": "case"}, dict(vec, header="rms e_l [rad]"),
+                            dict(vec, header="max abs e_l [rad]"), dict(vec, header="max abs τ [N m]"),
+                            {"header": "min abs k", "format": "{:.1e}"},
+                            {"header": "ticks with the k = 0 rule", "format": "{:d}", "template": "{0} of {1}"},
+                            {"header": "k energy deficit", "format": "{:.3g}"}, {"header": "diverged"}],
+                "rows": rows}}}
+
+
+PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction}
 
 
 def main():

@@ -184,7 +184,29 @@ def reproduction(r):
                 "rows": rows}}}
 
 
-PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction}
+def reactions(r):
+    """tools/interaction/reaction_table.py's tables, kept verbatim (it prints Markdown)."""
+    tables = {}
+    for name in ("three_joint-collision", "iiwa14-collision"):
+        tool = ["/usr/bin/python3", "tools/interaction/reaction_table.py", "--fj-sim",
+                os.path.join(r.bin_dir, "fj-sim"), "--scenario", f"host_sim/scenarios/{name}.yaml",
+                "--duration-s", "4"]
+        shown = " ".join(tool[:3] + ["build/host-release/host_sim/fj-sim"] + tool[4:])
+        r.commands.append(shown)
+        p = subprocess.run(tool, capture_output=True, text=True, cwd=ROOT)
+        if p.returncode != 0:
+            raise RunFailed(f"{shown}: exit {p.returncode}: {p.stderr.strip()[-400:]}")
+        rel = f"docs/results/reactions/{name}.md"
+        os.makedirs(os.path.join(ROOT, os.path.dirname(rel)), exist_ok=True)
+        with open(os.path.join(ROOT, rel), "w") as f:
+            f.write(p.stdout)
+        tables[f"interaction-reactions-{name}"] = {"doc": "docs/interaction.md", "kind": "verbatim", "file": rel}
+    return {"source": "reaction_table.py's Markdown, verbatim (one fj-sim run per reaction, 4 s)",
+            "tables": tables}
+
+
+PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
+             "reactions": reactions}
 
 
 def main():

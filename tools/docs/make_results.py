@@ -205,8 +205,46 @@ def reactions(r):
             "tables": tables}
 
 
+def delay_margin(r):
+    """tools/bench/delay_margin.py's largest stable gain scales (about 45 s of fj-sim runs)."""
+    out = os.path.join(r.tmp, "margin.json")
+    tool = ["/usr/bin/python3", "tools/bench/delay_margin.py", os.path.join(r.bin_dir, "fj-sim"), "--out", out]
+    r.commands.append("/usr/bin/python3 tools/bench/delay_margin.py build/host-release/host_sim/fj-sim")
+    p = subprocess.run(tool, capture_output=True, text=True, cwd=ROOT)
+    if p.returncode != 0:
+        raise RunFailed(f"delay_margin.py: exit {p.returncode}: {p.stderr.strip()[-400:]}")
+    with open(out) as f:
+        data = json.load(f)
+    top = max(data["scales"])
+    arm_label = {"paper": "paper's, nonadaptive (paper-case1 gains)",
+                 "paper_pb": "paper's, passivity_based (passivity_based-paper gains)",
+                 "iiwa": "iiwa, passivity_based (iiwa14-move gains)"}
+    wire_label = {"ideal": "ideal", "cansimple": "CANSimple", "cia402": "CiA 402"}
+
+    def scale(v):
+        s_ = v["largest_stable_scale"]
+        if s_ is None:
+            return f"< {min(data['scales']):g}"
+        return f"≥ {s_:g}" if s_ == top else {"value": s_, "format": "{:g}"}
+
+    rows, seen = [], set()
+    for row in data["rows"]:
+        first = row["arm"] not in seen
+        seen.add(row["arm"])
+        rows.append([arm_label[row["arm"]] if first else "", wire_label[row["wire"]],
+                     scale(row["none"]), scale(row["predict"])])
+    return {"source": "delay_margin.py --out: largest_stable_scale per arm, wire and mode (5 s runs at "
+                      "scales " + ", ".join(f"{x:g}" for x in data["scales"]) + ")",
+            "delay_margin": data,
+            "tables": {"delay-margin": {
+                "doc": "docs/delay.md",
+                "columns": [{"header": "arm, law"}, {"header": "wire"}, {"header": "no prediction"},
+                            {"header": "prediction"}],
+                "rows": rows}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
-             "reactions": reactions}
+             "reactions": reactions, "delay_margin": delay_margin}
 
 
 def main():

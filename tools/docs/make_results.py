@@ -2,11 +2,12 @@
 """Writes the results files of docs/results/ that come from short fj-sim runs (seconds each),
 then tools/docs/fill_tables.py puts them into the docs.
 
-    tools/docs/make_results.py [--bin build/host-release/host_sim] [NAME...]
+    tools/docs/make_results.py [--bin build/host-release/host_sim] [--check] [NAME...]
 
 NAME is one of the producers below (default: all). Each runs its fj-sim commands in a temporary
 directory and writes docs/results/NAME.json with the commands, the summary.json values it took
-and the tables they fill. Exit status 2 when a run fails or its output lacks a value.
+and the tables they fill. --check reruns the short ones and compares the tables as printed
+(exit 1 when one moved). Exit status 2 when a run fails or its output lacks a value.
 """
 import argparse
 import csv
@@ -247,16 +248,36 @@ PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "repr
              "reactions": reactions, "delay_margin": delay_margin}
 
 
+# Producers whose runs take about a second: make test regenerates these (--check).
+CHEAP = ("drives", "reproduction", "interaction")
+
+
+def rendered(tables):
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import fill_tables
+    return {n: fill_tables.render(n, t) for n, t in tables.items()}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "host-release", "host_sim"))
-    ap.add_argument("names", nargs="*", help="of " + ", ".join(PRODUCERS) + " (default all)")
+    ap.add_argument("--check", action="store_true",
+                    help="rerun and compare the tables as printed with the committed results file "
+                         "(exit 1 naming the first differing row); writes nothing. Producers: " + ", ".join(CHEAP))
+    ap.add_argument("--results", default=os.path.join(ROOT, "docs", "results"),
+                    help="the results directory (default docs/results)")
+    ap.add_argument("names", nargs="*", help="of " + ", ".join(PRODUCERS) + " (default all; with --check "
+                    + ", ".join(CHEAP) + ")")
     a = ap.parse_args()
-    names = a.names or list(PRODUCERS)
+    names = a.names or list(CHEAP if a.check else PRODUCERS)
     unknown = [n for n in names if n not in PRODUCERS]
     if unknown:
         print(f"make_results: unknown {', '.join(unknown)}; known: {', '.join(PRODUCERS)}", file=sys.stderr)
         return 2
+    if a.check and any(n not in CHEAP for n in names):
+        print(f"make_results: --check runs only {', '.join(CHEAP)}", file=sys.stderr)
+        return 2
+    differ = 0
     for name in names:
         with tempfile.TemporaryDirectory() as tmp:
             r = Runner(a.bin, tmp)
@@ -266,12 +287,35 @@ def main():
                 print(f"make_results: {name}: {e}", file=sys.stderr)
                 return 2
         out = {"command": f"tools/docs/make_results.py {name}", "runs": r.commands, **data}
-        path = os.path.join(ROOT, "docs", "results", f"{name}.json")
+        path = os.path.join(a.results, f"{name}.json")
+        if a.check:
+            try:
+                with open(path) as f:
+                    committed = rendered(json.load(f)["tables"])
+            except (OSError, ValueError, KeyError) as e:
+                print(f"make_results: {path}: {e}", file=sys.stderr)
+                return 2
+            for table, lines in rendered(data["tables"]).items():
+                old = committed.get(table, [])
+                if lines != old:
+                    k = next(k for k in range(max(len(lines), len(old)))
+                             if k >= len(lines) or k >= len(old) or lines[k] != old[k])
+                    print(f"make_results: {os.path.relpath(path, ROOT)}: table {table}, line {k + 1}:\n"
+                          f"  committed: {old[k] if k < len(old) else '(end of table)'}\n"
+                          f"  this run:  {lines[k] if k < len(lines) else '(end of table)'}", file=sys.stderr)
+                    differ += 1
+            continue
         os.makedirs(os.path.dirname(path), exist_ok=True)
         with open(path, "w") as f:
             json.dump(out, f, indent=1, ensure_ascii=False)
             f.write("\n")
         print(f"make_results: {path} ({len(r.commands)} runs)")
+    if differ:
+        print(f"make_results: {differ} table(s) moved; rerun tools/docs/make_results.py "
+              f"{' '.join(names)} and tools/docs/fill_tables.py", file=sys.stderr)
+        return 1
+    if a.check:
+        print(f"make_results: {', '.join(names)}: the runs print the committed tables")
     return 0
 
 

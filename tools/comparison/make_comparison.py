@@ -123,6 +123,38 @@ def main_table(cs, levels, trajectories):
     return "\n".join(lines)
 
 
+def main_table_results(cs, levels, trajectories):
+    """The main table as tools/docs/fill_tables.py's results (docs/results/comparison.json): the
+    same cells as main_table, unformatted."""
+    def num(x):
+        return None if x is None or (isinstance(x, float) and math.isnan(x)) else x
+
+    sig3 = {"format": "sig3"}
+    pair = {"format": "sig3", "template": "{0} ({1})"}
+    columns = [{"header": "trajectory"}, {"header": "controller"}, {"header": "mismatch", "format": "±{:.0f} %"},
+               {"header": "trials", "format": "{:d}"}, {"header": "failed", "format": "{:.0f} %"},
+               {"header": "failed, no frame loss", "format": "{:.0f} %"},
+               dict(pair, header="rms error [rad] median (p95)"),
+               dict(pair, header="max error [rad] median (worst)"),
+               dict(sig3, header="max torque [N m] median"), dict(sig3, header="max torque rate [N m/s] median")]
+    rows = []
+    for tj in trajectories:
+        for c in CONTROLLERS:
+            for lv in levels:
+                cell = cs.get((c, tj, lv))
+                if not cell:
+                    continue
+                rows.append([TRAJ[tj], LABEL[c], lv * 100, cell.n, cell.fail_rate * 100,
+                             num(cell.fail_rate_lossless * 100),
+                             [num(cell.stat("rms_error_rad", med)),
+                              num(cell.stat("rms_error_rad", lambda v: pct(v, 0.95)))],
+                             [num(cell.stat("max_abs_error_rad", med)),
+                              num(cell.stat("max_abs_error_rad", lambda v: max(v) if v else math.nan))],
+                             num(cell.stat("max_abs_torque_Nm", med)),
+                             num(cell.stat("max_abs_torque_rate_Nm_per_s", med))])
+    return {"doc": "docs/comparison.md", "columns": columns, "rows": rows}
+
+
 def cause_table(rows):
     causes = ["feedback_stale", "heartbeat_lost", "diverged", "large_error", "rejected"]
     by = collections.defaultdict(collections.Counter)
@@ -281,7 +313,8 @@ def advice(rows, cs, levels, goal=""):
     t.append(
         f"- **Recommendation.** On an arm whose parameters are known only to within ±{hi * 100:.0f} %: "
         f"`torque_feedback` (no failure in its {tf_trials} trials, at every mismatch level and "
-        "hardware draw). On an identified arm: `passivity_based`, the most accurate, and the only "
+        "hardware draw). On an identified arm: `passivity_based`, the most accurate on the paper's "
+        "sinusoid, and the only "
         "tracking law here whose convergence proof is global. With the link parameters unknown but "
         "K and J measured: `adaptive_passivity`. The paper's laws are none of these.")
     t.append(
@@ -297,8 +330,8 @@ def advice(rows, cs, levels, goal=""):
     others = [c for c in CONTROLLERS if c != "passivity_based"]
     claim(rms("passivity_based", "paper", lo) < min(rms(c, "paper", lo) for c in others),
           "passivity-based is the most accurate on the exact paper run")
-    claim(rms("passivity_based", "p2p", lo) < 1.1 * min(rms(c, "p2p", lo) for c in others),
-          "passivity-based is within 10 % of the most accurate on the exact point-to-point move")
+    best_p2p = min(others, key=lambda c: rms(c, "p2p", lo))
+    pb_p2p_best = rms("passivity_based", "p2p", lo) < 1.1 * rms(best_p2p, "p2p", lo)
     claim(all(fr("torque_feedback", tj, lv) == 0 for tj in ("paper", "p2p") for lv in levels),
           "torque feedback fails no trial at any mismatch level")
     no_fail_hi = [c for c in CONTROLLERS if c != "torque_feedback" and fr(c, "p2p", hi) == 0]
@@ -319,8 +352,14 @@ def advice(rows, cs, levels, goal=""):
         f"(singular perturbation), {fmt(rms('nonadaptive', 'paper', lo))} / {fmt(rms('nonadaptive', 'p2p', lo))} "
         f"(the paper's nonadaptive law) and {fmt(rms('torque_feedback', 'paper', lo))} / "
         f"{fmt(rms('torque_feedback', 'p2p', lo))} rad (torque feedback, whose links are damped only "
-        "through the motor: it is slow to absorb the initial 0.1 rad). It is the only tracking law "
-        "here whose convergence proof is global (`derivation_passivity.md`).")
+        "through the motor: it is slow to absorb the initial 0.1 rad)."
+        + ("" if pb_p2p_best else
+           f" On the move {LABEL[best_p2p]} is more accurate ({fmt(rms(best_p2p, 'p2p', lo))} rad): the "
+           "passivity-based law's median torque rate there is "
+           f"{fmt(cs[('passivity_based', 'p2p', lo)].stat('max_abs_torque_rate_Nm_per_s', med))} N m/s, "
+           "at the loop's slew limit.")
+        + " It is the only tracking law here whose convergence proof is global "
+        "(`derivation_passivity.md`).")
     ap_failed = [r for r in rows if r["controller"] == "adaptive_passivity" and r["failed"]
                  and r["mismatch_level"] == hi]
     claim(len(ap_failed) > 0, "adaptive passivity fails some trial at the highest mismatch")
@@ -417,6 +456,8 @@ def main():
     ap.add_argument("--run-date", required=True)
     ap.add_argument("--run-command", required=True)
     ap.add_argument("--run-wall", default="", help="wall time of the run, free text")
+    ap.add_argument("--results", help="also write the main table's numbers here "
+                    "(docs/results/comparison.json, for tools/docs/fill_tables.py --check)")
     ap.add_argument("--goal5", help="fj-sweep table at the issue's point, 5 s trials")
     ap.add_argument("--goal20", help="the same point, 20 s trials, --settle 15")
     ap.add_argument("--goal-command", default="", help="the commands of the two goal tables")
@@ -473,14 +514,17 @@ baselines), `derivation_passivity.md` (passivity-based tracking and torque feedb
   - CAN latency: {", ".join(f"{v:g}" for v in lats)} µs; frame loss probability: {", ".join(f"{v:g}" for v in losses)}.
 - **Metrics:** rms and max link error over t ≥ {first['settle_s']:g} s (after the initial
   transient), over both joints; max |τ| and max |Δτ|/T over the whole trial (the torque the
-  firmware loop commands, after its 50 N m limit and 10⁵ N m/s slew limit). **Failed**: the
+  firmware loop commands, after its 50 N m limit and its slew limit of 0.4 × the limit per
+  tick, 2·10⁴ N m/s). **Failed**: the
   controller or boot rejected the configuration, the run stopped (the firmware loop left Run, or
   the error passed the divergence threshold), or the settled max error exceeded 0.5 rad. The
   error and torque columns summarise the trials that did not fail.
 
 ## The table
 
+<!-- table:comparison-main begin (docs/results/comparison.json; tools/comparison/make_comparison.py) -->
 {main_table(cs, levels, trajectories)}
+<!-- table:comparison-main end -->
 
 ![rms error]({rel}/{figs[0]})
 
@@ -491,15 +535,15 @@ baselines), `derivation_passivity.md` (passivity-based tracking and torque feedb
 `feedback_stale`: the firmware loop's safe stop, fault 200 (joint feedback older than
 `stale_after_s`, 10 ms).
 It is the fault that ends {ct_stale} of the {len(ct_rows)} rigid-computed-torque runs, all within {ct_end:.1f} s,
-so in this table it is mostly how a divergent run ends on the firmware path: the diverging arm's
-link speed passes the link-encoder frame's ±32.767 rad/s range, the node reports the velocity as
-not representable, the loop rejects those frames and bridges the joint for 10 ms, then stops
-(`fj-sim --scenario rigid_ct-p2p`: 14 frames rejected, link 2 at 51 rad/s when it stopped). `heartbeat_lost`: fault 300, no heartbeat from a
+so in this table it is mostly how a divergent run ends on the firmware path: the loop rejects
+the diverging arm's samples (a velocity beyond the loop's plausibility bound, or one the
+link-encoder frame cannot represent), bridges the joint for 10 ms, then stops
+(`fj-sim --scenario rigid_ct-p2p`: 11 frames rejected, fault 200 at 1.35 s). `heartbeat_lost`: fault 300, no heartbeat from a
 drive for `heartbeat_timeout_s`, 0.75 s;
 `diverged`: the runner's divergence threshold; `large_error`: settled max error above 0.5 rad;
 `rejected`: the controller's validation refused the configuration or the firmware loop did not
 reach Run during boot (in the default sweep every one is a boot that latched fault 300 under 5 %
-frame loss).
+frame loss){"; `fault_202`: the firmware loop's safe stop on a spring deflection beyond `hardware.max_deflection_rad` (another way a diverging arm ends)" if any(r["failure"] == "fault_202" for r in rows) else ""}.
 
 {cause_table(rows)}
 
@@ -653,6 +697,15 @@ for byte; merge refuses missing or duplicated trials), `fj_sweep_slurm_array`, `
 """
     with open(args.out, "w") as f:
         f.write(doc)
+    if args.results:
+        command = ("/usr/bin/python3 tools/comparison/make_comparison.py --sweep sweep.jsonl ... --results "
+                   f"{args.results}, from: {args.run_command}")
+        with open(args.results, "w") as f:
+            json.dump({"command": command,
+                       "source": f"the merged fj-sweep table of {len(rows)} trials, run {args.run_date}",
+                       "tables": {"comparison-main": main_table_results(cs, levels, trajectories)}},
+                      f, indent=1, ensure_ascii=False)
+            f.write("\n")
 
 
 if __name__ == "__main__":

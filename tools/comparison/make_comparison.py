@@ -155,6 +155,13 @@ def main_table_results(cs, levels, trajectories):
     return {"doc": "docs/comparison.md", "columns": columns, "rows": rows}
 
 
+def friction_table():
+    """The friction table as tools/docs/make_results.py friction last wrote it (friction_table.py)."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "docs", "results", "friction", "table.md")
+    with open(path) as f:
+        return f.read().rstrip("\n")
+
+
 def cause_table(rows):
     causes = ["feedback_stale", "heartbeat_lost", "diverged", "large_error", "rejected"]
     by = collections.defaultdict(collections.Counter)
@@ -585,18 +592,9 @@ joint, in rad. The columns are:
 
 The model, its keys, the observer and the tests are described in `friction.md`.
 
-| law | no friction | friction, no compensation | feed-forward exact | feed-forward ×0.7 | feed-forward ×1.3 | feed-forward exact / no friction |
-|---|---|---|---|---|---|---|
-| nonadaptive | 0.0374 | 0.0366 | - | - | - | - |
-| adaptive | 0.112 | 0.112 | - | - | - | - |
-| rigid_ct | diverged | diverged | diverged | diverged | diverged | - |
-| motor_pd | 0.046 | 0.0503 | 0.0459 | 0.0472 | 0.0446 | 1.00 |
-| singular_perturbation | 0.00407 | 0.00292 | 0.00407 | 0.00355 | 0.00468 | 1.00 |
-| feedback_linearization | 0.00156 | 0.124 | 0.00156 | 0.0405 | 0.044 | 1.00 |
-| passivity_based | 2.97e-06 | 0.000372 | 2.97e-06 | 0.00011 | 0.000115 | 1.00 |
-| torque_feedback | 1.85e-06 | 0.00024 | 1.79e-06 | 7.1e-05 | 7.34e-05 | 0.97 |
-| torque_feedback + observer 200 rad/s | 9.35e-07 | 1.85e-06 | 9.36e-07 | 8.33e-07 | 1.37e-06 | 0.51 (observer alone 1.00, ff ×0.7 / ×1.3 0.74) |
-| adaptive_passivity | 0.00289 | 0.0026 | 0.00289 | 0.00277 | 0.00302 | 1.00 |
+<!-- table:comparison-friction begin (docs/results/friction/table.md; tools/docs/make_results.py friction) -->
+{friction_table()}
+<!-- table:comparison-friction end -->
 
 - **The goal is met.** It was the best law with compensation within 2× of its own frictionless
   rms. `torque_feedback` with the exact feed-forward reaches 0.97×, and `passivity_based` 1.00×.

@@ -244,8 +244,27 @@ def delay_margin(r):
                 "rows": rows}}}
 
 
+def friction(r):
+    """tools/friction/friction_table.py's table, kept verbatim (it prints Markdown; 5 s)."""
+    tool = ["/usr/bin/python3", "tools/friction/friction_table.py", os.path.join(r.bin_dir, "fj-sim"),
+            "host_sim/scenarios", "--observer-rad-s", "200"]
+    r.commands.append("/usr/bin/python3 tools/friction/friction_table.py build/host-release/host_sim/fj-sim "
+                      "host_sim/scenarios --observer-rad-s 200")
+    p = subprocess.run(tool, capture_output=True, text=True, cwd=ROOT)
+    if p.returncode != 0:
+        raise RunFailed(f"friction_table.py: exit {p.returncode}: {p.stderr.strip()[-400:]}")
+    rel = "docs/results/friction/table.md"
+    os.makedirs(os.path.join(ROOT, os.path.dirname(rel)), exist_ok=True)
+    with open(os.path.join(ROOT, rel), "w") as f:
+        f.write(p.stdout)
+    return {"source": "friction_table.py's Markdown, verbatim (paper-case1, direct path, 20 s, rms link "
+                      "error over the last 5 s, the worse joint)",
+            "tables": {"comparison-friction": {"doc": "docs/comparison.md", "kind": "verbatim", "file": rel}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
-             "reactions": reactions, "delay_margin": delay_margin}
+             "reactions": reactions, "delay_margin": delay_margin,
+             "friction": friction}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

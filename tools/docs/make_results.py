@@ -12,6 +12,7 @@ and the tables they fill. --check reruns the short ones and compares the tables 
 import argparse
 import csv
 import json
+import math
 import os
 import shlex
 import subprocess
@@ -262,9 +263,54 @@ def friction(r):
             "tables": {"comparison-friction": {"doc": "docs/comparison.md", "kind": "verbatim", "file": rel}}}
 
 
+def robots(r):
+    """The worst joint's rms over 5 s per law on the two URDF arms (18 runs, about 6 s)."""
+    laws = [("passivity_based, gains by the rule below", "move", []),
+            ("torque_feedback, default gains", "move", ["--controller", "torque_feedback"]),
+            ("adaptive_passivity, default gains, from θ̂ = 0 (K, J exact)", "move",
+             ["--controller", "adaptive_passivity"]),
+            ("nonadaptive (paper), Section 5 gains", "nonadaptive", []),
+            ("adaptive (paper), Section 5 gains, r = 3000, firmware path (`*-adaptive`)", "adaptive", []),
+            ("feedback_linearization, default gains", "move", ["--controller", "feedback_linearization"]),
+            ("motor_pd, default gains", "move", ["--controller", "motor_pd"])]
+
+    def worst(v):  # the docs' style: two digits, scientific below 0.1 rad
+        return {"value": v, "format": "{:.2g} rad" if v >= 0.1 else "{:.1e} rad"}
+
+    rows, raw = [], {}
+    for label, suffix, extra in laws:
+        row = [label]
+        for arm in ("iiwa14", "three_joint"):
+            s, _ = r.sim("--scenario", f"{arm}-{suffix}", *extra)
+            if s["diverged"]:
+                raise RunFailed(f"{arm}-{suffix} {' '.join(extra)}: diverged")
+            raw[f"{arm}-{suffix} {' '.join(extra)}".strip()] = s["rms_error_rad"]
+            row.append(worst(max(s["rms_error_rad"])))
+        rows.append(row)
+    row = ["rigid_ct, singular_perturbation, default gains"]
+    for arm in ("iiwa14", "three_joint"):
+        ends, limit = [], None
+        for law in ("rigid_ct", "singular_perturbation"):
+            s, _ = r.sim("--scenario", f"{arm}-move", "--controller", law)
+            if not s["diverged"]:
+                raise RunFailed(f"{arm}-move --controller {law}: did not diverge")
+            ends.append(s["simulated_s"])
+            limit = s["params"]["divergence_threshold_rad"]
+        raw[f"{arm}-move rigid_ct, singular_perturbation: diverged at s"] = ends
+        row.append(f"diverge (error above {limit:g} rad within {math.ceil(max(ends)):d} s)"
+                   if arm == "iiwa14" else "diverge")
+    rows.append(row)
+    return {"source": "summary.json max(rms_error_rad) over the 5 s run; diverged and simulated_s",
+            "rms_error_rad": raw,
+            "tables": {"robots-laws": {
+                "doc": "docs/robots.md",
+                "columns": [{"header": "law"}, {"header": "iiwa14 (7 joints)"}, {"header": "three_joint (3 joints)"}],
+                "rows": rows}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
-             "friction": friction}
+             "friction": friction, "robots": robots}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Keeps a `make bench` run as the results of docs/benchmarks.md: copies build/bench/results.md
 (and results.json, its numbers) to docs/results/bench/, names the run in docs/results/bench.json,
-then fills the bench-results table of docs/benchmarks.md with tools/docs/fill_tables.py, so the
-published tables are the run's file verbatim (no number typed by hand). Usage:
+derives robots.md's target tables from it (tools/docs/make_results.py target), then fills every
+marked table with tools/docs/fill_tables.py, so the published tables are the run's file verbatim
+(no number typed by hand). Usage:
   tools/bench/paste_results.py [build/bench/results.md]
 """
 import json
@@ -31,5 +32,7 @@ meta = {"command": "make bench (tools/bench/run_all.sh: tools/bench/collect.py w
 with open(os.path.join(ROOT, "docs/results/bench.json"), "w") as f:
     json.dump(meta, f, indent=1)
     f.write("\n")
-sys.exit(subprocess.call([sys.executable, os.path.join(ROOT, "tools/docs/fill_tables.py"),
-                          os.path.join(ROOT, "docs/benchmarks.md")]))
+# robots.md's target tables are read from the same results (make_results.py target), then every
+# marked table is filled.
+status = subprocess.call([sys.executable, os.path.join(ROOT, "tools/docs/make_results.py"), "target"])
+sys.exit(status or subprocess.call([sys.executable, os.path.join(ROOT, "tools/docs/fill_tables.py")]))

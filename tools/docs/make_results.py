@@ -308,13 +308,124 @@ def robots(r):
                 "rows": rows}}}
 
 
+def bench_tables(path):
+    """The Markdown tables of a `make bench` results.md (tools/bench/collect.py), by heading:
+    {heading: [{column: cell}, ...]} (a heading with several tables keeps the first)."""
+    tables, heading, header = {}, None, None
+    with open(path) as f:
+        for line in f:
+            line = line.rstrip("\n")
+            if line.startswith("### "):
+                heading, header = line[4:], None
+            elif line.startswith("|") and heading is not None:
+                cells = [c.strip() for c in line.strip("|").split("|")]
+                if header is None:
+                    header = cells
+                elif not set(line) <= set("|-"):
+                    if heading in tables and len(tables[heading]) and set(tables[heading][0]) != set(header):
+                        continue
+                    tables.setdefault(heading, []).append(dict(zip(header, cells)))
+            else:
+                header = None if not line.startswith("|") else header
+    return tables
+
+
+def target(r):
+    """robots.md's target tables from the committed `make bench` results (no run of its own)."""
+    src = "docs/results/bench/results.md"
+    r.commands.append(f"(reads {src}, written by make bench and tools/bench/paste_results.py)")
+    t = bench_tables(os.path.join(ROOT, src))
+    cost = {(row["core (machine)"].split()[0], row["scenario"]): row for row in t["Target cost (QEMU -icount, from the cortex presets' ctest)"]}
+    image = {(row["core"], row["scenario"]): row for row in t["The image against the host (the pil tests, firmware path on both sides; limits in `tests/pil/pil_tolerances.json`)"]}
+    stack_key = "tick stack B, incl. the 108 B exception frame (budget)"
+    budgets = [row for row in bench_tables_all(os.path.join(ROOT, src), "Budgets") if stack_key in row]
+    stack = {(row["core"], row["image"]): row[stack_key] for row in budgets}
+    clock = {"cortex-m7": 400e6, "cortex-m4f": 168e6}
+    core_label = {"cortex-m7": "M7, double", "cortex-m4f": "M4F, float"}
+
+    def ins(core, scenario, key="instructions/tick mean"):
+        try:
+            return int(cost[(core, scenario)][key])
+        except KeyError:
+            raise RunFailed(f"{src}: no target cost row for {core} {scenario}")
+
+    laws = []
+    for core, arm, law, label in (("cortex-m7", "iiwa14 (7)", "lbr_iiwa14-adaptive", "adaptive (70 parameters)"),
+                                  ("cortex-m7", "iiwa14 (7)", "lbr_iiwa14-passivity_based", "passivity_based"),
+                                  ("cortex-m7", "iiwa14 (7)", "lbr_iiwa14-adaptive_passivity", "adaptive_passivity (70 parameters)"),
+                                  ("cortex-m4f", "three_joint (3)", "three_joint_arm-adaptive", "adaptive"),
+                                  ("cortex-m4f", "three_joint (3)", "three_joint_arm-passivity_based", "passivity_based"),
+                                  ("cortex-m4f", "three_joint (3)", "three_joint_arm-adaptive_passivity", "adaptive_passivity")):
+        n = ins(core, f"fj-chain-{law}")
+        laws.append([core_label[core], arm, label, n,
+                     {"value": n / clock[core] * 1e3, "format": "{:.2f} ms at " + f"{clock[core] / 1e6:.0f} MHz"}])
+    n = ins("cortex-m7", "paper-case2")
+    laws.append([core_label["cortex-m7"], "paper's two-link, hand-written model", "adaptive, whole firmware loop", n,
+                 {"value": n / clock["cortex-m7"] * 1e6, "format": "{:.1f} µs"}])
+    loops = []
+    for core, arm, scenario, tol in (("cortex-m7", "iiwa14 (7)", "iiwa14-adaptive", ("{:.0e}", "{:.0e}")),
+                                     ("cortex-m4f", "three_joint (3)", "three_joint-adaptive", ("{:.1e}", "{:.3f}"))):
+        mean, worst = ins(core, scenario), ins(core, scenario, "max")
+        st = stack[(core, f"fj-pil-{scenario}")]
+        used, budget = (int(x) for x in st.replace("(", " ").replace(")", " ").split())
+        im = image[(core, scenario)]
+        link, torque = float(im["link error [rad]"]), float(im["torque [N m]"])
+        against = ("≤ " + fill_number(link, tol[0]) + " rad, " + fill_number(torque, tol[1]) + " N m")
+        loops.append([core_label[core], arm, [mean, worst],
+                      {"value": clock[core] * 0.5 / worst, "format": "{:.0f} Hz at " + f"{clock[core] / 1e6:.0f} MHz"},
+                      [used, budget], against])
+    return {"source": f"{src}: the Target cost, Budgets and image-against-the-host tables of that run",
+            "tables": {
+                "robots-target-laws": {
+                    "doc": "docs/robots.md",
+                    "columns": [{"header": "core, scalar"}, {"header": "arm"}, {"header": "law"},
+                                {"header": "instructions per tick", "format": "{:,}"},
+                                {"header": "at 1 instruction per cycle"}],
+                    "rows": laws},
+                "robots-target-loop": {
+                    "doc": "docs/robots.md",
+                    "columns": [{"header": "core, scalar"}, {"header": "arm"},
+                                {"header": "instructions per tick, mean (worst)", "format": "{:,}",
+                                 "template": "{0} ({1})"},
+                                {"header": "loop rate with 50 % headroom"},
+                                {"header": "tick stack B (budget)", "format": "{:,}", "template": "{0} ({1})"},
+                                {"header": "against the host"}],
+                    "rows": loops}}}
+
+
+def bench_tables_all(path, heading_prefix):
+    """Every row of every table under the headings that start with HEADING_PREFIX."""
+    rows, inside, header = [], False, None
+    with open(path) as f:
+        for line in f:
+            line = line.rstrip("\n")
+            if line.startswith("### "):
+                inside, header = line[4:].startswith(heading_prefix), None
+            elif inside and line.startswith("|"):
+                cells = [c.strip() for c in line.strip("|").split("|")]
+                if header is None:
+                    header = cells
+                elif not set(line) <= set("|-"):
+                    rows.append(dict(zip(header, cells)))
+            else:
+                header = None
+    return rows
+
+
+def fill_number(v, spec):
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import fill_tables
+    return fill_tables.fmt_number(v, spec)
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
-             "friction": friction, "robots": robots}
+             "friction": friction, "robots": robots,
+             "target": target}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).
-CHEAP = ("drives", "reproduction", "interaction")
+CHEAP = ("drives", "reproduction", "interaction", "target")
 
 
 def rendered(tables):

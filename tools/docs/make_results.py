@@ -4,9 +4,10 @@ then tools/docs/fill_tables.py puts them into the docs.
 
     tools/docs/make_results.py [--bin build/host-release/host_sim] [--check] [NAME...]
 
-NAME is one of the producers below (default: all). Each runs its fj-sim commands in a temporary
-directory and writes docs/results/NAME.json with the commands, the summary.json values it took
-and the tables they fill. --check reruns the short ones and compares the tables as printed
+NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
+reactions, delay_margin, friction, robots (fj-sim runs, 45 s in all) and target (reads the
+committed `make bench` results). Each runs its commands in a temporary directory and writes
+docs/results/NAME.json with the commands, the values it took and the tables they fill. --check reruns the short ones and compares the tables as printed
 (exit 1 when one moved). Exit status 2 when a run fails or its output lacks a value.
 """
 import argparse
@@ -308,38 +309,20 @@ def robots(r):
                 "rows": rows}}}
 
 
-def bench_tables(path):
-    """The Markdown tables of a `make bench` results.md (tools/bench/collect.py), by heading:
-    {heading: [{column: cell}, ...]} (a heading with several tables keeps the first)."""
-    tables, heading, header = {}, None, None
-    with open(path) as f:
-        for line in f:
-            line = line.rstrip("\n")
-            if line.startswith("### "):
-                heading, header = line[4:], None
-            elif line.startswith("|") and heading is not None:
-                cells = [c.strip() for c in line.strip("|").split("|")]
-                if header is None:
-                    header = cells
-                elif not set(line) <= set("|-"):
-                    if heading in tables and len(tables[heading]) and set(tables[heading][0]) != set(header):
-                        continue
-                    tables.setdefault(heading, []).append(dict(zip(header, cells)))
-            else:
-                header = None if not line.startswith("|") else header
-    return tables
-
-
 def target(r):
     """robots.md's target tables from the committed `make bench` results (no run of its own)."""
     src = "docs/results/bench/results.md"
     r.commands.append(f"(reads {src}, written by make bench and tools/bench/paste_results.py)")
-    t = bench_tables(os.path.join(ROOT, src))
-    cost = {(row["core (machine)"].split()[0], row["scenario"]): row for row in t["Target cost (QEMU -icount, from the cortex presets' ctest)"]}
-    image = {(row["core"], row["scenario"]): row for row in t["The image against the host (the pil tests, firmware path on both sides; limits in `tests/pil/pil_tolerances.json`)"]}
-    stack_key = "tick stack B, incl. the 108 B exception frame (budget)"
-    budgets = [row for row in bench_tables_all(os.path.join(ROOT, src), "Budgets") if stack_key in row]
-    stack = {(row["core"], row["image"]): row[stack_key] for row in budgets}
+    path = os.path.join(ROOT, src)
+    try:
+        cost = {(row["core (machine)"].split()[0], row["scenario"]): row
+                for row in bench_rows(path, "Target cost")}
+        image = {(row["core"], row["scenario"]): row for row in bench_rows(path, "The image against the host")}
+        stack_key = "tick stack B, incl. the 108 B exception frame (budget)"
+        stack = {(row["core"], row["image"]): row[stack_key]
+                 for row in bench_rows(path, "Budgets") if stack_key in row}
+    except (OSError, KeyError) as e:
+        raise RunFailed(f"{src}: {e}")
     clock = {"cortex-m7": 400e6, "cortex-m4f": 168e6}
     core_label = {"cortex-m7": "M7, double", "cortex-m4f": "M4F, float"}
 
@@ -393,7 +376,7 @@ def target(r):
                     "rows": loops}}}
 
 
-def bench_tables_all(path, heading_prefix):
+def bench_rows(path, heading_prefix):
     """Every row of every table under the headings that start with HEADING_PREFIX."""
     rows, inside, header = [], False, None
     with open(path) as f:
@@ -459,7 +442,7 @@ def main():
             r = Runner(a.bin, tmp)
             try:
                 data = PRODUCERS[name](r)
-            except (RunFailed, KeyError, ValueError) as e:
+            except (RunFailed, KeyError, ValueError, OSError) as e:
                 print(f"make_results: {name}: {e}", file=sys.stderr)
                 return 2
         out = {"command": f"tools/docs/make_results.py {name}", "runs": r.commands, **data}

@@ -85,7 +85,8 @@ target_include_directories(fj_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(fj_sim PUBLIC fj_core fj_odrive fj_cia402 fj_robots yaml-cpp nlohmann_json::nlohmann_json PRIVATE fj_warnings)
 target_compile_definitions(fj_sim PRIVATE FJ_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios"
-                                          FJ_ROBOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
+                                          FJ_ROBOT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots"
+                                          FJ_DRIVES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/drives")
 # Only the tools that run serial chains link these (fj/sim/serial_chains.hpp).
 add_library(fj_sim_chains STATIC ${CMAKE_CURRENT_BINARY_DIR}/runner_chain_dispatch.cpp ${fj_chain_runners})
 target_include_directories(fj_sim_chains PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -167,13 +168,16 @@ if(PkgConfig_FOUND)
   pkg_check_modules(INIH QUIET IMPORTED_TARGET inih)
 endif()
 if(INIH_FOUND)
-  add_library(fj_canopen_eds STATIC src/canopen/eds.cpp)
+  add_library(fj_canopen_eds STATIC src/canopen/eds.cpp src/canopen/bus_config.cpp)
   target_include_directories(fj_canopen_eds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(fj_canopen_eds PUBLIC fj_core fj_cia402 PRIVATE PkgConfig::INIH fj_warnings)
+  target_link_libraries(fj_canopen_eds PUBLIC fj_core fj_cia402 PRIVATE PkgConfig::INIH yaml-cpp fj_warnings)
   add_executable(fj-canopen-config src/fj_canopen_config_main.cpp)
-  target_link_libraries(fj-canopen-config PRIVATE fj_canopen_eds yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11 fj_warnings)
+  target_link_libraries(fj-canopen-config PRIVATE fj_canopen_eds nlohmann_json::nlohmann_json CLI11::CLI11 fj_warnings)
+  # A scenario's hardware.cia402_boot_bus: fj-sim and the HIL tools boot from the bus file's EDS.
+  target_link_libraries(fj_sim PUBLIC fj_canopen_eds)
 else()
   fj_missing_package(libinih libinih-dev unit "fj-canopen-config and its tests")
+  target_sources(fj_sim PRIVATE src/canopen/bus_config_without_eds.cpp)
 endif()
 
 # Every command-line tool (`make build`, `make demo`). The host-release build preset, which make

@@ -25,6 +25,7 @@
 #include "fj/model/one_link_arm.hpp"
 #include "fj/trajectory/fourier_series.hpp"
 #include "fj/model/two_link_planar_arm.hpp"
+#include "fj/sim/canopen_bus_config.hpp"
 #include "fj/sim/plant.hpp"
 #include "scenario_model.hpp"
 #include "scenario_reader.hpp"
@@ -262,6 +263,21 @@ ControllerSpec parse_controller(const Reader& r, const YAML::Node& ctl, int dof,
 
 }  // namespace
 
+namespace {
+// A relative drives file (a CANopen bus file) is looked up beside the scenario file, then in
+// host_sim/drives/.
+std::string resolve_drives_file(const std::string& file, const std::string& origin) {
+  namespace fs = std::filesystem;
+  const fs::path p(file);
+  if (p.is_absolute()) return p.string();
+  for (const fs::path& dir : {fs::path(origin).parent_path(), fs::path(FJ_DRIVES_DIR)}) {
+    const fs::path c = dir / p;
+    if (fs::is_regular_file(c)) return fs::absolute(c).lexically_normal().string();
+  }
+  return file;  // the reader reports it missing
+}
+}  // namespace
+
 std::string resolve_scenario_path(const std::string& name_or_path) {
   namespace fs = std::filesystem;
   if (fs::is_regular_file(name_or_path)) return name_or_path;
@@ -462,7 +478,7 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
                   "bus_latency_us", "bus_latency_jitter_us", "bus_drop_probability", "seed",
                   "watchdog_timeout_us", "loop_torque_limit_Nm", "loop_torque_slew_Nm_per_s",
                   "stale_after_s", "heartbeat_timeout_s", "max_deflection_rad", "max_start_offset_rad", "start_blend_s", "drive_protocol",
-                  "cia402_rated_torque_mNm", "cia402_counts_per_rev", "cia402_boot", "bus_of_joint", "planner_bus", "link_encoder_frames", "bus_data_bitrate_bps",
+                  "cia402_rated_torque_mNm", "cia402_counts_per_rev", "cia402_boot", "cia402_boot_bus", "bus_of_joint", "planner_bus", "link_encoder_frames", "bus_data_bitrate_bps",
                   "delay_compensation", "link_age_ticks", "motor_age_ticks", "command_delay_us", "prediction_substeps"});
     auto& h = s.hardware;
     h.gear_ratio = r.vector(hw, hp, "gear_ratio", dof, false);
@@ -501,6 +517,30 @@ Scenario parse_scenario(const std::string& text, const std::string& origin,
     for (double v : {h.cia402_rated_torque_mNm, h.cia402_counts_per_rev})
       if (!(v >= 1 && v <= 4294967295.0) || std::floor(v) != v)
         r.fail("hardware.cia402_rated_torque_mNm", "CiA 402 scalings must be integers in [1, 2^32)");
+    if (hw["cia402_boot_bus"]) {
+      const std::string key = "hardware.cia402_boot_bus";
+      if (h.cia402_boot != "sdo") r.fail(key, "needs cia402_boot: sdo");
+      h.cia402_boot_bus = resolve_drives_file(r.text(hw, hp, "cia402_boot_bus"), origin);
+      const canopen::BusConfig bus = canopen::configure_bus(h.cia402_boot_bus);
+      if (!bus.ok()) r.fail(key, bus.describe());
+      if (bus.drives.size() != static_cast<std::size_t>(dof))
+        r.fail(key, h.cia402_boot_bus + " has " + std::to_string(bus.drives.size()) + " drives; the arm has " +
+                        std::to_string(dof) + " joints");
+      for (std::size_t j = 0; j < bus.drives.size(); ++j) {
+        const canopen::BusNode& n = bus.drives[j].node;
+        const std::string w = h.cia402_boot_bus + ": nodes[" + std::to_string(j) + "]";
+        if (n.node_id != j + 1)
+          r.fail(key, w + ".node_id: " + std::to_string(n.node_id) + "; joint " + std::to_string(j + 1) +
+                          "'s drive is node " + std::to_string(j + 1) + " (nodes 1..N in joint order)");
+        // The loop scales its torque by hardware.cia402_rated_torque_mNm, the drive by the 0x6076
+        // the boot writes: they must agree, or every command is scaled wrong.
+        if (static_cast<double>(n.boot.rated_torque_mNm) != h.cia402_rated_torque_mNm)
+          r.fail(key, w + ".rated_torque_mNm: " + std::to_string(n.boot.rated_torque_mNm) +
+                          " (0x6076), but hardware.cia402_rated_torque_mNm is " +
+                          std::to_string(static_cast<std::uint64_t>(h.cia402_rated_torque_mNm)));
+        h.cia402_boot_tables.push_back(bus.drives[j].table);
+      }
+    }
     h.loop_torque_slew_Nm_per_s = r.number(hw, hp, "loop_torque_slew_Nm_per_s", h.loop_torque_slew_Nm_per_s);
     h.stale_after_s = r.number(hw, hp, "stale_after_s", h.stale_after_s);
     h.heartbeat_timeout_s = r.number(hw, hp, "heartbeat_timeout_s", h.heartbeat_timeout_s);
@@ -855,6 +895,7 @@ nlohmann::json to_json(const Scenario& s) {
   if (!h.max_start_offset_rad.empty()) hw["max_start_offset_rad"] = h.max_start_offset_rad;
   if (h.start_blend_s > 0) hw["start_blend_s"] = h.start_blend_s;
   if (h.cia402_boot != "none") hw["cia402_boot"] = h.cia402_boot;
+  if (!h.cia402_boot_bus.empty()) hw["cia402_boot_bus"] = h.cia402_boot_bus;
   if (!h.bus_of_joint.empty()) hw.update({{"bus_of_joint", h.bus_of_joint}, {"planner_bus", h.planner_bus}});
   const auto& f = s.faults;
   json faults = json::object();

@@ -54,7 +54,7 @@ set_tests_properties(hil_runs PROPERTIES LABELS hil TIMEOUT 2400 SKIP_RETURN_COD
 foreach(check case1 repeat case2 cia402 cia402_stored streamed canfd 10khz silence reboot glitch malformed drop latency sigint
               dead_plant dead_controller realtime_clean realtime_silence
               iiwa14_torque_feedback iiwa14_four_buses case2_adaptive_passivity
-              iiwa14_four_buses_predict)
+              iiwa14_four_buses_predict iiwa14_cia402)
   add_test(NAME hil_${check}
     COMMAND ${FJ_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_hil.py --runs ${fj_hil_runs}
             --check ${check} --fj-sim $<TARGET_FILE:fj-sim>)

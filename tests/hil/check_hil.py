@@ -279,6 +279,19 @@ def main():
         if states != ["switch on disabled"] * len(states):
             fail("the CiA 402 drives were left in %s" % states)
         print("the CiA 402 drives were left in %s" % states)
+    elif c == "iiwa14_cia402":
+        # Seven CiA 402 drives booted over vcan0 from the bus file's EDS-derived tables: each
+        # drive's boot as fj-sim's, every one configured, then the run equals fj-sim's.
+        s = check_lockstep(a, "lockstep/iiwa14-cia402", "iiwa14-cia402", 0.3, must_stop=False)
+        check_law_arm(s, "adaptive", 7, 1)
+        ref = load(os.path.join(a.runs, "fj-sim", "lockstep-iiwa14-cia402", "summary.json"))  # check_lockstep's run
+        hil_boot, sim_boot = s["firmware"].get("cia402_boot"), ref["firmware"].get("cia402_boot")
+        if hil_boot is None or hil_boot != sim_boot:
+            fail("the boots by SDO differ (HIL %s, fj-sim %s)" % (hil_boot, sim_boot))
+        if len(hil_boot) != 7 or any(b["phase"] != "done" or b["fault"] or b["sdo_frames_received"] == 0 for b in hil_boot):
+            fail("not every drive was configured by SDO: %s" % hil_boot)
+        print("seven drives configured by SDO over vcan0 as in fj-sim: %s" % [
+            {k: b[k] for k in ("node", "boot_ticks", "sdo_frames_sent", "retries")} for b in hil_boot])
     elif c == "cia402_stored":
         # cia402_boot: none: drives that stored the mapping; no SDO on either side.
         s = check_lockstep(a, "lockstep/cia402-stored", "cia402-stored", 0.3, must_stop=False)

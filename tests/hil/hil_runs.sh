@@ -8,6 +8,8 @@
 #                                  64 ticks a drive; PDOs and the firmware's SYNC over vcan0), 2 s
 #   lockstep/cia402-stored         the same with cia402_boot: none (drives that stored the
 #                                  mapping, no SDO), 0.3 s of Run
+#   lockstep/iiwa14-cia402         iiwa14-adaptive-cia402: seven CiA 402 drives booted by SDO
+#                                  from the tables of their EDS (the scenario's bus file), 0.3 s
 #   lockstep/case1-10khz           paper-case1 at 10 kHz (period 100 us, one RK4 substep), 0.5 s
 #   lockstep/streamed              paper-case1-streamed: fj-plant's planner streams the sinusoid
 #                                  at 100 Hz as waypoint frames over vcan0, 2 s
@@ -68,6 +70,7 @@ variant case2 paper-case2 ''
 variant cia402 paper-case1-cia402 ''
 variant cia402-stored paper-case1-cia402 's = s.replace("\n  cia402_boot: sdo", "\n  cia402_boot: none", 1); assert "\n  cia402_boot: none" in s'
 variant streamed paper-case1-streamed ''
+variant iiwa14-cia402 iiwa14-adaptive-cia402 ''
 variant iiwa14-tf iiwa14-move "$(law torque_feedback)"
 variant iiwa14-ap-4bus iiwa14-four-buses "$(law adaptive_passivity)"
 variant iiwa14-predict iiwa14-four-buses-predict ''
@@ -122,6 +125,7 @@ hil lockstep/case2 case2 --duration 6
 hil lockstep/case1-2s-a case1 --duration 2
 hil lockstep/cia402 cia402 --duration 2
 hil lockstep/cia402-stored cia402-stored --duration 0.3
+hil lockstep/iiwa14-cia402 iiwa14-cia402 --duration 0.3
 hil lockstep/streamed streamed --duration 2
 hil lockstep/canfd canfd --duration 2
 hil lockstep/case1-2s-b case1 --duration 2

@@ -267,6 +267,36 @@ if(core STREQUAL "cortex-m4f")
     ${tools}/check_soft_double.py --objdump ${FJ_ARM_OBJDUMP} --image ${pil_img} --root SysTick_Handler)
 endif()
 
+# The 7-joint arm through CiA 402 drives booted by SDO (M7 only): the same image with
+# Cia402DriveBus, whose boot tables are fj-canopen-config's header for the scenario's bus file
+# and the drives' EDS (host_sim/drives/iiwa14-cia402.boot_tables.hpp, kept current by
+# fj_canopen_config_cli), compared with fj-sim on iiwa14-adaptive-cia402: each drive's boot
+# (ticks, SDO transfers) exactly, then the run as the CANSimple image's.
+if(core STREQUAL "cortex-m7")
+  set(scenario iiwa14-adaptive-cia402)
+  set(img fj-pil-${scenario})
+  set(cia402_img $<TARGET_FILE:${img}>)
+  fj_add_target_image(${img} SOURCES src/chain_pil_main.cpp
+    ${PROJECT_SOURCE_DIR}/host_sim/src/sim_drive.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/sim_cia402_drive.cpp
+    ${PROJECT_SOURCE_DIR}/host_sim/src/sim_link_encoder.cpp
+    MAIN_STACK_BYTES ${chain_main_stack_bytes} STACK_WARN_BYTES ${chain_main_stack_bytes}
+    DEFINES FJ_PIL_SCALAR=${FJ_PIL_SCALAR} FJ_CHAIN_DOF=7 FJ_CHAIN_SCENARIO="${scenario}"
+            FJ_CHAIN_CIA402_BOOT_TABLES="iiwa14-cia402.boot_tables.hpp"
+            FJ_PIL_DURATION_S=${FJ_CHAIN_PIL_DURATION_S} FJ_PIL_TRACE_TICKS=${FJ_PIL_TRACE_TICKS})
+  target_include_directories(${img} PRIVATE ${PROJECT_SOURCE_DIR}/host_sim/drives)
+  fj_add_image_test(pil.${core}.${scenario}.matches_host pil ${tools}/run_pil.py ${qemu_args}
+    --image ${cia402_img} --fj-sim ${FJ_HOST_SIM} --scenario ${scenario} --duration ${FJ_CHAIN_PIL_DURATION_S}
+    --tolerances ${tools}/pil_tolerances.json --tolerance-set chain_${FJ_PIL_SCALAR} --core ${core}
+    --out ${CMAKE_CURRENT_BINARY_DIR}/pil-out/${scenario})
+  fj_add_image_test(bench.${core}.${scenario}.instructions_per_tick "pil;bench" ${tools}/run_bench.py
+    ${qemu_args} --image ${cia402_img} --scenario ${scenario} --core ${core}
+    --clock-hz ${FJ_BENCH_CLOCK_HZ} --headroom 0.5
+    --out ${CMAKE_CURRENT_BINARY_DIR}/bench/target_cost_${core}_${scenario}.json)
+  fj_add_image_test(budget.${core}.${img}.no_heap_exceptions_rtti "pil;budget"
+    ${tools}/check_symbols.py --nm ${FJ_ARM_NM} --image ${cia402_img})
+  set(scenario ${robot}-adaptive)
+endif()
+
 # The same loop's firmware alone (chain_firmware_main.cpp: no simulated hardware), for what a
 # board's flash and RAM hold: budgeted as the fj-chain images are (budgets.json).
 set(img fj-fw-${robot}-adaptive)

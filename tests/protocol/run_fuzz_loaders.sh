@@ -19,27 +19,29 @@ seed=${FJ_FUZZ_SEED:-1}
 . "$(dirname "$0")/fuzz_common.sh"
 
 mkdir -p "$work/obj"
-fuzz_probe "with yaml-cpp, urdfdom and console_bridge (libclang-rt-14-dev, libyaml-cpp-dev, liburdfdom-dev, nlohmann-json3-dev)" \
-  "yaml-cpp/yaml.h urdf_parser/urdf_parser.h console_bridge/console.h nlohmann/json.hpp" \
-  "-lyaml-cpp -lurdfdom_model -lconsole_bridge"
+fuzz_probe "with yaml-cpp, urdfdom, console_bridge and inih (libclang-rt-14-dev, libyaml-cpp-dev, liburdfdom-dev, nlohmann-json3-dev, libinih-dev)" \
+  "yaml-cpp/yaml.h urdf_parser/urdf_parser.h console_bridge/console.h nlohmann/json.hpp ini.h" \
+  "-lyaml-cpp -lurdfdom_model -lconsole_bridge -linih"
 
 flags=(-std=c++20 -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
        -I"$src/host_sim/include" -I"$src/host_sim/src" -I"$src/hal/include" -I"$src/hal/backends/odrive/include"
        -I"$src/hal/backends/cia402/include" -I"$src/firmware/include" -isystem /usr/include/eigen3
        -DFJ_SCENARIO_DIR=\""$src/host_sim/scenarios"\" -DFJ_ROBOT_DIR=\""$src/host_sim/robots"\"
+       -DFJ_DRIVES_DIR=\""$src/host_sim/drives"\"
        -DFJ_FUZZ_SCENARIO_DIR=\""$src/host_sim/scenarios"\")
 echo "fuzz-loaders: compiling with $("$cxx" --version | head -1)"
 # host_sim's sources as they are (the main build checks their warnings with g++); the target
 # under clang's strict warnings.
 pids=()
-for f in scenario scenario_model robots/urdf_chain; do
+# (A scenario's hardware.cia402_boot_bus reads a CANopen bus file and EDS files: canopen/.)
+for f in scenario scenario_model robots/urdf_chain canopen/bus_config canopen/eds; do
   "$cxx" "${flags[@]}" -c "$src/host_sim/src/$f.cpp" -o "$work/obj/$(basename "$f").o" &
   pids+=($!)
 done
 "$cxx" "${flags[@]}" -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror \
   -c "$src/tests/protocol/fuzz_scenario_loader.cpp" -o "$work/obj/fuzz_scenario_loader.o"
 for p in "${pids[@]}"; do wait "$p"; done
-"$cxx" -fsanitize=fuzzer,address,undefined "$work"/obj/*.o -lyaml-cpp -lurdfdom_model -lconsole_bridge \
+"$cxx" -fsanitize=fuzzer,address,undefined "$work"/obj/*.o -lyaml-cpp -lurdfdom_model -lconsole_bridge -linih \
   -o "$work/fuzz_scenario_loader"
 
 # Seeds: every shipped scenario (byte 0 = 0) and robot (byte 0 = 1), afresh every run.

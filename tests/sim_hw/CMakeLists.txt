@@ -13,6 +13,9 @@ fj_add_test(fj_canopen_boot_table_file unit SOURCES canopen_boot_table_file_test
 if(TARGET fj_canopen_eds)
   fj_add_test(fj_canopen_eds_test unit SOURCES canopen_eds_test.cpp LIBS fj_canopen_eds)
   target_compile_definitions(fj_canopen_eds_test PRIVATE FJ_DRIVES_DIR="${PROJECT_SOURCE_DIR}/host_sim/drives")
+  # A scenario's hardware.cia402_boot_bus: the drives boot from its EDS-derived tables.
+  fj_add_test(fj_cia402_boot_bus unit SOURCES cia402_boot_bus_test.cpp LIBS fj_sim)
+  target_compile_definitions(fj_cia402_boot_bus PRIVATE FJ_DRIVES_DIR="${PROJECT_SOURCE_DIR}/host_sim/drives")
   add_test(NAME fj_canopen_config_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fj_canopen_config_test.sh
            $<TARGET_FILE:fj-canopen-config> ${PROJECT_SOURCE_DIR}/host_sim/drives)
   set_tests_properties(fj_canopen_config_cli PROPERTIES LABELS unit)

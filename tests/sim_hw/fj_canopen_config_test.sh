@@ -1,5 +1,6 @@
 #!/bin/sh
-# fj-canopen-config on the shipped EDS and bus file (exit 0, both tables written), then on broken
+# fj-canopen-config on the shipped EDS and bus files (exit 0, the tables written; the committed
+# header of the iiwa's bus current), then on broken
 # inputs: each exits 2 with a message naming the object (or the line, or the key).
 # Usage: fj_canopen_config_test.sh FJ_CANOPEN_CONFIG DRIVES_DIR
 set -u
@@ -14,6 +15,15 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 n=$(grep -c '"index"' "$tmp/t.json")
 [ "$n" = 58 ] || fail "expected 2 x 29 writes in the JSON, got $n"
 grep -q 'kCanopenBootTables' "$tmp/t.hpp" || fail "no table in the header"
+
+# The 7-drive bus of iiwa14-adaptive-cia402: its committed header (the M7 PIL image boots from it)
+# is what the tool writes today from the bus file and the EDS.
+(cd "$drives" && "$tool" --bus iiwa14-cia402.bus.yaml --header "$tmp/iiwa.hpp" >"$tmp/out" 2>"$tmp/err") ||
+  fail "iiwa14-cia402 bus: exit $? ($(cat "$tmp/err"))"
+[ "$(grep -c 'fits the boot sequence (30 SDO writes' "$tmp/out")" = 7 ] ||
+  fail "iiwa14-cia402 bus: expected 7 drives of 30 writes: $(cat "$tmp/out")"
+cmp "$tmp/iiwa.hpp" "$drives/iiwa14-cia402.boot_tables.hpp" ||
+  fail "host_sim/drives/iiwa14-cia402.boot_tables.hpp differs from fj-canopen-config's output (regenerate: cd host_sim/drives && fj-canopen-config --bus iiwa14-cia402.bus.yaml --header iiwa14-cia402.boot_tables.hpp)"
 
 # expect_refusal NAME EDS_FILE PATTERN [BUS]: exit 2, stderr matching PATTERN, no output file.
 expect_refusal() {

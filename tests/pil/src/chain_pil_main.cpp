@@ -1,17 +1,25 @@
 // Processor-in-the-loop image of a serial arm from a URDF: the whole firmware loop (FirmwareLoop,
-// CANSimple drives, link encoders) with the paper's adaptive law on the generated arm
+// CANSimple or CiA 402 drives, link encoders) with the paper's adaptive law on the generated arm
 // (firmware/include/fj/robots/: the image parses nothing), against the simulated drives, link
 // encoders and plant of the same arm (loop_image.hpp says how the run goes and what it prints).
 // The arm, its elastic part, its move and the law's gains are tests/support/chain_cases.hpp's;
 // the hardware is the firmware path's defaults (ideal wire, one bus). The host run it is compared
 // with is the scenario FJ_CHAIN_SCENARIO (host_sim/scenarios/, the same values).
+// With FJ_CHAIN_CIA402_BOOT_TABLES the drives are CiA 402 ones (iiwa14-adaptive-cia402's
+// hardware: rated torque 500 mN m, 2^17 counts a motor turn) in factory defaults, and the loop
+// boots them by SDO from that header's tables (fj-canopen-config's output for the scenario's bus
+// file, host_sim/drives/; a unit test keeps it current).
 //
 // Compile-time selection (tests/pil/CMakeLists.txt):
 //   FJ_CHAIN_DOF       3 (three_joint_arm) | 7 (lbr_iiwa14)
+//   FJ_CHAIN_CIA402_BOOT_TABLES  absent: CANSimple; else the boot tables' header (a string)
 //   FJ_CHAIN_SCENARIO  the host scenario's name, for the summary
 //   FJ_PIL_SCALAR, FJ_PIL_DURATION_S, FJ_PIL_TRACE_TICKS
 #include "chain_cases.hpp"
 #include "loop_image.hpp"
+#ifdef FJ_CHAIN_CIA402_BOOT_TABLES
+#include FJ_CHAIN_CIA402_BOOT_TABLES
+#endif
 
 namespace {
 
@@ -22,11 +30,29 @@ constexpr double kPeriod_s = 1e-3;
 constexpr int kPlantSubsteps = 10;  // the scenarios' control.plant_substeps
 
 using Law = fj::AdaptiveController<fj::SerialChain<T, N>>;
-using Image = fj::pil::LoopImage<Law, fj::protocol::odrive::OdriveDriveBus<kJoints>,
-                                 fj::SerialChain<double, N>, FJ_PIL_TRACE_TICKS>;
 
+#ifdef FJ_CHAIN_CIA402_BOOT_TABLES
+using Drives = fj::protocol::cia402::Cia402DriveBus<kJoints>;
+static_assert(fj::generated::kCanopenBootTables.size() == kJoints, "one boot table per joint");
+
+fj::sim::FirmwarePathConfig<kJoints> cia402_path() {
+  fj::sim::HardwareParams<kJoints> h;
+  h.drive_protocol = fj::sim::DriveProtocol::kCia402;
+  h.cia402_rated_torque_mNm = 500;
+  h.cia402_counts_per_rev = 131072;
+  h.cia402_sdo_boot = true;
+  fj::sim::FirmwarePathConfig<kJoints> c = fj::sim::firmware_path_config<kJoints>(h, kPeriod_s, kPlantSubsteps);
+  for (std::size_t j = 0; j < kJoints; ++j)
+    c.rig.cia402_boot_tables[j] = fj::protocol::cia402::to_bus_boot_table(fj::generated::kCanopenBootTables[j]);
+  return c;
+}
+const fj::sim::FirmwarePathConfig<kJoints> g_path = cia402_path();
+#else
+using Drives = fj::protocol::odrive::OdriveDriveBus<kJoints>;
 const fj::sim::FirmwarePathConfig<kJoints> g_path =
     fj::sim::firmware_path_config<kJoints>(fj::sim::HardwareParams<kJoints>{}, kPeriod_s, kPlantSubsteps);
+#endif
+using Image = fj::pil::LoopImage<Law, Drives, fj::SerialChain<double, N>, FJ_PIL_TRACE_TICKS>;
 Law g_law = fj::test::make_chain_adaptive<T, N>(T(kPeriod_s));  // built by a static constructor
 Image g_image(g_path, g_law, fj::pil::systick_counts_for_period(kPeriod_s));
 

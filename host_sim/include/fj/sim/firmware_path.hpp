@@ -89,6 +89,11 @@ template <std::size_t N>
 FirmwarePathConfig<N> build_firmware_path_config(const Scenario& sc) {
   FirmwarePathConfig<N> c =
       firmware_path_config<N>(hardware_params<N>(sc.hardware), sc.period_s, sc.plant_substeps);
+  // hardware.cia402_boot_bus: the tables its drives' EDS files gave (one per joint, checked by
+  // the parser), in place of the default ones.
+  if (c.rig.cia402_sdo_boot && !sc.hardware.cia402_boot_tables.empty())
+    for (std::size_t j = 0; j < N; ++j)
+      c.rig.cia402_boot_tables[j] = protocol::cia402::to_bus_boot_table(sc.hardware.cia402_boot_tables.at(j));
   // faults.cia402_*: the simulated drives' faults (joint indices checked by the parser).
   const FaultSpec& f = sc.faults;
   if (f.cia402_wrong_identity >= 0) c.rig.cia402_faults.at(static_cast<std::size_t>(f.cia402_wrong_identity)).wrong_identity = true;

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "fj/protocol/canopen_boot_table.hpp"
 #include "fj/sim/external_torques.hpp"
 #include "fj/sim/hardware_defaults.hpp"
 #include "fj/sim/interaction_spec.hpp"
@@ -182,6 +183,11 @@ struct HardwareSpec {
   // "none": the drives hold the fixed mapping; "sdo": they boot with factory defaults and the
   // loop configures them by SDO (docs/drives.md, Boot by SDO).
   std::string cia402_boot = "none";
+  // With "sdo": a CANopen bus file (docs/drives.md), resolved. The boot tables are its drives',
+  // each checked against the drive's EDS as fj-canopen-config checks them (one per joint, node
+  // j + 1 for joint j). Empty: the simulated drive's identity and the default table.
+  std::string cia402_boot_bus;
+  std::vector<protocol::canopen::DefaultBootTable> cia402_boot_tables;
   std::vector<double> loop_torque_limit_Nm;        // empty: 50 each
   double loop_torque_slew_Nm_per_s = hardware_defaults::kLoopTorqueSlew_Nm_per_s;
   double stale_after_s = hardware_defaults::kStaleAfter_s;

@@ -5,8 +5,8 @@ then tools/docs/fill_tables.py puts them into the docs.
     tools/docs/make_results.py [--bin build/host-release/host_sim] [--check] [NAME...]
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
-reactions, delay_margin, friction, robots (fj-sim runs, 45 s in all) and target (reads the
-committed `make bench` results). Each runs its commands in a temporary directory and writes
+reactions, delay_margin, friction, robots (fj-sim runs, 45 s in all), observer (a test's printed
+lines) and target (reads the committed `make bench` results). Each runs its commands in a temporary directory and writes
 docs/results/NAME.json with the commands, the values it took and the tables they fill. --check reruns the short ones and compares the tables as printed
 (exit 1 when one moved). Exit status 2 when a run fails or its output lacks a value.
 """
@@ -15,6 +15,7 @@ import csv
 import json
 import math
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -401,10 +402,49 @@ def fill_number(v, spec):
     return fill_tables.fmt_number(v, spec)
 
 
+def observer(r):
+    """interaction.md's observer table from the test that prints it (fj_closed_loop_observer,
+    MomentumObserver.*, 0.6 s)."""
+    test = os.path.join(os.path.dirname(r.bin_dir), "tests", "closed_loop", "fj_closed_loop_observer")
+    r.commands.append("build/host-release/tests/closed_loop/fj_closed_loop_observer --gtest_filter='MomentumObserver*'")
+    p = subprocess.run([test, "--gtest_filter=MomentumObserver*"], capture_output=True, text=True, cwd=ROOT)
+    if p.returncode != 0:
+        raise RunFailed(f"fj_closed_loop_observer: exit {p.returncode}: {(p.stdout + p.stderr).strip()[-400:]}")
+    num = r"(-?[0-9.]+(?:e[-+]?[0-9]+)?)"
+    printed = {}
+    for key, pattern in (
+            ("two-link", rf"^two-link: lag error {num} N m, steady error {num} N m, other joint {num} N m, "
+                         rf"delay {num} s, float-double {num} N m$"),
+            ("firmware", rf"^two-link firmware path: lag error {num} N m, steady error {num} N m$"),
+            ("iiwa", rf"^iiwa: lag error {num} N m, steady error {num} N m, other joints {num} N m, "
+                     rf"delay {num} s, float-double {num} N m$")):
+        m = re.search(pattern, p.stdout, re.M)
+        if not m:
+            raise RunFailed(f"fj_closed_loop_observer printed no line '{key}: ...'")
+        printed[key] = [float(x) for x in m.groups()]
+    nm = {"format": "{:.1e} N m"}
+    t, f, i = printed["two-link"], printed["firmware"], printed["iiwa"]
+    ms = {"format": "{:.1f} ms"}
+    rows = [["paper-case1, passivity_based, direct, pulse on joint 1", t[0], t[1], t[2],
+             {"value": t[3] * 1e3, **ms}, t[4]],
+            ["paper-case1, passivity_based, firmware path, pulse on joint 0", f[0], f[1], "–", "flagged joint 0", "–"],
+            ["iiwa14-move (7 joints, passivity_based), direct, pulse on joint 3 during the move", i[0], i[1], i[2],
+             {"value": i[3] * 1e3, **ms}, i[4]]]
+    return {"source": "the lines MomentumObserver.* prints (tests/closed_loop/momentum_observer_test.cpp)",
+            "printed": printed,
+            "tables": {"interaction-observer": {
+                "doc": "docs/interaction.md",
+                "columns": [{"header": "Run"}, dict(nm, header="r vs ideal discrete lag"),
+                            dict(nm, header="r − 5 N m at the pulse's end"),
+                            dict(nm, header="max \\|r\\| on other joints"), {"header": "Detection delay"},
+                            dict(nm, header="float − double")],
+                "rows": rows}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
-             "target": target}
+             "target": target, "observer": observer}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import statistics
+import sys
 
 import matplotlib
 
@@ -103,26 +104,6 @@ def cells(rows):
     return {k: Cell(v) for k, v in out.items()}
 
 
-def main_table(cs, levels, trajectories):
-    lines = ["| trajectory | controller | mismatch | trials | failed | failed, no frame loss | rms error [rad] median (p95) "
-             "| max error [rad] median (worst) | max torque [N m] median | max torque rate [N m/s] median |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for tj in trajectories:
-        for c in CONTROLLERS:
-            for lv in levels:
-                cell = cs.get((c, tj, lv))
-                if not cell:
-                    continue
-                lines.append(
-                    f"| {TRAJ[tj]} | {LABEL[c]} | ±{lv * 100:.0f} % | {cell.n} | {cell.fail_rate * 100:.0f} % "
-                    f"| {cell.fail_rate_lossless * 100:.0f} % "
-                    f"| {fmt(cell.stat('rms_error_rad', med))} ({fmt(cell.stat('rms_error_rad', lambda v: pct(v, 0.95)))}) "
-                    f"| {fmt(cell.stat('max_abs_error_rad', med))} ({fmt(cell.stat('max_abs_error_rad', lambda v: max(v) if v else math.nan))}) "
-                    f"| {fmt(cell.stat('max_abs_torque_Nm', med))} "
-                    f"| {fmt(cell.stat('max_abs_torque_rate_Nm_per_s', med))} |")
-    return "\n".join(lines)
-
-
 def main_table_results(cs, levels, trajectories):
     """The main table as tools/docs/fill_tables.py's results (docs/results/comparison.json): the
     same cells as main_table, unformatted."""
@@ -162,7 +143,7 @@ def friction_table():
         return f.read().rstrip("\n")
 
 
-def cause_table(rows):
+def cause_table_results(rows):
     causes = ["feedback_stale", "heartbeat_lost", "diverged", "large_error", "rejected"]
     by = collections.defaultdict(collections.Counter)
     n = collections.Counter()
@@ -172,29 +153,49 @@ def cause_table(rows):
             by[r["controller"]][r["failure"]] += 1
     other = sorted({k for c in by.values() for k in c} - set(causes))
     cols = causes + other
-    lines = ["| controller | trials | " + " | ".join(cols) + " |", "|---|---|" + "---|" * len(cols)]
-    for c in CONTROLLERS:
-        if n[c]:
-            lines.append(f"| {LABEL[c]} | {n[c]} | " + " | ".join(str(by[c][k]) for k in cols) + " |")
-    return "\n".join(lines)
+    return {"doc": "docs/comparison.md",
+            "columns": [{"header": "controller"}] + [{"header": h, "format": "{:d}"} for h in ["trials"] + cols],
+            "rows": [[LABEL[c], n[c]] + [by[c][k] for k in cols] for c in CONTROLLERS if n[c]]}
 
 
-def factor_table(rows, key, unit, values):
+def factor_table_results(rows, key, unit, values):
     """Failure rate and median rms error by one hardware factor (all levels, both trajectories)."""
-    head = "| controller | " + " | ".join(f"{fmt(v)} {unit}" for v in values) + " |"
-    lines = [head, "|---|" + "---|" * len(values)]
+    out = []
     for c in CONTROLLERS:
         cells_ = []
         for v in values:
             sel = [r for r in rows if r["controller"] == c and r[key] == v]
             if not sel:
-                cells_.append("—")
+                cells_.append(None)
                 continue
             ok = [r["rms_error_rad"] for r in sel if not r["failed"]]
             fr = 1 - len(ok) / len(sel)
-            cells_.append(f"{fr * 100:.0f} % / {fmt(med(ok))}")
-        lines.append(f"| {LABEL[c]} | " + " | ".join(cells_) + " |")
-    return "\n".join(lines)
+            cells_.append([{"value": fr * 100, "format": "{:.0f} %"}, med(ok) if ok else None])
+        out.append([LABEL[c]] + cells_)
+    return {"doc": "docs/comparison.md",
+            "columns": [{"header": "controller"}] + [{"header": f"{fmt(v)} {unit}", "format": "sig3",
+                                                      "template": "{0} / {1}"} for v in values],
+            "rows": out}
+
+
+def results_tables(rows, cs, levels, trajectories):
+    """Every table of the page as tools/docs/fill_tables.py's results (docs/results/comparison.json)."""
+    return {"comparison-main": main_table_results(cs, levels, trajectories),
+            "comparison-causes": cause_table_results(rows),
+            "comparison-encoders": factor_table_results(rows, "link_encoder_counts_per_rev", "cpr",
+                                                        sorted({r["link_encoder_counts_per_rev"] for r in rows})),
+            "comparison-latency": factor_table_results(rows, "bus_latency_us", "µs",
+                                                       sorted({r["bus_latency_us"] for r in rows})),
+            "comparison-loss": factor_table_results(rows, "bus_drop_probability", "",
+                                                    sorted({r["bus_drop_probability"] for r in rows}))}
+
+
+def table_text(tables, name):
+    """NAME between its markers, rendered by fill_tables.py, so the page equals its results file."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs"))
+    import fill_tables
+    return "\n".join([f"<!-- table:{name} begin (docs/results/comparison.json; tools/comparison/make_comparison.py) -->"]
+                     + fill_tables.render(name, tables[name]) + [f"<!-- table:{name} end -->"])
 
 
 def plots(rows, cs, levels, trajectories, fig_dir):
@@ -476,6 +477,7 @@ def main():
     levels = sorted({r["mismatch_level"] for r in rows})
     trajectories = [t for t in ("paper", "p2p") if any(r["trajectory"] == t for r in rows)]
     cs = cells(rows)
+    tables = results_tables(rows, cs, levels, trajectories)
     figs = plots(rows, cs, levels, trajectories, args.figures)
     rel = os.path.relpath(args.figures, os.path.dirname(args.out) or ".")
     first = rows[0]
@@ -529,9 +531,7 @@ baselines), `derivation_passivity.md` (passivity-based tracking and torque feedb
 
 ## The table
 
-<!-- table:comparison-main begin (docs/results/comparison.json; tools/comparison/make_comparison.py) -->
-{main_table(cs, levels, trajectories)}
-<!-- table:comparison-main end -->
+{table_text(tables, "comparison-main")}
 
 ![rms error]({rel}/{figs[0]})
 
@@ -552,7 +552,7 @@ drive for `heartbeat_timeout_s`, 0.75 s;
 reach Run during boot (in the default sweep every one is a boot that latched fault 300 under 5 %
 frame loss){"; `fault_202`: the firmware loop's safe stop on a spring deflection beyond `hardware.max_deflection_rad` (another way a diverging arm ends)" if any(r["failure"] == "fault_202" for r in rows) else ""}.
 
-{cause_table(rows)}
+{table_text(tables, "comparison-causes")}
 
 ### The hardware factors
 
@@ -561,15 +561,15 @@ mismatch levels and trajectories.
 
 Link encoder resolution:
 
-{factor_table(rows, "link_encoder_counts_per_rev", "cpr", cprs)}
+{table_text(tables, "comparison-encoders")}
 
 CAN latency:
 
-{factor_table(rows, "bus_latency_us", "µs", lats)}
+{table_text(tables, "comparison-latency")}
 
 Frame loss:
 
-{factor_table(rows, "bus_drop_probability", "", losses)}
+{table_text(tables, "comparison-loss")}
 
 ![hardware factors]({rel}/{figs[2]})
 
@@ -701,7 +701,7 @@ for byte; merge refuses missing or duplicated trials), `fj_sweep_slurm_array`, `
         with open(args.results, "w") as f:
             json.dump({"command": command,
                        "source": f"the merged fj-sweep table of {len(rows)} trials, run {args.run_date}",
-                       "tables": {"comparison-main": main_table_results(cs, levels, trajectories)}},
+                       "tables": tables},
                       f, indent=1, ensure_ascii=False)
             f.write("\n")
 

@@ -19,7 +19,7 @@ and exactly one results file defines NAME. A results file is JSON:
                          "rows": [["label", 0.0374484, ...], ...]}}}
 
 A cell is a number (formatted by its column's "format"), a string (verbatim), null ("—"), a list
-of numbers (each formatted, then joined by the column's "join", default " / ", or put into its
+of cells (each formatted as above, then joined by the column's "join", default " / ", or put into its
 "template", e.g. "{0} ({1})") or
 {"value": ..., "format": ...} (its own format). Formats are Python format specs, plus
 "{:.Ne}" printed with the exponent's sign and digits only (1.2e-6, not 1.2e-06), as the docs
@@ -71,7 +71,7 @@ def cell(value, column):
             raise BadInput(f"cell {value!r} has no 'value'")
         return cell(value["value"], dict(column, format=value.get("format", spec)))
     if isinstance(value, list):
-        parts = [fmt_number(v, spec) for v in value]
+        parts = [cell(v, {"format": spec}) for v in value]
         if "template" in column:
             return column["template"].format(*parts)
         return column.get("join", " / ").join(parts)

@@ -85,6 +85,21 @@ class FillTables(unittest.TestCase):
         self.assertEqual(p.returncode, 2, p.stderr)
         self.assertIn("table drives-measured: row 1 has 2 cells for 3 columns", p.stderr)
 
+    def test_a_nan_or_a_bad_format_is_exit_2_naming_the_row(self):
+        for change, message in ((lambda t: t["rows"][0].__setitem__(1, float("nan")), "not finite"),
+                                (lambda t: t["columns"][1].__setitem__("format", "{:d} rad"), "format")):
+            results = os.path.join(self.tmp, "results")
+            shutil.rmtree(results, ignore_errors=True)
+            shutil.copytree(self.results, results)
+            path = os.path.join(results, "drives.json")
+            data = json.load(open(path))
+            change(data["tables"]["drives-measured"])
+            json.dump(data, open(path, "w"))
+            p = check(self.tmp, results, self.copy("docs/drives.md"))
+            self.assertEqual(p.returncode, 2, p.stderr)
+            self.assertIn("table drives-measured: row 1", p.stderr)
+            self.assertIn(message, p.stderr)
+
     def test_a_marked_table_without_results_is_exit_2(self):
         doc = os.path.join(self.tmp, "docs", "x.md")
         open(doc, "w").write("<!-- table:nowhere begin -->\n| a |\n<!-- table:nowhere end -->\n")

@@ -33,6 +33,7 @@ file, unknown table, missing markers).
 import argparse
 import glob
 import json
+import math
 import os
 import re
 import sys
@@ -52,9 +53,14 @@ def fmt_number(value, spec):
         return "—"
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         raise BadInput(f"{value!r} is not a number (format {spec!r})")
+    if not math.isfinite(value):
+        raise BadInput(f"{value!r} is not finite (a failed run? write null for a missing value)")
     if spec == "sig3":  # tools/comparison/make_comparison.py's numbers
         return "0" if value == 0 else f"{value:.0f}" if abs(value) >= 100 else f"{value:.3g}"
-    text = spec.format(value)
+    try:
+        text = spec.format(value)
+    except (ValueError, IndexError, KeyError) as e:
+        raise BadInput(f"format {spec!r} of {value!r}: {e}")
     if re.search(r"\{:[^}]*e\}", spec):
         text = EXP.sub(lambda m: "e" + ("-" if m.group(1) == "-" else "") + m.group(2), text)
     return text
@@ -73,7 +79,10 @@ def cell(value, column):
     if isinstance(value, list):
         parts = [cell(v, {"format": spec}) for v in value]
         if "template" in column:
-            return column["template"].format(*parts)
+            try:
+                return column["template"].format(*parts)
+            except (ValueError, IndexError, KeyError) as e:
+                raise BadInput(f"template {column['template']!r} of {parts}: {e}")
         return column.get("join", " / ").join(parts)
     return fmt_number(value, spec)
 
@@ -81,14 +90,16 @@ def cell(value, column):
 def render(name, table):
     """The table's lines as the doc shows them."""
     if table.get("kind") == "verbatim":
-        path = os.path.join(ROOT, table["file"])
         try:
-            return open(path).read().rstrip("\n").split("\n")
-        except OSError as e:
-            raise BadInput(f"table {name}: {e}")
+            with open(os.path.join(ROOT, table["file"])) as f:
+                return f.read().rstrip("\n").split("\n")
+        except (OSError, KeyError, TypeError) as e:
+            raise BadInput(f"table {name}: verbatim file: {e}")
     columns, rows = table.get("columns"), table.get("rows")
-    if not isinstance(columns, list) or not isinstance(rows, list) or not columns:
-        raise BadInput(f"table {name}: needs a list of columns and a list of rows")
+    if (not isinstance(columns, list) or not isinstance(rows, list) or not columns
+            or not all(isinstance(c, dict) and isinstance(c.get("header"), str) for c in columns)):
+        raise BadInput(f"table {name}: needs a list of columns, each with a header, and a list of rows")
+
     def line(cells):
         return "|" + "|".join(f" {c} " if c else " " for c in cells) + "|"
 

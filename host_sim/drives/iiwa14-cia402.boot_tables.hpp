@@ -7,6 +7,9 @@
 
 namespace fj::generated {
 
+// The bus file these tables are of (a scenario's hardware.cia402_boot_bus names it).
+inline constexpr const char* kCanopenBusFile = "iiwa14-cia402.bus.yaml";
+
 inline constexpr std::array<fj::protocol::canopen::DefaultBootTable, 7> kCanopenBootTables{{
     {1, {0x464A5349u, 0x402u, 0x10000u},
      {{

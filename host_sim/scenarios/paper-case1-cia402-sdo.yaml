@@ -72,6 +72,7 @@ path: firmware
 hardware:
   drive_protocol: cia402
   cia402_boot: sdo                 # factory-default drives, configured by SDO at boot
+  cia402_boot_bus: paper-case1-cia402.bus.yaml   # host_sim/drives/: the boot tables come from the drives' EDS
   cia402_rated_torque_mNm: 500     # motor side: the loop's 50 N m joint limit through the gear
   cia402_counts_per_rev: 131072    # 17-bit motor encoder
   gear_ratio: [100, 100]

@@ -68,6 +68,7 @@ hardware:
   cia402_rated_torque_mNm: 500     # motor side: the loop's 50 N m joint limit through the gear
   cia402_counts_per_rev: 131072    # 17-bit motor encoder
   cia402_boot: sdo                 # factory-default drives, configured by SDO at boot (docs/drives.md)
+  cia402_boot_bus: paper-case1-cia402.bus.yaml   # host_sim/drives/: the boot tables come from the drives' EDS
   gear_ratio: [100, 100]
   link_encoder_counts_per_rev: [1048576, 1048576]
   bus_bitrate_bps: 0

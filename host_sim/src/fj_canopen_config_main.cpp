@@ -63,6 +63,8 @@ void write_header(const std::string& path, const std::string& bus, const std::ve
     << "// regenerate with fj-canopen-config --bus ... --header ....\n"
     << "#include <array>\n\n#include \"fj/protocol/canopen_boot_table.hpp\"\n\n"
     << "namespace fj::generated {\n\n"
+    << "// The bus file these tables are of (a scenario's hardware.cia402_boot_bus names it).\n"
+    << "inline constexpr const char* kCanopenBusFile = \"" << std::filesystem::path(bus).filename().string() << "\";\n\n"
     << "inline constexpr std::array<fj::protocol::canopen::DefaultBootTable, " << all.size()
     << "> kCanopenBootTables{{\n";
   for (const auto& c : all) {

@@ -41,7 +41,7 @@ TEST(Cia402Path, RunsThePaperCaseAndTracksAsTheCanSimpleDrivesDo) {
     const double b = cia.summary["rms_error_rad"][j].get<double>();
     std::printf("link %d rms over the window: CANSimple %.6g rad, CiA 402 %.6g rad (%+.2f %%)\n",
                 j + 1, a, b, 100.0 * (b - a) / a);
-    EXPECT_LT(std::fabs(b - a), 0.02 * a) << "link " << j + 1;  // measured 0.3 %
+    EXPECT_LT(std::fabs(b - a), 0.02 * a) << "link " << j + 1;  // measured -0.16 % and +0.08 %
   }
 }
 
@@ -52,6 +52,7 @@ struct Cia402PathRig {
   explicit Cia402PathRig(bool start_check = true) : sc([&] {
     Scenario s = cia402_scenario("paper-case1-cia402", 1.0);
     s.hardware.watchdog_timeout_us = 50'000;  // the drives' RPDO timeout
+    s.hardware.cia402_boot_tables.clear();     // the default tables, which write that timeout
     if (!start_check) s.hardware.max_start_offset_rad = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
     return s;
   }()) {}

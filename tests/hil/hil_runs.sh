@@ -68,7 +68,7 @@ law() { echo 'import re; s = re.sub(r"\ncontroller:\n(?:[ #].*\n|\n)*", "\ncontr
 variant case1 paper-case1 ''
 variant case2 paper-case2 ''
 variant cia402 paper-case1-cia402 ''
-variant cia402-stored paper-case1-cia402 's = s.replace("\n  cia402_boot: sdo", "\n  cia402_boot: none", 1); assert "\n  cia402_boot: none" in s'
+variant cia402-stored paper-case1-cia402 'import re; s = re.sub(r"\n  cia402_boot_bus: .*", "", s.replace("\n  cia402_boot: sdo", "\n  cia402_boot: none", 1), count=1); assert "\n  cia402_boot: none" in s and "cia402_boot_bus" not in s'
 variant streamed paper-case1-streamed ''
 variant iiwa14-cia402 iiwa14-adaptive-cia402 ''
 variant iiwa14-tf iiwa14-move "$(law torque_feedback)"

@@ -24,6 +24,7 @@ import json
 import logging
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -85,6 +86,7 @@ def stored_cia402_scenario(workdir):
     src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "host_sim", "scenarios",
                        "paper-case1-cia402.yaml")
     text = open(src, encoding="utf-8").read().replace("\n  cia402_boot: sdo", "\n  cia402_boot: none", 1)
+    text = re.sub(r"\n  cia402_boot_bus: .*", "", text, count=1)  # no boot, no bus file to boot from
     if "\n  cia402_boot: none" not in text:
         raise SystemExit(f"FAIL: {src} has no hardware.cia402_boot: sdo line to replace")
     path = os.path.join(workdir, "paper-case1-cia402-stored.yaml")

@@ -149,7 +149,10 @@ fj_add_target_image(fj-pil-${scenario} SOURCES src/pil_main.cpp
   ${PROJECT_SOURCE_DIR}/host_sim/src/sim_link_encoder.cpp
   MAIN_STACK_BYTES 8192 STACK_WARN_BYTES 2048
   DEFINES FJ_PIL_SCALAR=${FJ_PIL_SCALAR} FJ_PIL_SCENARIO=kPaperCase1Cia402
+          FJ_PIL_CIA402_BOOT_TABLES="paper-case1-cia402.boot_tables.hpp"
           FJ_PIL_DURATION_S=${FJ_PIL_DURATION_S} FJ_PIL_TRACE_TICKS=${FJ_PIL_TRACE_TICKS})
+# hardware.cia402_boot_bus: fj-canopen-config's header of the bus file's boot tables.
+target_include_directories(fj-pil-${scenario} PRIVATE ${PROJECT_SOURCE_DIR}/host_sim/drives)
 fj_add_image_test(pil.${core}.${scenario}.matches_host pil ${tools}/run_pil.py ${qemu_args}
   --image ${pil_img} --fj-sim ${FJ_HOST_SIM} --scenario ${scenario} --duration ${FJ_PIL_DURATION_S}
   --tolerances ${tools}/pil_tolerances.json --core ${core}

@@ -187,8 +187,12 @@ def convert(ident, path):
     out["qm0_rad"] = [0.0, 0.0] if qm == "static" else vec(qm, 2, "initial_state.qm_rad")
     out["dqm0_rad_s"] = vec(take(init, "dqm_rad_s", "initial_state", [0.0, 0.0]), 2, "initial_state")
     done(init, "initial_state")
-    out["hardware"] = hardware(dict(take(doc, "hardware", path, default={}, required=False) or {}),
-                               "hardware")
+    hw = dict(take(doc, "hardware", path, default={}, required=False) or {})
+    # cia402_boot_bus: the image cannot read the bus file; it names it, and the image includes
+    # fj-canopen-config's header of its boot tables (tests/pil/CMakeLists.txt, pil_main.cpp).
+    bus = hw.pop("cia402_boot_bus", None)
+    out["cia402_boot_bus"] = '"' + str(bus).replace('\\', '/').split('/')[-1] + '"' if bus else "nullptr"
+    out["hardware"] = hardware(hw, "hardware")
     done(doc, path)
 
     order = ["controller", "period_s", "plant_substeps", "link_mass_kg", "link_length_m",
@@ -196,7 +200,7 @@ def convert(ident, path):
              "amplitude_rad", "frequency_rad_s", "phase_rad", "Lambda_l", "Lambda_m", "K_l", "K_m",
              "epsilon", "delta", "k0", "k_integration_energy", "r", "Gamma_theta", "Gamma_J",
              "Gamma_K", "theta_hat0", "J_hat0", "K_hat0", "ql0_rad", "dql0_rad_s", "qm0_static",
-             "qm0_rad", "dqm0_rad_s", "hardware"]
+             "qm0_rad", "dqm0_rad_s", "hardware", "cia402_boot_bus"]
     assert set(order) == set(out), set(order) ^ set(out)
     lines = [f"inline constexpr ScenarioConfig {ident} = {{", f'    .name = "{name}",']
     lines += [f"    .{k} = {cxx(out[k])}," for k in order]

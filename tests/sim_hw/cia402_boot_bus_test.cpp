@@ -68,25 +68,33 @@ std::string node(int id, int rated_mNm = 500) {
 }
 
 TEST(Cia402BootBus, TheDrivesBootFromTheBusFilesTables) {
-  // The shipped bus of paper-case1-cia402 (no RPDO timeout, heartbeat 100 ms), by its name in
-  // host_sim/drives/.
+  // The shipped bus of paper-case1-cia402 (RPDO timeout 20 ms, heartbeat 100 ms), by its name
+  // in host_sim/drives/: its EDS-derived tables are the default ones, write for write.
   const Scenario sc = parse_scenario(scenario_with("cia402_boot: sdo, cia402_boot_bus: paper-case1-cia402.bus.yaml"), "t.yaml");
   ASSERT_EQ(sc.hardware.cia402_boot_tables.size(), 2u);
   const auto c = build_firmware_path_config<2>(sc);
   ASSERT_TRUE(c.rig.cia402_sdo_boot);
   for (std::size_t j = 0; j < 2; ++j) {
     const auto want = protocol::cia402::to_bus_boot_table(co::default_boot_table(
-        static_cast<std::uint8_t>(j + 1), {0x464A5349u, 0x402u, 0x10000u}, co::DefaultBootOptions{500, 100, 0}));
+        static_cast<std::uint8_t>(j + 1), {0x464A5349u, 0x402u, 0x10000u}, co::DefaultBootOptions{500, 100, 20}));
     const auto& got = c.rig.cia402_boot_tables[j];
     EXPECT_EQ(got.node_id, want.node_id);
     EXPECT_EQ(got.identity, want.identity);
     ASSERT_EQ(got.n_writes, want.n_writes);
     for (std::size_t i = 0; i < got.n_writes; ++i) EXPECT_EQ(got.writes[i], want.writes[i]) << "write " << i;
   }
-  // Without the key: the default tables, whose RPDO timeout is the drives' watchdog (20 ms), so
-  // one write more than the file's.
-  const auto d = build_firmware_path_config<2>(parse_scenario(scenario_with("cia402_boot: sdo"), "t.yaml"));
-  EXPECT_EQ(d.rig.cia402_boot_tables[0].n_writes, c.rig.cia402_boot_tables[0].n_writes + 1);
+  // A drives' watchdog other than the file's RPDO timeout: refused, the drive's timeout being
+  // what its boot writes.
+  Scenario other = sc;
+  other.hardware.watchdog_timeout_us = 50'000;
+  try {
+    build_firmware_path_config<2>(other);
+    ADD_FAILURE() << "a watchdog of 50 ms against the file's 20 ms was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("node 1's rpdo_timeout_ms is 20, but the drives' watchdog (hardware.watchdog_timeout_us) is 50000 us"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Cia402BootBus, ItsOwnBusFileGivesItsOwnHeartbeat) {

@@ -13,17 +13,20 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 "$tool" --bus "$drives/paper-case1-cia402.bus.yaml" --out "$tmp/t.json" --header "$tmp/t.hpp" >"$tmp/out" 2>"$tmp/err" ||
   fail "shipped EDS: exit $? ($(cat "$tmp/err"))"
 n=$(grep -c '"index"' "$tmp/t.json")
-[ "$n" = 58 ] || fail "expected 2 x 29 writes in the JSON, got $n"
+[ "$n" = 60 ] || fail "expected 2 x 30 writes in the JSON, got $n"
 grep -q 'kCanopenBootTables' "$tmp/t.hpp" || fail "no table in the header"
 
-# The 7-drive bus of iiwa14-adaptive-cia402: its committed header (the M7 PIL image boots from it)
-# is what the tool writes today from the bus file and the EDS.
-(cd "$drives" && "$tool" --bus iiwa14-cia402.bus.yaml --header "$tmp/iiwa.hpp" >"$tmp/out" 2>"$tmp/err") ||
-  fail "iiwa14-cia402 bus: exit $? ($(cat "$tmp/err"))"
-[ "$(grep -c 'fits the boot sequence (30 SDO writes' "$tmp/out")" = 7 ] ||
-  fail "iiwa14-cia402 bus: expected 7 drives of 30 writes: $(cat "$tmp/out")"
-cmp "$tmp/iiwa.hpp" "$drives/iiwa14-cia402.boot_tables.hpp" ||
-  fail "host_sim/drives/iiwa14-cia402.boot_tables.hpp differs from fj-canopen-config's output (regenerate: cd host_sim/drives && fj-canopen-config --bus iiwa14-cia402.bus.yaml --header iiwa14-cia402.boot_tables.hpp)"
+# The shipped bus files' committed headers (the PIL images boot from them) are what the tool
+# writes today from the bus file and the EDS.
+for bus in paper-case1-cia402:2 iiwa14-cia402:7; do
+  name=${bus%:*}; count=${bus#*:}
+  (cd "$drives" && "$tool" --bus "$name.bus.yaml" --header "$tmp/$name.hpp" >"$tmp/out" 2>"$tmp/err") ||
+    fail "$name bus: exit $? ($(cat "$tmp/err"))"
+  [ "$(grep -c 'fits the boot sequence (30 SDO writes' "$tmp/out")" = "$count" ] ||
+    fail "$name bus: expected $count drives of 30 writes: $(cat "$tmp/out")"
+  cmp "$tmp/$name.hpp" "$drives/$name.boot_tables.hpp" ||
+    fail "host_sim/drives/$name.boot_tables.hpp differs from fj-canopen-config's output (regenerate: cd host_sim/drives && fj-canopen-config --bus $name.bus.yaml --header $name.boot_tables.hpp)"
+done
 
 # expect_refusal NAME EDS_FILE PATTERN [BUS]: exit 2, stderr matching PATTERN, no output file.
 expect_refusal() {

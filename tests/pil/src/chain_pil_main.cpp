@@ -15,6 +15,8 @@
 //   FJ_CHAIN_CIA402_BOOT_TABLES  absent: CANSimple; else the boot tables' header (a string)
 //   FJ_CHAIN_SCENARIO  the host scenario's name, for the summary
 //   FJ_PIL_SCALAR, FJ_PIL_DURATION_S, FJ_PIL_TRACE_TICKS
+#include <string_view>
+
 #include "chain_cases.hpp"
 #include "loop_image.hpp"
 #ifdef FJ_CHAIN_CIA402_BOOT_TABLES
@@ -34,6 +36,8 @@ using Law = fj::AdaptiveController<fj::SerialChain<T, N>>;
 #ifdef FJ_CHAIN_CIA402_BOOT_TABLES
 using Drives = fj::protocol::cia402::Cia402DriveBus<kJoints>;
 static_assert(fj::generated::kCanopenBootTables.size() == kJoints, "one boot table per joint");
+static_assert(std::string_view(fj::generated::kCanopenBusFile) == "iiwa14-cia402.bus.yaml",
+              "the tables of iiwa14-adaptive-cia402's bus file");
 
 fj::sim::FirmwarePathConfig<kJoints> cia402_path() {
   fj::sim::HardwareParams<kJoints> h;

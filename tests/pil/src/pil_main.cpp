@@ -4,11 +4,15 @@
 //
 // Compile-time selection (tests/pil/CMakeLists.txt): FJ_PIL_SCALAR, FJ_PIL_SCENARIO,
 // FJ_PIL_DURATION_S, FJ_PIL_TRACE_TICKS.
+#include <string_view>
 #include <type_traits>
 
 #include "controller_setup.hpp"
 #include "loop_image.hpp"
 #include "paper_scenarios.hpp"
+#ifdef FJ_PIL_CIA402_BOOT_TABLES
+#include FJ_PIL_CIA402_BOOT_TABLES
+#endif
 
 namespace {
 
@@ -25,8 +29,28 @@ using Image = fj::pil::LoopImage<Setup::type, Drives, PlantModel, FJ_PIL_TRACE_T
 static_assert(kScenario.hardware.ideal_wire(),
               "the PIL image models the ideal wire only (StaticCanBus): no bitrate, latency or loss");
 
-const fj::sim::FirmwarePathConfig<2> g_path = fj::sim::firmware_path_config<2>(
-    kScenario.hardware, kScenario.period_s, kScenario.plant_substeps);
+// hardware.cia402_boot_bus: the drives boot from the tables fj-canopen-config made of the bus file
+// and the drives' EDS, whose header (FJ_PIL_CIA402_BOOT_TABLES, host_sim/drives/) the image
+// includes in place of the file; without it, from the default tables.
+#ifdef FJ_PIL_CIA402_BOOT_TABLES
+static_assert(kScenario.cia402_boot_bus != nullptr &&
+                  std::string_view(kScenario.cia402_boot_bus) == fj::generated::kCanopenBusFile,
+              "FJ_PIL_CIA402_BOOT_TABLES is the header of another bus file than the scenario's");
+static_assert(fj::generated::kCanopenBootTables.size() == 2, "one boot table per joint");
+#else
+static_assert(kScenario.cia402_boot_bus == nullptr,
+              "the scenario's hardware.cia402_boot_bus needs its boot tables' header (FJ_PIL_CIA402_BOOT_TABLES)");
+#endif
+fj::sim::FirmwarePathConfig<2> path_config() {
+  fj::sim::FirmwarePathConfig<2> c =
+      fj::sim::firmware_path_config<2>(kScenario.hardware, kScenario.period_s, kScenario.plant_substeps);
+#ifdef FJ_PIL_CIA402_BOOT_TABLES
+  for (std::size_t j = 0; j < 2; ++j)
+    c.rig.cia402_boot_tables[j] = fj::protocol::cia402::to_bus_boot_table(fj::generated::kCanopenBootTables[j]);
+#endif
+  return c;
+}
+const fj::sim::FirmwarePathConfig<2> g_path = path_config();
 Setup::type g_controller = Setup::make(kScenario);  // built by a static constructor
 Image g_image(g_path, g_controller, fj::pil::systick_counts_for_period(kScenario.period_s));
 

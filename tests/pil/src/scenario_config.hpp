@@ -52,6 +52,8 @@ struct ScenarioConfig {
   double dqm0_rad_s[2];
   // The firmware path's hardware (CAN, drives, link encoders, loop options), as fj-sim reads it.
   fj::sim::HardwareParams<2> hardware;
+  // hardware.cia402_boot_bus's file name, or null: the image then boots from the default tables.
+  const char* cia402_boot_bus;
 };
 
 }  // namespace fj::pil

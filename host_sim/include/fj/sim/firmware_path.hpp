@@ -91,9 +91,23 @@ FirmwarePathConfig<N> build_firmware_path_config(const Scenario& sc) {
       firmware_path_config<N>(hardware_params<N>(sc.hardware), sc.period_s, sc.plant_substeps);
   // hardware.cia402_boot_bus: the tables its drives' EDS files gave (one per joint, checked by
   // the parser), in place of the default ones.
+  // The drive's RPDO timeout is then what its table writes (0x1400 sub 5; none: 0, off), and
+  // hardware.watchdog_timeout_us, the simulated drive's, must say the same.
   if (c.rig.cia402_sdo_boot && !sc.hardware.cia402_boot_tables.empty())
-    for (std::size_t j = 0; j < N; ++j)
-      c.rig.cia402_boot_tables[j] = protocol::cia402::to_bus_boot_table(sc.hardware.cia402_boot_tables.at(j));
+    for (std::size_t j = 0; j < N; ++j) {
+      const auto& t = sc.hardware.cia402_boot_tables.at(j);
+      std::uint32_t rpdo_timeout_ms = 0;
+      for (std::size_t i = 0; i < t.n_writes; ++i)
+        if (t.writes[i].index == protocol::canopen::kIndexRpdoCommBase && t.writes[i].subindex == protocol::canopen::kPdoSubEventTimer)
+          rpdo_timeout_ms = t.writes[i].value;
+      const std::uint64_t watchdog_us = c.rig.drives[j].watchdog_timeout_us;
+      if (std::uint64_t{rpdo_timeout_ms} * 1000u != watchdog_us)
+        throw ScenarioError(sc.name + ": hardware.cia402_boot_bus: node " + std::to_string(t.node_id) +
+                            "'s rpdo_timeout_ms is " + std::to_string(rpdo_timeout_ms) +
+                            ", but the drives' watchdog (hardware.watchdog_timeout_us) is " +
+                            std::to_string(watchdog_us) + " us: the drive's RPDO timeout is what its boot writes");
+      c.rig.cia402_boot_tables[j] = protocol::cia402::to_bus_boot_table(t);
+    }
   // faults.cia402_*: the simulated drives' faults (joint indices checked by the parser).
   const FaultSpec& f = sc.faults;
   if (f.cia402_wrong_identity >= 0) c.rig.cia402_faults.at(static_cast<std::size_t>(f.cia402_wrong_identity)).wrong_identity = true;

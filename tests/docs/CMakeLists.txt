@@ -5,7 +5,7 @@ add_test(NAME fj_docs_tables
 add_test(NAME fj_docs_tables_check_fails
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fill_tables_test.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(fj_docs_tables fj_docs_tables_check_fails PROPERTIES LABELS "unit;docs")
-# This build's fj-sim against the committed results of the short producers (about 1.5 CPU-s).
+# This build's fj-sim against the committed results of the short producers (about 3 CPU-s).
 if(TARGET fj-sim)
   add_test(NAME fj_docs_results_current
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/results_current_test.py

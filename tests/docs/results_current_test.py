@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """tools/docs/make_results.py --check: this build's fj-sim prints the committed tables of the
-short producers (drives, reproduction, interaction), and a committed number changed by one in its
+short producers (drives, reproduction, interaction, target, firmware_path), and a committed number changed by one in its
 last printed digit is reported with the table and line (exit 1).
 
     results_current_test.py REPO FJ_SIM_DIR

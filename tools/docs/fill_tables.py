@@ -21,7 +21,7 @@ and exactly one results file defines NAME. A results file is JSON:
 A cell is a number (formatted by its column's "format"), a string (verbatim), null ("—"), a list
 of cells (each formatted as above, then joined by the column's "join", default " / ", or put into its
 "template", e.g. "{0} ({1})") or
-{"value": ..., "format": ...} (its own format). Formats are Python format specs, plus
+{"value": ..., "format": ..., "template": ...} (its own format and, for a list, template). Formats are Python format specs, plus
 "{:.Ne}" printed with the exponent's sign and digits only (1.2e-6, not 1.2e-06), as the docs
 write them, and "sig3": 0, 3 significant digits, or no decimals from 100 on (the comparison's
 numbers). A table of kind "verbatim" is {"doc": ..., "kind": "verbatim", "file": PATH}: the
@@ -75,7 +75,10 @@ def cell(value, column):
     if isinstance(value, dict):
         if "value" not in value:
             raise BadInput(f"cell {value!r} has no 'value'")
-        return cell(value["value"], dict(column, format=value.get("format", spec)))
+        inner = dict(column, format=value.get("format", spec))
+        if "template" in value:
+            inner["template"] = value["template"]
+        return cell(value["value"], inner)
     if isinstance(value, list):
         parts = [cell(v, {"format": spec}) for v in value]
         if "template" in column:

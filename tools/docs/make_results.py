@@ -5,8 +5,8 @@ then tools/docs/fill_tables.py puts them into the docs.
     tools/docs/make_results.py [--bin build/host-release/host_sim] [--check] [NAME...]
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
-reactions, delay_margin, friction, robots (fj-sim runs, 45 s in all), observer (a test's printed
-lines) and target (reads the committed `make bench` results). Each runs its commands in a temporary directory and writes
+reactions, delay_margin, friction, robots, firmware_path (fj-sim runs, 50 s in all), observer (a
+test's printed lines) and target (reads the committed `make bench` results). Each runs its commands in a temporary directory and writes
 docs/results/NAME.json with the commands, the values it took and the tables they fill. --check reruns the short ones and compares the tables as printed
 (exit 1 when one moved). Exit status 2 when a run fails or its output lacks a value.
 """
@@ -37,7 +37,7 @@ class Runner:
         self.n += 1
         out = os.path.join(self.tmp, f"run{self.n}")
         cmd = [os.path.join(self.bin_dir, "fj-sim"), *args, "--out", out]
-        shown = "fj-sim " + " ".join(shlex.quote(a) for a in args)
+        shown = "fj-sim " + " ".join(shlex.quote(a) for a in args).replace(self.tmp, "$TMP")
         self.commands.append(shown)
         p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
         if p.returncode != 0 or not os.path.exists(os.path.join(out, "summary.json")):
@@ -441,14 +441,99 @@ def observer(r):
                 "rows": rows}}}
 
 
+def firmware_path(r):
+    """firmware_path.md's measurements: the paper cases on the direct path, on the ideal rig and on
+    realistic sensors, and 10 % frame loss (7 fj-sim runs of 10-20 s, about 1 CPU-s)."""
+    import yaml
+
+    def variant(case, **hardware):
+        with open(os.path.join(ROOT, "host_sim", "scenarios", f"paper-case{case}.yaml")) as f:
+            sc = yaml.safe_load(f)
+        sc["hardware"].update(hardware)
+        name = f"paper-case{case}-" + "-".join(f"{k}={v}" for k, v in hardware.items())
+        path = os.path.join(r.tmp, f"case{case}-{len(hardware)}-{r.n}.yaml")
+        with open(path, "w") as f:
+            yaml.safe_dump(sc, f)
+        r.commands.append(f"(scenario {path.replace(r.tmp, '$TMP')}: paper-case{case}.yaml with hardware "
+                          + ", ".join(f"{k}: {v}" for k, v in hardware.items()) + ")")
+        return path
+
+    def el(out):
+        with open(os.path.join(out, "trace.csv")) as f:
+            return [(float(row["t"]), float(row["el_1"]), float(row["el_2"])) for row in csv.DictReader(f)]
+
+    def ok(s, what):
+        if s["diverged"] or s["simulated_s"] < s["duration_s"]:
+            raise RunFailed(f"{what}: stopped at {s['simulated_s']} s ({s.get('diverged_reason')})")
+        return s
+
+    rms4 = {"format": "{:#.4g}", "template": "[{0}, {1}]"}
+    rows, raw = [], {}
+    for case in (1, 2):
+        d, dout = r.sim("--scenario", f"paper-case{case}", "--path", "direct")
+        f, fout = r.sim("--scenario", f"paper-case{case}", "--path", "firmware")
+        ok(d, f"paper-case{case} direct"), ok(f, f"paper-case{case} firmware")
+        a, b = el(dout), el(fout)
+        if len(a) != len(b):
+            raise RunFailed(f"paper-case{case}: {len(a)} direct rows, {len(b)} firmware rows")
+        # over the first 5 s (the test's run, tests/closed_loop/firmware_path_test.cpp) and the whole run
+        gaps = [max(max(abs(x[1] - y[1]), abs(x[2] - y[2])) for x, y in zip(a, b) if x[0] < until)
+                for until in (5.0, math.inf)]
+        raw[f"paper-case{case} max |e_l| difference firmware - direct, rad, first 5 s and whole run"] = gaps
+        e1 = {"format": "{:.1e}"}
+        note = {"value": [dict(e1, value=gaps[0]), dict(e1, value=gaps[1]), d["k_zero_events"], f["k_zero_events"]],
+                "template": "max trace difference to direct {0} rad over the first 5 s, {1} over " +
+                            f"{d['duration_s']:g}" + " s; k = 0 events {2} direct, {3} firmware",
+                "format": "{:d}"}
+        if case == 1:
+            rows.append(["direct path (reference)", "1", d["rms_error_rad"], d["max_abs_torque_Nm"], ""])
+            rows.append(["ideal rig: ideal wire, 2^20-count link encoders, reported velocities", "1",
+                         f["rms_error_rad"], f["max_abs_torque_Nm"], note])
+        else:
+            rows.append(["ideal rig", "2", f["rms_error_rad"], f["max_abs_torque_Nm"], note])
+    realistic = dict(link_encoder_counts_per_rev=[16384, 16384], link_encoder_noise_counts=[0.5, 0.5],
+                     link_velocity="estimated", bus_bitrate_bps=1000000, bus_latency_us=1000)
+    for case in (1, 2):
+        s, _ = r.sim("--scenario", variant(case, **realistic), "--path", "firmware")
+        ok(s, f"paper-case{case} realistic")
+        bw = s["params"]["hardware"]["estimator_bandwidth_rad_s"]
+        label = ("14-bit link encoders, 0.5 count noise, estimated link velocity (" + same(bw) +
+                 " rad/s tracking loop), 1 Mbit/s serialised bus, +1 ms latency") if case == 1 else "same"
+        note = f"runs {s['simulated_s']:g} s" + ("; the noise on the estimated velocity shows in joint 2's torque"
+                                                 if case == 1 else "")
+        rows.append([label, str(case), s["rms_error_rad"], s["max_abs_torque_Nm"], note])
+    s, _ = r.sim("--scenario", variant(1, bus_drop_probability=0.1), "--path", "firmware", "--duration", "10")
+    ok(s, "paper-case1 10 % loss")
+    fw = s["firmware"]
+    expected = s["ticks"] * 2 * 0.1
+    rows.append(["10 % random loss of every frame, default limits (lost samples bridged)", f"1 ({s['simulated_s']:g} s)",
+                 s["rms_error_rad"], None,
+                 {"value": [fw["bus_frames_dropped"], fw["link_frames_lost"], {"value": expected, "format": "{:.0f}"}],
+                  "format": "{:d}", "template": "{0} frames dropped, {1} link-encoder frames seen lost by "
+                                                "sequence number ({2} expected: 2 encoders x ticks x 0.1)"}])
+    for row in rows:
+        if row[3] is None:
+            row[3] = ""
+    return {"source": "summary.json rms_error_rad (last error_window_s, 5 s), max_abs_torque_Nm, k_zero_events, "
+                      "firmware.bus_frames_dropped and link_frames_lost; trace.csv el_1, el_2 of both paths",
+            "measured": raw,
+            "tables": {"firmware-path-measurements": {
+                "doc": "docs/firmware_path.md",
+                "columns": [{"header": "configuration"}, {"header": "case"},
+                            dict(rms4, header="rms e_l over the last 5 s [rad]"),
+                            {"header": "max abs τ [N m]", "format": "{:.3g}", "template": "[{0}, {1}]"},
+                            {"header": "notes"}],
+                "rows": rows}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
-             "target": target, "observer": observer}
+             "target": target, "observer": observer, "firmware_path": firmware_path}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).
-CHEAP = ("drives", "reproduction", "interaction", "target")
+CHEAP = ("drives", "reproduction", "interaction", "target", "firmware_path")
 
 
 def rendered(tables):

@@ -174,17 +174,18 @@ endif()
 # FJ_BENCH_CLOCK_HZ with 50 % headroom (the worst ticks: the fj-chain-* rows of the Target cost
 # table of the latest make bench run, docs/benchmarks.md). -icount counts are
 # deterministic, so the verdict does not depend on the machine. robot:joints:law (law 0
-# adaptive, 1 passivity_based, 2 adaptive_passivity). The 7-joint arm on the M7 (double), the
+# adaptive, 1 passivity_based, 2 adaptive_passivity, 3 joint_impedance with the collision
+# monitor, whose own share the bench records as observer_instructions_per_tick_*). The 7-joint arm on the M7 (double), the
 # 3-joint one on the M4F (float); each image is 10-30 s of compile (2026-12-24). Flash, RAM
 # and tick stack are budgeted (budgets.json). The main-stack reservation holds the start-up's
 # worst path (the static constructors build the adaptive law's 10 N x 10 N gain matrix by value
 # and check it positive definite on a packed triangle: 6.9 KB on the M4F, 64.5 KB on the M7,
 # measured by check_stack.py) plus the tick's (4.2 KB and 16 KB).
 if(core STREQUAL "cortex-m4f")
-  set(chain_images three_joint_arm:3:0 three_joint_arm:3:1 three_joint_arm:3:2)
+  set(chain_images three_joint_arm:3:0 three_joint_arm:3:1 three_joint_arm:3:2 three_joint_arm:3:3)
   set(chain_main_stack_bytes 16384)
 else()
-  set(chain_images lbr_iiwa14:7:0 lbr_iiwa14:7:1 lbr_iiwa14:7:2)
+  set(chain_images lbr_iiwa14:7:0 lbr_iiwa14:7:1 lbr_iiwa14:7:2 lbr_iiwa14:7:3)
   set(chain_main_stack_bytes 98304)
 endif()
 foreach(spec ${chain_images})
@@ -196,8 +197,10 @@ foreach(spec ${chain_images})
     set(law_name adaptive)
   elseif(law EQUAL 1)
     set(law_name passivity_based)
-  else()
+  elseif(law EQUAL 2)
     set(law_name adaptive_passivity)
+  else()
+    set(law_name joint_impedance_observer)
   endif()
   set(img fj-chain-${robot}-${law_name})
   fj_add_target_image(${img} SOURCES src/chain_tick_main.cpp MAIN_STACK_BYTES ${chain_main_stack_bytes}

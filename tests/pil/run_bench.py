@@ -66,6 +66,13 @@ def main():
         "scenario_loop_rate_hz": loop_rate_hz,
         "plant_late_ticks": summary.get("plant_late_ticks"),  # PIL images only
     }
+    # The collision monitor's share of each tick, where the image measures it on its own.
+    if "observer_cost" in summary:
+        oc = summary["observer_cost"]
+        if oc.get("overruns", 0) or oc["samples"] != cost["samples"]:
+            armtools.fail(f"observer_cost: {oc}")
+        result["observer_instructions_per_tick_mean"] = round(oc["sum_counts"] / oc["samples"] * per_count, 1)
+        result["observer_instructions_per_tick_max"] = round(oc["max_counts"] * per_count, 1)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     with open(a.out, "w", encoding="utf-8") as f:
         json.dump(result, f, indent=2)

@@ -5,8 +5,9 @@ then tools/docs/fill_tables.py puts them into the docs.
     tools/docs/make_results.py [--bin build/host-release/host_sim] [--check] [NAME...]
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
-reactions, delay_margin, friction, robots, firmware_path (fj-sim runs, 50 s in all), observer (a
-test's printed lines) and target (reads the committed `make bench` results). Each runs its commands in a temporary directory and writes
+reactions, delay_margin, friction, robots, firmware_path (fj-sim runs, 50 s in all), identify
+(tools/bench/identify_proof.sh, 17 s), observer (a test's printed lines) and target (reads the
+committed `make bench` results). Each runs its commands in a temporary directory and writes
 docs/results/NAME.json with the commands, the values it took and the tables they fill. --check reruns the short ones and compares the tables as printed
 (exit 1 when one moved). Exit status 2 when a run fails or its output lacks a value.
 """
@@ -526,10 +527,66 @@ def firmware_path(r):
                 "rows": rows}}}
 
 
+def identify(r):
+    """identification.md's closed-loop proof tables from tools/bench/identify_proof.sh's proof.json
+    (the paper arm and the iiwa; about 17 s, 11 CPU-s)."""
+    out = os.path.join(r.tmp, "identify")
+    tool = ["tools/bench/identify_proof.sh", "--bin", os.path.dirname(r.bin_dir), "--out", out]
+    r.commands.append("tools/bench/identify_proof.sh --out build/bench/identify")
+    p = subprocess.run(tool, capture_output=True, text=True, cwd=ROOT)
+    if p.returncode != 0:
+        raise RunFailed(f"identify_proof.sh: exit {p.returncode}: {(p.stdout + p.stderr).strip()[-400:]}")
+
+    def pct(v):  # "+0.32 % (2.3)": the error in % of the truth, in std in brackets
+        if not v.get("identified"):
+            return "not identified"
+        e, sd = v["error_percent"], v["error_std"]
+        return {"value": [{"value": e, "format": "{:+.0f}" if abs(e) >= 10 else "{:+.2f}"},
+                          {"value": sd, "format": "{:.0f}" if abs(sd) >= 100 else "{:.1f}"}],
+                "template": "{0} % ({1})"}
+
+    def sig2(v):
+        return {"value": v, "format": "{:.0f}" if abs(v) >= 10 else "{:.2g}"}
+
+    def track(v):
+        return {"value": v, "format": "{:.3g}" if v >= 1 else "{:.2e}"}
+
+    tables, proofs = {}, {}
+    for arm, name in (("paper", "identification-proof-paper"), ("iiwa14", "identification-proof-iiwa")):
+        with open(os.path.join(out, arm, "proof.json")) as f:
+            d = json.load(f)
+        proofs[arm] = d
+        rows = []
+        for j, dfl in enumerate(d["deflection_rms_counts"]):
+            tr = d["tracking_rms_rad"]
+            ratio = tr["identified"][j] / tr["exact"][j]
+            rows.append([j + 1, {"value": dfl, "format": "{:.0f}" if dfl >= 10 else "{:.1f}"},
+                         pct(d["stiffness_Nm_per_rad"][j]), pct(d["motor_inertia_kgm2"][j]),
+                         pct(d["motor_coulomb_friction_Nm"][j]), pct(d["motor_viscous_friction_Nms_per_rad"][j]),
+                         {"value": [sig2(100 * d["validation_rigid_body_torque_rel_rms"][j]),
+                                    {"value": 100 * d["validation_rigid_body_torque_rel_rms_prior"][j],
+                                     "format": "{:.0f}"}], "template": "{0} % ({1} %)"},
+                         {"value": [track(tr["exact"][j]), track(tr["identified"][j]),
+                                    track(tr["model_30_percent_off"][j])], "template": "{0} / {1} / {2}"},
+                         {"value": ratio, "format": "{:.2f}" if ratio < 10 else "{:.1f}" if ratio < 100 else "{:.0f}"}])
+        tables[name] = {
+            "doc": "docs/identification.md",
+            "columns": [{"header": "joint", "format": "{:d}"}, {"header": "deflection [counts rms]"},
+                        {"header": "K"}, {"header": "J"}, {"header": "Coulomb"}, {"header": "viscous"},
+                        {"header": "rigid-body torque (prior)"},
+                        {"header": "tracking exact / identified / 30 % off"}, {"header": "ratio"}],
+            "rows": rows}
+    return {"source": "proof.json of each arm (fj-identify-proof check): errors against the truth in % and "
+                      "in std; validation_rigid_body_torque_rel_rms (and _prior); tracking_rms_rad; "
+                      "ratio = identified / exact",
+            "proof": proofs, "tables": tables}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
-             "target": target, "observer": observer, "firmware_path": firmware_path}
+             "target": target, "observer": observer, "firmware_path": firmware_path,
+             "identify": identify}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

@@ -21,7 +21,8 @@ and exactly one results file defines NAME. A results file is JSON:
 A cell is a number (formatted by its column's "format"), a string (verbatim), null ("—"), a list
 of cells (each formatted as above, then joined by the column's "join", default " / ", or put into its
 "template", e.g. "{0} ({1})") or
-{"value": ..., "format": ..., "template": ...} (its own format and, for a list, template). Formats are Python format specs, plus
+{"value": ..., "format": ..., "template": ...} (its own format and, for a list, template). A column or cell with "minus": "−" prints
+a negative number's sign as that character. Formats are Python format specs, plus
 "{:.Ne}" printed with the exponent's sign and digits only (1.2e-6, not 1.2e-06), as the docs
 write them, and "sig3": 0, 3 significant digits, or no decimals from 100 on (the comparison's
 numbers). A table of kind "verbatim" is {"doc": ..., "kind": "verbatim", "file": PATH}: the
@@ -78,16 +79,22 @@ def cell(value, column):
         inner = dict(column, format=value.get("format", spec))
         if "template" in value:
             inner["template"] = value["template"]
+        if "minus" in value:
+            inner["minus"] = value["minus"]
         return cell(value["value"], inner)
     if isinstance(value, list):
-        parts = [cell(v, {"format": spec}) for v in value]
+        parts = [cell(v, {"format": spec, **({"minus": column["minus"]} if "minus" in column else {})})
+                 for v in value]
         if "template" in column:
             try:
                 return column["template"].format(*parts)
             except (ValueError, IndexError, KeyError) as e:
                 raise BadInput(f"template {column['template']!r} of {parts}: {e}")
         return column.get("join", " / ").join(parts)
-    return fmt_number(value, spec)
+    text = fmt_number(value, spec)
+    if column.get("minus") and text.startswith("-"):  # the doc's minus sign, e.g. "−"
+        text = column["minus"] + text[1:]
+    return text
 
 
 def render(name, table):

@@ -6,7 +6,7 @@ then tools/docs/fill_tables.py puts them into the docs.
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
 reactions, delay_margin, friction, robots, firmware_path (fj-sim runs, 50 s in all), identify
-(tools/bench/identify_proof.sh, 17 s), observer (a test's printed lines) and target (reads the
+(tools/bench/identify_proof.sh, 17 s), observer and impedance (tests' printed lines) and target (reads the
 committed `make bench` results). Each runs its commands in a temporary directory and writes
 docs/results/NAME.json with the commands, the values it took and the tables they fill. --check reruns the short ones and compares the tables as printed
 (exit 1 when one moved). Exit status 2 when a run fails or its output lacks a value.
@@ -582,11 +582,97 @@ def identify(r):
             "proof": proofs, "tables": tables}
 
 
+def impedance(r):
+    """interaction.md's joint-impedance and hand-guiding tables from the lines the tests print
+    (fj_closed_loop_impedance, 2 s, and fj_impedance_iiwa, 2.4 s)."""
+    tests = os.path.join(os.path.dirname(r.bin_dir), "tests", "closed_loop")
+    printed = ""
+    for test in ("fj_closed_loop_impedance", "fj_impedance_iiwa"):
+        r.commands.append(f"build/host-release/tests/closed_loop/{test}")
+        p = subprocess.run([os.path.join(tests, test)], capture_output=True, text=True, cwd=ROOT)
+        if p.returncode != 0:
+            raise RunFailed(f"{test}: exit {p.returncode}: {(p.stdout + p.stderr).strip()[-400:]}")
+        printed += f"== {test}\n" + p.stdout
+    num = r"([-+]?[0-9.]+(?:e[-+]?[0-9]+)?)"
+
+    def lines(pattern, section=None, count=None):
+        text = printed if section is None else printed.split(f"== {section}\n", 1)[1].split("\n== ", 1)[0]
+        found = [[float(x) for x in m.groups()] for m in re.finditer(pattern, text, re.M)]
+        if not found or (count is not None and len(found) != count):
+            raise RunFailed(f"the tests printed {len(found)} lines like {pattern!r}")
+        return found
+
+    storage = lines(rf"^rho {num}, T {num} s: S from {num} J to {num} J in 1\.5 s; rise in the first tick "
+                    rf"{num} J, largest later {num} J$", count=4)
+    e2 = {"format": "{:.1e}"}
+    srows = [[{"value": rho, "format": "{:g}"}, {"value": t * 1e3, "format": "{:g} ms"},
+              {"value": [{"value": s0, "format": "{:.2f}"}, dict(e2, value=s1)], "template": "{0} J → {1} J"},
+              {"value": first, "format": "{:.1e} J"},
+              {"value": later, "format": "{:.1e} J"} if later > 0 else "none"]
+             for rho, t, s0, s1, first, later in storage]
+    stiff = r"^joint {}: commanded {} N m/rad, measured {} \({} %\)$".format("([0-9]+)", num, num, r"([-+][0-9.]+)")
+    three = lines(stiff, "fj_closed_loop_impedance", 3)
+    iiwa = lines(stiff, "fj_impedance_iiwa", 7)
+    krows = [[int(j), {"value": c, "format": "{:g} N m/rad"},
+              {"value": [{"value": m, "format": "{:.1f}"}, {"value": e, "format": "{:+.2f}", "minus": "−"}],
+               "template": "{0} ({1} %)"}] for j, c, m, e in three]
+    hg = lines(rf"^iiwa14-handguide: base moved {num} rad by 1 s, elbow {num} rad; base at rest at {num} rad "
+               rf"\(max {num}\), predicted {num}, limit {num}; speed limit {num} \+ dv {num} = {num} rad/s: "
+               rf"motor peak {num}, link 50 ms mean peak {num}, link peak {num} rad/s$", count=1)[0]
+    base, elbow, rest, top, predicted, limit, vmax, dv, vlim, motor, mean50, peak = hg
+    still = lines(rf"^iiwa14-handguide without the push, 2 s: max \|q - q0\| {num} rad, max \|q'\| {num} rad/s$",
+                  count=1)[0]
+    f4 = {"format": "{:.4f}"}
+    hrows = [["base joint moved by 1 s", "along the push", {"value": base, "format": "{:+.3f} rad"}, "> 0.4 rad"],
+             ["elbow moved by 1 s", "along the push", {"value": elbow, "format": "{:+.3f} rad", "minus": "−"}, "< −0.2 rad"],
+             ["base joint at rest at the end",
+              {"value": predicted, "format": "wall start 2.8671 + 15/1000 + 15/5000 = {:.4f} rad"},
+              {"value": rest, "format": "{:.4f} rad"}, "± 1 mrad"],
+             ["base joint's largest angle", {"value": predicted, "format": "{:.4f} rad"},
+              {"value": [dict(f4, value=top), {"value": limit - top, "format": "{:.3f}"}],
+               "template": "{0} rad ({1} rad short of the limit)"},
+              "≤ predicted + 2 mrad, and ≥ 0.05 rad short of the limit"],
+             ["base motor speed, peak",
+              {"value": [{"value": vmax, "format": "{:g}"}, dict(f4, value=dv), dict(f4, value=vlim)],
+               "template": "v_max + Δv = {0} + {1} = {2} rad/s"},
+              {"value": motor, "format": "{:.4f} rad/s"}, "≤ 0.5257 rad/s"],
+             ["base link speed, peak of 50 ms means", {"value": vlim, "format": "{:.4f} rad/s"},
+              {"value": mean50, "format": "{:.4f} rad/s"}, "≤ 0.5257 rad/s"],
+             ["base link speed, peak", "–",
+              {"value": peak, "format": "{:.3f} rad/s (the spring ringing at the push's onset)"}, "not bounded"],
+             ["with no push: max \\|q − q0\\|, max \\|q'\\| over 2 s, all joints", "0",
+              {"value": still, "format": "{:.1e}", "template": "{0} rad, {1} rad/s"}, "< 1e-8"]]
+    return {"source": "the lines fj_closed_loop_impedance (JointImpedance.*, HandGuiding.*) and fj_impedance_iiwa "
+                      "print (tests/closed_loop/joint_impedance_test.cpp, hand_guiding_test.cpp); the test "
+                      "bounds are the tests' constants",
+            "printed": [l for l in printed.splitlines() if not l.startswith(("[", "Running main"))],
+            "tables": {
+                "interaction-impedance-storage": {
+                    "doc": "docs/interaction.md",
+                    "columns": [{"header": "ρ"}, {"header": "T"}, {"header": "S(0) → S(1.5 s)"},
+                                {"header": "Rise in the first tick"}, {"header": "Largest rise after it"}],
+                    "rows": srows},
+                "interaction-impedance-stiffness": {
+                    "doc": "docs/interaction.md",
+                    "columns": [{"header": "Joint", "format": "{:d}"}, {"header": "Commanded"}, {"header": "Measured"}],
+                    "rows": krows},
+                "interaction-impedance-iiwa": {
+                    "doc": "docs/interaction.md",
+                    "columns": [{"header": "Joint"}] + [{"header": f"{int(j)}"} for j, *_ in iiwa],
+                    "rows": [["Measured / commanded − 1"] + [{"value": e, "format": "{:+.2f} %", "minus": "−"}
+                                                             for *_, e in iiwa]]},
+                "interaction-handguide": {
+                    "doc": "docs/interaction.md",
+                    "columns": [{"header": "Quantity"}, {"header": "Predicted"}, {"header": "Measured"},
+                                {"header": "Test bound"}],
+                    "rows": hrows}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
              "target": target, "observer": observer, "firmware_path": firmware_path,
-             "identify": identify}
+             "identify": identify, "impedance": impedance}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

@@ -6,7 +6,8 @@ then tools/docs/fill_tables.py puts them into the docs.
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
 reactions, delay_margin, friction, robots, firmware_path (fj-sim runs, 50 s in all), identify
-(tools/bench/identify_proof.sh, 17 s), observer and impedance (tests' printed lines) and target (reads the
+(tools/bench/identify_proof.sh, 17 s), observer, impedance and mujoco (tests' printed lines), codegen
+(fj-chain-codegen's operation counts) and target (reads the
 committed `make bench` results). Each runs its commands in a temporary directory and writes
 docs/results/NAME.json with the commands, the values it took and the tables they fill. --check reruns the short ones and compares the tables as printed
 (exit 1 when one moved). Exit status 2 when a run fails or its output lacks a value.
@@ -668,11 +669,87 @@ def impedance(r):
                     "rows": hrows}}}
 
 
+def mujoco(r):
+    """robots.md's MuJoCo cross-check table from the lines fj_robots_mujoco prints (0.3 s)."""
+    test = os.path.join(os.path.dirname(r.bin_dir), "tests", "robots", "fj_robots_mujoco")
+    r.commands.append("build/host-release/tests/robots/fj_robots_mujoco")
+    p = subprocess.run([test], capture_output=True, text=True, cwd=ROOT)
+    if p.returncode != 0:
+        raise RunFailed(f"fj_robots_mujoco: exit {p.returncode}: {(p.stdout + p.stderr).strip()[-400:]}")
+    num = r"([-+]?[0-9.]+(?:e[-+]?[0-9]+)?)"
+    got = {}
+    for arm in ("three_joint_arm", "lbr_iiwa14"):
+        found = []
+        for pattern in (rf"^{arm}\.urdf: ([0-9]+) states, max relative difference to MuJoCo: M {num}, C dq \+ g {num}$",
+                        rf"^{arm}\.urdf: ([0-9]+) base parameters of ([0-9]+) \(pivots \|R_ii\|/\|R_00\|: last kept "
+                        rf"{num}, first dropped {num}\)$",
+                        rf"^{arm}\.urdf: elastic open loop, ([0-9]+) RK4 steps of 1 ms, max \|q - q_MuJoCo\| = {num} rad$"):
+            m = re.search(pattern, p.stdout, re.M)
+            if not m:
+                raise RunFailed(f"fj_robots_mujoco printed no line like {pattern!r}")
+            found.append([float(x) for x in m.groups()])
+        got[arm] = found
+    e1 = {"format": "{:.1e}"}
+    for arm, (mc, base, elastic) in got.items():
+        if mc[0] != got["three_joint_arm"][0][0] or elastic[0] != 1000:
+            raise RunFailed(f"fj_robots_mujoco: {arm}: {mc[0]:g} states, {elastic[0]:g} steps")
+    states = int(got["three_joint_arm"][0][0])
+    rows = [[f"M vs MuJoCo, {states} random states, max relative difference"] +
+            [dict(e1, value=got[a][0][1]) for a in got],
+            ["C q' + g vs MuJoCo, same states"] + [dict(e1, value=got[a][0][2]) for a in got],
+            ["elastic plant, open loop 1 s at 1 ms RK4, vs MuJoCo RK4 (rotor hinges and stiff fixed tendons)"] +
+            [{"value": got[a][2][1], "format": "{:.1e} rad"} for a in got],
+            ["base parameters (full: 10 per link), pivot gap"] +
+            [{"value": [{"value": int(got[a][1][0]), "format": "{:d}"}, {"value": int(got[a][1][1]), "format": "{:d}"},
+                        dict(e1, value=got[a][1][2]), dict(e1, value=got[a][1][3])],
+              "template": "{0} of {1}, {2} / {3}"} for a in got]]
+    return {"source": "the lines fj_robots_mujoco prints (tests/robots/mujoco_crosscheck_test.cpp, "
+                      "mujoco_elastic_plant_test.cpp)",
+            "printed": [l for l in p.stdout.splitlines() if not l.startswith(("[", "Running main"))],
+            "tables": {"robots-mujoco": {
+                "doc": "docs/robots.md",
+                "columns": [{"header": "check"}, {"header": "3-joint arm"}, {"header": "7-joint iiwa"}],
+                "rows": rows}}}
+
+
+def codegen(r):
+    """robots.md's operation counts of the generated closed-form dynamics: fj-chain-codegen on the
+    two shipped arms, the counts its header comments give (0.1 s)."""
+    rows, raw = [], {}
+    for arm, label in (("three_joint_arm", "three_joint (3)"), ("lbr_iiwa14", "iiwa14 (7)")):
+        out = os.path.join(r.tmp, f"{arm}.hpp")
+        args = ["--robot", f"host_sim/robots/{arm}.urdf", "--name", arm, "--out", out]
+        r.commands.append("fj-chain-codegen " + " ".join(args).replace(r.tmp, "$TMP"))
+        p = subprocess.run([os.path.join(r.bin_dir, "fj-chain-codegen"), *args], capture_output=True, text=True,
+                           cwd=ROOT)
+        if p.returncode != 0:
+            raise RunFailed(f"fj-chain-codegen {arm}: exit {p.returncode}: {p.stderr.strip()[-400:]}")
+        with open(out) as f:
+            text = f.read()
+        counts = {}
+        for key, pattern in (("M", r"// M\(q\), symmetric"), ("C dq", r"// C\(q, dq\) dq, "), ("g", r"// g\(q\) ")):
+            m = re.search(pattern + r"[^\n]*\(([0-9]+) multiplications, ([0-9]+) additions, ([0-9]+) negations\)",
+                          text)
+            if not m:
+                raise RunFailed(f"fj-chain-codegen {arm}: no operation count for {key} in its header")
+            counts[key] = [int(x) for x in m.groups()]
+        raw[arm] = counts
+        rows.append([label] + [{"value": counts[k][:2], "format": "{:d}", "template": "{0} ×, {1} ±"}
+                               for k in ("M", "C dq", "g")])
+    return {"source": "the generated headers' comments: multiplications, additions (and negations) per function",
+            "operations": raw,
+            "tables": {"robots-codegen-operations": {
+                "doc": "docs/robots.md",
+                "columns": [{"header": "arm"}, {"header": "M(q)"}, {"header": "C q̇"}, {"header": "g(q)"}],
+                "rows": rows}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
              "target": target, "observer": observer, "firmware_path": firmware_path,
-             "identify": identify, "impedance": impedance}
+             "identify": identify, "impedance": impedance,
+             "mujoco": mujoco, "codegen": codegen}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

@@ -6,7 +6,7 @@ then tools/docs/fill_tables.py puts them into the docs.
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
 reactions, delay_margin, friction, robots, firmware_path (fj-sim runs, 50 s in all), identify
-(tools/bench/identify_proof.sh, 17 s), observer, impedance and mujoco (tests' printed lines), codegen
+(tools/bench/identify_proof.sh, 17 s), observer, impedance, mujoco and candump (tests' printed lines), codegen
 (fj-chain-codegen's operation counts) and target (reads the
 committed `make bench` results). Each runs its commands in a temporary directory and writes
 docs/results/NAME.json with the commands, the values it took and the tables they fill. --check reruns the short ones and compares the tables as printed
@@ -744,12 +744,48 @@ def codegen(r):
                 "rows": rows}}}
 
 
+def candump(r):
+    """identification.md's table of K and J identified from a CANSimple candump: the lines
+    IdentifyFromACanSimpleCandump prints (fj_identify_test, 0.3 CPU-s); the truth is the plant's,
+    three_joint-excite-cia402.yaml's model."""
+    import yaml
+    test = os.path.join(os.path.dirname(r.bin_dir), "tests", "identify", "fj_identify_test")
+    r.commands.append("build/host-release/tests/identify/fj_identify_test --gtest_filter='IdentifyFromACanSimpleCandump*'")
+    p = subprocess.run([test, "--gtest_filter=IdentifyFromACanSimpleCandump*"], capture_output=True, text=True,
+                       cwd=ROOT)
+    if p.returncode != 0:
+        raise RunFailed(f"fj_identify_test: exit {p.returncode}: {(p.stdout + p.stderr).strip()[-400:]}")
+    num = r"([-+]?[0-9.]+(?:e[-+]?[0-9]+)?)"
+    found = re.findall(rf"^joint ([0-9]+): K {num} \({num} %\), J {num} \({num} %\)$", p.stdout, re.M)
+    with open(os.path.join(ROOT, "host_sim", "scenarios", "three_joint-excite-cia402.yaml")) as f:
+        model = yaml.safe_load(f)["model"]
+    truth_K, truth_J = model["stiffness_Nm_per_rad"], model["motor_inertia_kgm2"]
+    if len(found) != len(truth_K):
+        raise RunFailed(f"fj_identify_test printed {len(found)} joint lines, the arm has {len(truth_K)} joints")
+    pct = {"format": "{:+.2g} %", "minus": "−"}
+    rows = []
+    for j, K, eK, J, eJ in found:
+        i = int(j) - 1
+        rows.append([int(j), {"value": [{"value": float(K), "format": "{:.6g}"}, {"value": truth_K[i], "format": "{:g}"}],
+                              "template": "{0} ({1})"}, dict(pct, value=float(eK)),
+                     {"value": [{"value": float(J), "format": "{:.6g}"}, {"value": truth_J[i], "format": "{:g}"}],
+                      "template": "{0} ({1})"}, dict(pct, value=float(eJ))])
+    return {"source": "the lines IdentifyFromACanSimpleCandump prints (tests/identify/cansimple_candump_test.cpp); "
+                      "truth: three_joint-excite-cia402.yaml model",
+            "printed": [l for l in p.stdout.splitlines() if not l.startswith(("[", "Running main", "Note:"))],
+            "tables": {"identification-candump": {
+                "doc": "docs/identification.md",
+                "columns": [{"header": "joint", "format": "{:d}"}, {"header": "K [N m/rad] (truth)"},
+                            {"header": "error"}, {"header": "J [kg m²] (truth)"}, {"header": "error"}],
+                "rows": rows}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
              "target": target, "observer": observer, "firmware_path": firmware_path,
              "identify": identify, "impedance": impedance,
-             "mujoco": mujoco, "codegen": codegen}
+             "mujoco": mujoco, "codegen": codegen, "candump": candump}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

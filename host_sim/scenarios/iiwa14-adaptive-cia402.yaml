@@ -4,7 +4,8 @@
 # torque) from the boot tables that fj-canopen-config's check makes of the bus file and the
 # drives' EDS, before it enables them (docs/drives.md). Then the loop runs as on the CANSimple
 # drives, with CiA 402's quantisation (1 per mille of 0.5 N m at the motor, 2^17 counts per motor
-# turn) and its motor feedback one SYNC old. The ideal wire, so that the processor-in-the-loop
+# turn) and its motor feedback one SYNC old, which the loop's predictor bridges
+# (delay_compensation: predict). The ideal wire, so that the processor-in-the-loop
 # image on the M7 (fj-pil-iiwa14-adaptive-cia402, tests/pil/) runs the same experiment; at
 # 1 Mbit/s seven CiA 402 joints and their link encoders do not fit one bus (docs/drives.md).
 name: iiwa14-adaptive-cia402
@@ -34,6 +35,9 @@ hardware:
   cia402_counts_per_rev: 131072    # 17-bit motor encoder
   cia402_boot: sdo                 # factory-default drives, configured by SDO before any torque
   cia402_boot_bus: iiwa14-cia402.bus.yaml   # host_sim/drives/: the tables come from the drives' EDS
+  # The motor feedback is one SYNC old: the loop predicts the state to the instant its command
+  # acts (docs/delay.md). Without it this run tracks about 400x worse (docs/drives.md).
+  delay_compensation: predict
 # Otherwise the defaults, as the image has them: the ideal wire, one bus; the loop's torque limit,
 # 50 N m a joint, is above the 42 N m this move needs.
 initial_state:                # at rest on the move's start, springs holding gravity

@@ -281,7 +281,8 @@ def main():
         print("the CiA 402 drives were left in %s" % states)
     elif c == "iiwa14_cia402":
         # Seven CiA 402 drives booted over vcan0 from the bus file's EDS-derived tables: each
-        # drive's boot as fj-sim's, every one configured, then the run equals fj-sim's.
+        # drive's boot as fj-sim's, every one configured, then the run (delay prediction on)
+        # equals fj-sim's.
         s = check_lockstep(a, "lockstep/iiwa14-cia402", "iiwa14-cia402", 0.3, must_stop=False)
         check_law_arm(s, "adaptive", 7, 1)
         ref = load(os.path.join(a.runs, "fj-sim", "lockstep-iiwa14-cia402", "summary.json"))  # check_lockstep's run
@@ -292,6 +293,10 @@ def main():
             fail("not every drive was configured by SDO: %s" % hil_boot)
         print("seven drives configured by SDO over vcan0 as in fj-sim: %s" % [
             {k: b[k] for k in ("node", "boot_ticks", "sdo_frames_sent", "retries")} for b in hil_boot])
+        # The motor feedback one SYNC old, predicted over as fj-sim's firmware path does.
+        hil_d, sim_d = s.get("delay_compensation"), ref.get("delay_compensation")
+        if hil_d is None or hil_d != sim_d or hil_d["mode"] != "predict" or hil_d["motor_age_ticks"] != 1:
+            fail("the delay compensation differs or is off (HIL %s, fj-sim %s)" % (hil_d, sim_d))
     elif c == "cia402_stored":
         # cia402_boot: none: drives that stored the mapping; no SDO on either side.
         s = check_lockstep(a, "lockstep/cia402-stored", "cia402-stored", 0.3, must_stop=False)

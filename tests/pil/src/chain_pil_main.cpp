@@ -6,8 +6,8 @@
 // the hardware is the firmware path's defaults (ideal wire, one bus). The host run it is compared
 // with is the scenario FJ_CHAIN_SCENARIO (host_sim/scenarios/, the same values).
 // With FJ_CHAIN_CIA402_BOOT_TABLES the drives are CiA 402 ones (iiwa14-adaptive-cia402's
-// hardware: rated torque 500 mN m, 2^17 counts a motor turn) in factory defaults, and the loop
-// boots them by SDO from that header's tables (fj-canopen-config's output for the scenario's bus
+// hardware: rated torque 500 mN m, 2^17 counts a motor turn, delay_compensation: predict) in
+// factory defaults, and the loop boots them by SDO from that header's tables (fj-canopen-config's output for the scenario's bus
 // file, host_sim/drives/; a unit test keeps it current).
 //
 // Compile-time selection (tests/pil/CMakeLists.txt):
@@ -16,8 +16,11 @@
 //   FJ_CHAIN_SCENARIO  the host scenario's name, for the summary
 //   FJ_PIL_SCALAR, FJ_PIL_DURATION_S, FJ_PIL_TRACE_TICKS
 #include <string_view>
+#include <type_traits>
 
 #include "chain_cases.hpp"
+#include "fj/loop/delay_compensated_controller.hpp"
+#include "fj/loop/delay_predictor.hpp"
 #include "loop_image.hpp"
 #ifdef FJ_CHAIN_CIA402_BOOT_TABLES
 #include FJ_CHAIN_CIA402_BOOT_TABLES
@@ -45,20 +48,33 @@ fj::sim::FirmwarePathConfig<kJoints> cia402_path() {
   h.cia402_rated_torque_mNm = 500;
   h.cia402_counts_per_rev = 131072;
   h.cia402_sdo_boot = true;
+  h.delay_compensation = fj::DelayCompensation::kPredict;  // the motor feedback is one SYNC old
   fj::sim::FirmwarePathConfig<kJoints> c = fj::sim::firmware_path_config<kJoints>(h, kPeriod_s, kPlantSubsteps);
   for (std::size_t j = 0; j < kJoints; ++j)
     c.rig.cia402_boot_tables[j] = fj::protocol::cia402::to_bus_boot_table(fj::generated::kCanopenBootTables[j]);
   return c;
 }
 const fj::sim::FirmwarePathConfig<kJoints> g_path = cia402_path();
+static_assert(std::is_same_v<T, double>, "the delay options are the path's doubles (the M7 image)");
+// The law behind the transport-delay predictor (fj/loop/delay_compensated_controller.hpp), whose
+// model is the law's nominal one, as fj-sim's firmware path builds it.
+using Predictor = fj::DelayPredictor<fj::SerialChain<T, N>>;
+using Controller = fj::DelayCompensatedController<Law, Predictor>;
 #else
 using Drives = fj::protocol::odrive::OdriveDriveBus<kJoints>;
 const fj::sim::FirmwarePathConfig<kJoints> g_path =
     fj::sim::firmware_path_config<kJoints>(fj::sim::HardwareParams<kJoints>{}, kPeriod_s, kPlantSubsteps);
+using Controller = Law;
 #endif
-using Image = fj::pil::LoopImage<Law, Drives, fj::SerialChain<double, N>, FJ_PIL_TRACE_TICKS>;
+using Image = fj::pil::LoopImage<Controller, Drives, fj::SerialChain<double, N>, FJ_PIL_TRACE_TICKS>;
 Law g_law = fj::test::make_chain_adaptive<T, N>(T(kPeriod_s));  // built by a static constructor
-Image g_image(g_path, g_law, fj::pil::systick_counts_for_period(kPeriod_s));
+#ifdef FJ_CHAIN_CIA402_BOOT_TABLES
+Predictor g_predictor(fj::test::elastic_arm<T, N>(), g_path.delay, T(kPeriod_s));
+Controller g_controller(g_law, g_predictor);
+#else
+Controller& g_controller = g_law;
+#endif
+Image g_image(g_path, g_controller, fj::pil::systick_counts_for_period(kPeriod_s));
 
 }  // namespace
 

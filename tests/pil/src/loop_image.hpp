@@ -100,7 +100,12 @@ class LoopImage {
         firmware_endpoint_(bus_.attach("firmware")),
         drives_(make_drives<Drives>(path.rig)),
         loop_(sim::cast_loop_options<T>(path.loop), controller, drives_, firmware_endpoint_),
-        counts_per_period_(counts_per_period) {}
+        counts_per_period_(counts_per_period) {
+    // A delay-compensated law (DelayCompensatedController) predicts from the torque in force:
+    // the loop's, after its limiter, as fj-sim's firmware path hands it over.
+    if constexpr (requires(Controller& c, const Vec<T, N>& v) { c.take_applied_torque(v); })
+      controller.take_applied_torque(loop_.last_torque_Nm());
+  }
 
   /// Context: interrupt (SysTick), the only caller of the loop.
   void tick() {

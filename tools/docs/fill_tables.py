@@ -21,7 +21,8 @@ and exactly one results file defines NAME. A results file is JSON:
 A cell is a number (formatted by its column's "format"), a string (verbatim), null ("—"), a list
 of cells (each formatted as above, then joined by the column's "join", default " / ", or put into its
 "template", e.g. "{0} ({1})") or
-{"value": ..., "format": ..., "template": ...} (its own format and, for a list, template). A column or cell with "minus": "−" prints
+{"value": ..., "format": ..., "template": ..., "join": ...} (its own format and, for a list,
+template or join). A column or cell with "minus": "−" prints
 a negative number's sign as that character. Formats are Python format specs, plus
 "{:.Ne}" printed with the exponent's sign and digits only (1.2e-6, not 1.2e-06), as the docs
 write them, and "sig3": 0, 3 significant digits, or no decimals from 100 on (the comparison's
@@ -77,8 +78,9 @@ def cell(value, column):
         if "value" not in value:
             raise BadInput(f"cell {value!r} has no 'value'")
         inner = dict(column, format=value.get("format", spec))
-        if "template" in value:
-            inner["template"] = value["template"]
+        for key in ("template", "join"):
+            if key in value:
+                inner[key] = value[key]
         if "minus" in value:
             inner["minus"] = value["minus"]
         return cell(value["value"], inner)

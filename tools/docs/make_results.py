@@ -5,7 +5,8 @@ then tools/docs/fill_tables.py puts them into the docs.
     tools/docs/make_results.py [--bin build/host-release/host_sim] [--check] [NAME...]
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
-reactions, delay_margin, friction, robots, firmware_path (fj-sim runs, 50 s in all), identify
+reactions, delay_margin, friction, robots, firmware_path, collision_replay (fj-sim runs, 50 s in
+all), identify
 (tools/bench/identify_proof.sh, 17 s), observer, impedance, mujoco and candump (tests' printed lines), codegen
 (fj-chain-codegen's operation counts) and target (reads the
 committed `make bench` results). Each runs its commands in a temporary directory and writes
@@ -780,12 +781,91 @@ def candump(r):
                 "rows": rows}}}
 
 
+def collision_replay(r):
+    """interaction.md's fj-collision replays against the loop's monitor: one fj-sim run per collision
+    scenario, then fj-collision on its trace.csv with each velocity (9 runs, about 1 s)."""
+    cases = (("three_joint-collision", "three_joint_arm.urdf", ""),
+             ("paper-case1-collision", "paper_arm.urdf", " (`--robot host_sim/robots/paper_arm.urdf`)"),
+             ("iiwa14-collision", "lbr_iiwa14.urdf", ""))
+
+    def first_collision(events):
+        c = [e for e in events if e["level"] == "collision"]
+        if not c:
+            raise RunFailed("no collision event")
+        return c[0]
+
+    rows, raw = [], {}
+    for name, urdf, note in cases:
+        s, out = r.sim("--scenario", name)
+        loop = first_collision((s.get("interaction") or {}).get("events", []))
+        with open(os.path.join(out, "trace.csv")) as f:
+            trace = list(csv.DictReader(f))
+        ext = [k for k in trace[0] if k.startswith("tau_ext_")]
+        onset = next(float(row["t"]) for row in trace if any(float(row[k]) != 0.0 for k in ext))
+        row = [{"value": [{"value": loop["t_s"], "format": "{:.3f}"}, {"value": loop["joint"], "format": "{:d}"}],
+                "template": f"`{name}`{note}, loop: " + "collision at {0} s, joint {1}"}]
+        for velocity in ("central", "estimator"):
+            events_csv, r_csv = os.path.join(out, f"events_{velocity}.csv"), os.path.join(out, f"r_{velocity}.csv")
+            args = ["--robot", f"host_sim/robots/{urdf}", "--scenario", f"host_sim/scenarios/{name}.yaml",
+                    "--log", os.path.join(out, "trace.csv"), "--velocity", velocity, "--out", r_csv,
+                    "--events", events_csv]
+            r.commands.append("fj-collision " + " ".join(args).replace(r.tmp, "$TMP"))
+            p = subprocess.run([os.path.join(r.bin_dir, "fj-collision"), *args], capture_output=True, text=True,
+                               cwd=ROOT)
+            if p.returncode != 0:
+                raise RunFailed(f"fj-collision {name} {velocity}: exit {p.returncode}: {p.stderr.strip()[-400:]}")
+            with open(events_csv) as f:
+                events = [{"t_s": float(e["t_s"]), "joint": int(e["joint"]), "level": e["level"]}
+                          for e in csv.DictReader(f)]
+            hit = first_collision(events)
+            before = [e for e in events if e["t_s"] < hit["t_s"]]
+            # a contact that ended (level none) before the first collision: a false one
+            false = [e for k, e in enumerate(before) if e["level"] == "contact"
+                     and any(x["level"] == "none" for x in before[k + 1:])]
+            later = [e for e in events if e["level"] == "collision" and e["t_s"] > hit["t_s"]
+                     and e["joint"] != hit["joint"]]
+            parts = [{"value": hit["t_s"], "format": "{:.3f} s"}, {"value": hit["joint"], "format": "joint {:d}"}]
+            template = "{0}, {1}"
+            if velocity == "central":
+                with open(r_csv) as f:
+                    rr = list(csv.DictReader(f))
+                cols = [k for k in rr[0] if k.startswith("r_")]
+                # the rows whose central difference (t - T, t + T) ends before the onset
+                dt = float(trace[1]["t"]) - float(trace[0]["t"])
+                gap = max(abs(float(a[k]) - float(b[k])) for a, b in zip(rr, trace)
+                          if float(b["t"]) + dt < onset - 1e-9 for k in cols)
+                raw[f"{name} central: max |r - trace r_i| before the onset, N m"] = gap
+                parts.append({"value": gap, "format": "{:.1e}"})
+                template += "; r within {2} N m of the trace's `r_i` before the onset"
+            if false:
+                n = len(parts)
+                parts.append({"value": [e["t_s"] for e in false], "format": "{:.3f} s", "join": ", "})
+                template += ", and " + (f"{len(false)} false contacts" if len(false) > 1 else "a false contact") + \
+                            " ({" + str(n) + "})"
+            if later:
+                n = len(parts)
+                parts += [{"value": later[0]["joint"], "format": "{:d}"}, {"value": later[0]["t_s"], "format": "{:.3f}"}]
+                template += ", then a collision on joint {" + str(n) + "} at {" + str(n + 1) + "} s"
+            raw[f"{name} {velocity}: events"] = events
+            row.append({"value": parts, "template": template})
+        rows.append(row)
+    return {"source": "summary.json interaction.events (the loop), fj-collision --events (the replay), "
+                      "and r_i of fj-collision's --out against trace.csv before the first non-zero tau_ext",
+            "measured": raw,
+            "tables": {"interaction-collision-replay": {
+                "doc": "docs/interaction.md",
+                "columns": [{"header": "Run"}, {"header": "`--velocity central`"},
+                            {"header": "`--velocity estimator`"}],
+                "rows": rows}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
              "target": target, "observer": observer, "firmware_path": firmware_path,
              "identify": identify, "impedance": impedance,
-             "mujoco": mujoco, "codegen": codegen, "candump": candump}
+             "mujoco": mujoco, "codegen": codegen, "candump": candump,
+             "collision_replay": collision_replay}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

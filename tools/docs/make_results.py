@@ -5,8 +5,8 @@ then tools/docs/fill_tables.py puts them into the docs.
     tools/docs/make_results.py [--bin build/host-release/host_sim] [--check] [NAME...]
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
-reactions, delay_margin, friction, robots, firmware_path, collision_replay (fj-sim runs, 50 s in
-all), identify
+reactions, delay_margin, friction, robots, firmware_path, collision_replay,
+adaptive_passivity_runs (fj-sim runs, 55 s in all), identify
 (tools/bench/identify_proof.sh, 17 s), observer, impedance, mujoco and candump (tests' printed lines), codegen
 (fj-chain-codegen's operation counts) and target (reads the
 committed `make bench` results). Each runs its commands in a temporary directory and writes
@@ -859,13 +859,30 @@ def collision_replay(r):
                 "rows": rows}}}
 
 
+def adaptive_passivity_runs(r):
+    """derivation_adaptive_passivity.md's link rms over the last 5 s against run length
+    (paper-case2, adaptive_passivity, 40-80 s: 5 fj-sim runs, about 2 CPU-s)."""
+    lengths = (40, 50, 60, 70, 80)
+    cells = []
+    for t in lengths:
+        s, _ = r.sim("--scenario", "paper-case2", "--controller", "adaptive_passivity", "--duration", str(t))
+        if s["diverged"] or s["simulated_s"] < t:
+            raise RunFailed(f"paper-case2 adaptive_passivity {t} s: stopped at {s['simulated_s']} s")
+        cells.append(s["rms_error_rad"])
+    return {"source": "summary.json rms_error_rad (the last error_window_s, 5 s) of each run",
+            "tables": {"adaptive-passivity-run-length": {
+                "doc": "docs/derivation_adaptive_passivity.md",
+                "columns": [{"header": "run length"}] + [{"header": f"{t} s", "format": "{:.1e}"} for t in lengths],
+                "rows": [["link rms [rad], joints 1 / 2"] + cells]}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
              "target": target, "observer": observer, "firmware_path": firmware_path,
              "identify": identify, "impedance": impedance,
              "mujoco": mujoco, "codegen": codegen, "candump": candump,
-             "collision_replay": collision_replay}
+             "collision_replay": collision_replay, "adaptive_passivity_runs": adaptive_passivity_runs}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

@@ -24,7 +24,7 @@ of cells (each formatted as above, then joined by the column's "join", default "
 {"value": ..., "format": ..., "template": ..., "join": ...} (its own format and, for a list,
 template or join). A column or cell with "minus": "−" prints
 a negative number's sign as that character. Formats are Python format specs, plus
-"{:.Ne}" printed with the exponent's sign and digits only (1.2e-6, not 1.2e-06), as the docs
+"{:.Ne}" (and a "{:.Ng}" that prints an exponent) printed with the exponent's sign and digits only (1.2e-6, not 1.2e-06), as the docs
 write them, and "sig3": 0, 3 significant digits, or no decimals from 100 on (the comparison's
 numbers). A table of kind "verbatim" is {"doc": ..., "kind": "verbatim", "file": PATH}: the
 region is that file's text (docs/benchmarks.md's `make bench` results).
@@ -63,7 +63,7 @@ def fmt_number(value, spec):
         text = spec.format(value)
     except (ValueError, IndexError, KeyError) as e:
         raise BadInput(f"format {spec!r} of {value!r}: {e}")
-    if re.search(r"\{:[^}]*e\}", spec):
+    if re.search(r"\{:[^}]*[eg]\}", spec):  # also a g format that printed an exponent
         text = EXP.sub(lambda m: "e" + ("-" if m.group(1) == "-" else "") + m.group(2), text)
     return text
 

@@ -6,7 +6,7 @@ then tools/docs/fill_tables.py puts them into the docs.
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
 reactions, delay_margin, friction, robots, firmware_path, collision_replay,
-adaptive_passivity_runs (fj-sim runs, 55 s in all), identify
+adaptive_passivity_runs, friction_observer (fj-sim runs, 55 s in all), identify
 (tools/bench/identify_proof.sh, 17 s), observer, impedance, mujoco and candump (tests' printed lines), codegen
 (fj-chain-codegen's operation counts) and target (reads the
 committed `make bench` results). Each runs its commands in a temporary directory and writes
@@ -876,13 +876,45 @@ def adaptive_passivity_runs(r):
                 "rows": [["link rms [rad], joints 1 / 2"] + cells]}}}
 
 
+def friction_observer(r):
+    """derivation_passivity.md's friction observer against its bandwidth: torque_feedback on
+    paper-case1 with friction_table.py's motor Coulomb friction, no feed-forward, the observer at
+    each ω (direct path, 20 s, the worse joint's rms over the last 5 s; 4 runs, about 1 CPU-s)."""
+    import yaml
+    sys.path.insert(0, os.path.join(ROOT, "tools", "friction"))
+    import friction_table
+    with open(os.path.join(ROOT, "host_sim", "scenarios", "paper-case1.yaml")) as f:
+        base = yaml.safe_load(f)
+    omegas = (100, 150, 200, 400)
+    cells = []
+    for w in omegas:
+        doc = json.loads(json.dumps(base))
+        doc.setdefault("plant", {})["motor_coulomb_Nm"] = friction_table.COULOMB_NM
+        doc["controller"]["friction_observer_rad_s"] = [w, w]
+        path = os.path.join(r.tmp, f"observer-{w}.yaml")
+        with open(path, "w") as f:
+            yaml.safe_dump(doc, f)
+        r.commands.append(f"(scenario $TMP/observer-{w}.yaml: paper-case1.yaml with plant.motor_coulomb_Nm "
+                          f"{friction_table.COULOMB_NM}, controller.friction_observer_rad_s [{w}, {w}])")
+        s, _ = r.sim("--scenario", path, "--path", "direct", "--controller", "torque_feedback")
+        if s["diverged"]:
+            raise RunFailed(f"torque_feedback, observer {w} rad/s: diverged")
+        cells.append(max(s["rms_error_rad"]))
+    return {"source": "summary.json max(rms_error_rad) (the last error_window_s, 5 s, of 20 s)",
+            "tables": {"passivity-friction-observer": {
+                "doc": "docs/derivation_passivity.md",
+                "columns": [{"header": "ω [rad/s]"}] + [{"header": f"{w}", "format": "{:.3g}"} for w in omegas],
+                "rows": [["rms with friction, observer only [rad]"] + cells]}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
              "target": target, "observer": observer, "firmware_path": firmware_path,
              "identify": identify, "impedance": impedance,
              "mujoco": mujoco, "codegen": codegen, "candump": candump,
-             "collision_replay": collision_replay, "adaptive_passivity_runs": adaptive_passivity_runs}
+             "collision_replay": collision_replay, "adaptive_passivity_runs": adaptive_passivity_runs,
+             "friction_observer": friction_observer}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

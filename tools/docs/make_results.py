@@ -7,7 +7,7 @@ then tools/docs/fill_tables.py puts them into the docs.
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
 reactions, delay_margin, friction, robots, firmware_path, collision_replay,
 adaptive_passivity_runs, friction_observer (fj-sim runs, 55 s in all), identify
-(tools/bench/identify_proof.sh, 17 s), observer, impedance, mujoco and candump (tests' printed lines), codegen
+(tools/bench/identify_proof.sh, 17 s), excite (fj-excite, 15 s), observer, impedance, mujoco and candump (tests' printed lines), codegen
 (fj-chain-codegen's operation counts) and target (reads the
 committed `make bench` results). Each runs its commands in a temporary directory and writes
 docs/results/NAME.json with the commands, the values it took and the tables they fill. --check reruns the short ones and compares the tables as printed
@@ -907,6 +907,51 @@ def friction_observer(r):
                 "rows": [["rms with friction, observer only [rad]"] + cells]}}}
 
 
+def excite(r):
+    """identification.md's fj-excite table: the optimised excitation's condition number against the
+    start guess's, and the run's CPU time (5 runs, about 15 CPU-s)."""
+    import resource
+    base = "--period 10 --harmonics 5"
+    iiwa = f"--robot host_sim/robots/lbr_iiwa14.urdf {base}"
+    runs = (("7-joint iiwa", iiwa, f"`{iiwa}`"),
+            ("same", f"{iiwa} --evaluations 5000", "`... --evaluations 5000`"),
+            ("same", f"{iiwa} --max-effort-Nm 45", "`... --max-effort-Nm 45`"),
+            ("3-joint arm", f"--robot host_sim/robots/three_joint_arm.urdf {base}",
+             f"`--robot host_sim/robots/three_joint_arm.urdf {base}`"),
+            ("paper arm", f"--robot host_sim/robots/paper_arm.urdf {base} --q0-rad 0,0 --max-effort-Nm 15",
+             f"`--robot host_sim/robots/paper_arm.urdf {base} --q0-rad 0,0 --max-effort-Nm 15`"))
+
+    def cond(v):
+        return {"value": v, "format": "{:.0f}" if v >= 100 else "{:#.3g}"}
+
+    rows, raw = [], []
+    for arm, args, shown in runs:
+        out = os.path.join(r.tmp, f"excite{len(rows)}.yaml")
+        cmd = [os.path.join(r.bin_dir, "fj-excite"), *args.split(), "--out", out]
+        r.commands.append(f"fj-excite {args}")
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if p.returncode != 0:
+            raise RunFailed(f"fj-excite {args}: exit {p.returncode}: {p.stderr.strip()[-400:]}")
+        d = json.loads(p.stdout)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        label = arm if arm == "same" else f"{arm}, {d['base_parameters']} base parameters"
+        rows.append([label, shown, {"value": [cond(d["condition_number"]), cond(d["initial_condition_number"])],
+                                    "template": "{0} ({1})"}, {"value": cpu, "format": "{:.1f} s"}])
+        raw.append({"args": args, "condition_number": d["condition_number"],
+                    "initial_condition_number": d["initial_condition_number"], "evaluations": d["evaluations"],
+                    "cpu_s": cpu})
+    return {"source": "fj-excite's JSON (condition_number, initial_condition_number); CPU time = the child's "
+                      "user + system time (getrusage), host-release, on whatever else the machine ran",
+            "runs_measured": raw,
+            "tables": {"identification-excite": {
+                "doc": "docs/identification.md",
+                "columns": [{"header": "arm"}, {"header": "fj-excite options"},
+                            {"header": "condition number (start guess)"}, {"header": "CPU time"}],
+                "rows": rows}}}
+
+
 PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "reproduction": reproduction,
              "reactions": reactions, "delay_margin": delay_margin,
              "friction": friction, "robots": robots,
@@ -914,7 +959,7 @@ PRODUCERS = {"drives": drives, "delay": delay, "interaction": interaction, "repr
              "identify": identify, "impedance": impedance,
              "mujoco": mujoco, "codegen": codegen, "candump": candump,
              "collision_replay": collision_replay, "adaptive_passivity_runs": adaptive_passivity_runs,
-             "friction_observer": friction_observer}
+             "friction_observer": friction_observer, "excite": excite}
 
 
 # Producers whose runs take about a second: make test regenerates these (--check).

@@ -6,10 +6,10 @@ then tools/docs/fill_tables.py puts them into the docs.
 
 NAME is one of the producers below (default: all): drives, delay, interaction, reproduction,
 reactions, delay_margin, friction, robots, firmware_path, collision_replay,
-adaptive_passivity_runs, friction_observer (fj-sim runs, 55 s in all), identify
-(tools/bench/identify_proof.sh, 17 s), excite (fj-excite, 15 s), observer, impedance, mujoco and candump (tests' printed lines), codegen
-(fj-chain-codegen's operation counts) and target (reads the
-committed `make bench` results). Each runs its commands in a temporary directory and writes
+adaptive_passivity_runs, friction_observer (fj-sim runs, 55 s in all); identify
+(tools/bench/identify_proof.sh, 17 s); excite (fj-excite, 15 s); observer, impedance, mujoco and
+candump (the lines tests print); codegen (fj-chain-codegen's operation counts); target (reads
+the committed `make bench` results). Each runs its commands in a temporary directory and writes
 docs/results/NAME.json with the commands, the values it took and the tables they fill. --check reruns the short ones and compares the tables as printed
 (exit 1 when one moved). Exit status 2 when a run fails or its output lacks a value.
 """

@@ -19,6 +19,9 @@ endif()
 
 # The module links the tools' static libraries: they are compiled position-independent.
 set_target_properties(fj_sim fj_sim_chains fj_robots PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(TARGET fj_canopen_eds)  # fj_sim's bus-file and EDS readers (hardware.cia402_boot_bus)
+  set_target_properties(fj_canopen_eds PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 
 set(fj_python_dir ${PROJECT_BINARY_DIR}/python/flexjoint)
 pybind11_add_module(_flexjoint flexjoint_module.cpp)

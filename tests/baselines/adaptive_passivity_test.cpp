@@ -121,7 +121,7 @@ Linearisation linearise(const Arm2& arm, const DesiredTrajectory<double, N>& tra
   Pd.block(ide, ide, N, N) = Mdot;
   Pd.block(ie, ide, N, N) = Pd.block(ide, ie, N, N) = ec * Mdot;
   Pd.block(iv, ide, N, N) = Pd.block(ide, iv, N, N) = -ev * Mdot;
-  Pm.block(it, it, P, P) = DMat(g.adaptation_gain.cwiseInverse().asDiagonal());  // G^-1
+  Pm.block(it, it, P, P) = G.inverse();
   Eigen::Matrix2d P0;  // A0'P0 + P0 A0 = -I, A0 = [[0, 1], [-1, -2]] (the filter in t a)
   P0 << 1.5, 0.5, 0.5, 0.5;
   for (int k = 0; k < P; ++k) {
@@ -155,39 +155,6 @@ DMat without_rows(const DMat& m, int from, int count) {
   return out;
 }
 
-// The smallest eigenvalue of the symmetric matrix a: cyclic Jacobi rotations until the
-// off-diagonal part is 1e-15 of the whole (Frobenius). Here rather than an
-// Eigen::SelfAdjointEigenSolver<MatrixXd>, whose instantiation was 4 CPU-s of this test binary's
-// compile; on symmetric 5 x 5 to 25 x 25 matrices with entries 1 to 1e10 the two agree to 5e-14.
-double min_eigenvalue(DMat a) {
-  const Eigen::Index n = a.rows();
-  for (int sweep = 0; sweep < 100; ++sweep) {
-    double off = 0;
-    for (Eigen::Index p = 0; p < n; ++p)
-      for (Eigen::Index q = p + 1; q < n; ++q) off += a(p, q) * a(p, q);
-    if (std::sqrt(2 * off) <= 1e-15 * a.norm()) break;
-    for (Eigen::Index p = 0; p < n; ++p)
-      for (Eigen::Index q = p + 1; q < n; ++q) {
-        if (a(p, q) == 0) continue;
-        // The rotation in the (p, q) plane that zeroes a(p, q).
-        const double th = (a(q, q) - a(p, p)) / (2 * a(p, q));
-        const double t = (th >= 0 ? 1.0 : -1.0) / (std::fabs(th) + std::sqrt(th * th + 1));
-        const double c = 1 / std::sqrt(t * t + 1), sn = t * c;
-        for (Eigen::Index k = 0; k < n; ++k) {
-          const double kp = a(k, p), kq = a(k, q);
-          a(k, p) = c * kp - sn * kq;
-          a(k, q) = sn * kp + c * kq;
-        }
-        for (Eigen::Index k = 0; k < n; ++k) {
-          const double pk = a(p, k), qk = a(q, k);
-          a(p, k) = c * pk - sn * qk;
-          a(q, k) = sn * pk + c * qk;
-        }
-      }
-  }
-  return a.diagonal().minCoeff();
-}
-
 Certificate certify(const Gains& g, const Weights& w = {}) {
   const Arm2 arm = section5_arm();
   const auto traj = paper_trajectory<double>();
@@ -198,8 +165,8 @@ Certificate certify(const Gains& g, const Weights& w = {}) {
     const DMat Q = -0.5 * (L.A.transpose() * L.P + L.P * L.A + L.Pdot);
     c.theta_coupling = std::max(c.theta_coupling, Q.middleRows(L.theta_row, P).cwiseAbs().maxCoeff());
     const DMat Qr = without_rows(Q, L.theta_row, P), Pr = without_rows(L.P, L.theta_row, P);
-    c.min_Q = std::min(c.min_Q, min_eigenvalue(Qr));
-    c.min_P = std::min(c.min_P, min_eigenvalue(Pr));
+    c.min_Q = std::min(c.min_Q, Eigen::SelfAdjointEigenSolver<DMat>(Qr).eigenvalues().minCoeff());
+    c.min_P = std::min(c.min_P, Eigen::SelfAdjointEigenSolver<DMat>(Pr).eigenvalues().minCoeff());
   }
   return c;
 }

@@ -6,9 +6,10 @@
 //  - Tomei's condition is enforced at construction.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <cstdio>
 #include <random>
+
+#include <Eigen/Eigenvalues>
 
 #include "fj/control/motor_pd_gravity_controller.hpp"
 #include "fj/model/one_link_arm.hpp"
@@ -141,13 +142,6 @@ TEST(MotorPdGravity, OnMovingTargetsItLagsAndSettlesWhenTheTargetRests) {
   EXPECT_LT(rm.final_error_rad, 2e-3);
 }
 
-// |A|_2 of a 2 x 2 matrix: the root of the larger eigenvalue of A'A, in closed form (equal to
-// Eigen's operatorNorm() to rounding, without instantiating its eigensolver: 4.5 CPU-s of compile).
-double spectral_norm(const SquareMat<double, 2>& a) {
-  const SquareMat<double, 2> s = a.transpose() * a;
-  return std::sqrt(0.5 * (s(0, 0) + s(1, 1)) + std::hypot(0.5 * (s(0, 0) - s(1, 1)), s(0, 1)));
-}
-
 TEST(MotorPdGravity, TomeisConditionUsesTheModelsGravityGradientBound) {
   const auto arm = section5_arm();
   MotorPdGravityController<Arm2> c(arm, paper_trajectory<double>(), {}, 1e-3);
@@ -164,7 +158,7 @@ TEST(MotorPdGravity, TomeisConditionUsesTheModelsGravityGradientBound) {
       dq(j) = 1e-6;
       dg.col(j) = (arm.gravity(q + dq) - arm.gravity(q - dq)) / 2e-6;
     }
-    worst = std::max(worst, spectral_norm(dg));
+    worst = std::max(worst, dg.operatorNorm());
   }
   std::printf("max |dG/dq| sampled %.4g <= bound %.4g N m/rad\n", worst,
               c.gravity_gradient_bound_Nm_per_rad());

@@ -7,11 +7,9 @@
 //  - on the standard two-link runs it diverges where feedback linearisation tracks.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-#include <array>
-#include <cmath>
-#include <complex>
 #include <cstdio>
+
+#include <Eigen/Eigenvalues>
 
 #include "fj/control/feedback_linearization_controller.hpp"
 #include "fj/control/rigid_computed_torque_controller.hpp"
@@ -21,42 +19,20 @@
 namespace fj::test {
 namespace {
 
-// The four complex roots of the monic s^4 + c2 s^2 + c1 s + c0: Durand-Kerner iteration (each
-// root updated in turn), started on a circle of twice Fujiwara's root bound, until no root moves
-// by 1e-15 of that radius. Written here rather than an Eigen::EigenSolver of the companion matrix,
-// whose instantiation alone was 7 CPU-s of this test binary's compile; on the three gain pairs
-// below the two agree to 1.1e-12 /s.
-std::array<std::complex<double>, 4> quartic_roots(double c2, double c1, double c0) {
-  using C = std::complex<double>;
-  const auto p = [&](C s) { return ((s * s + c2) * s + c1) * s + c0; };
-  const double r = 2.0 * std::max({std::sqrt(std::fabs(c2)), std::cbrt(std::fabs(c1)),
-                                   std::pow(std::fabs(c0) / 2.0, 0.25)});
-  std::array<C, 4> z;
-  for (int i = 0; i < 4; ++i) z[static_cast<std::size_t>(i)] = r * std::pow(C(0.4, 0.9), i);
-  for (int iteration = 0; iteration < 1000; ++iteration) {
-    double moved = 0;
-    for (std::size_t i = 0; i < 4; ++i) {
-      C d = 1.0;
-      for (std::size_t j = 0; j < 4; ++j)
-        if (j != i) d *= z[i] - z[j];
-      const C dz = p(z[i]) / d;
-      z[i] -= dz;
-      moved = std::max(moved, std::abs(dz));
-    }
-    if (moved <= 1e-15 * r) break;
-  }
-  for (const C& s : z) EXPECT_LT(std::abs(p(s)), 1e-9 * c0);  // each is a root
-  return z;
-}
-
 // Largest real part of the roots of J M s^4 + K (J + M) s^2 + K M Kd s + K M Kp.
 double predicted_growth_rate(double J, double M, double K, double kp, double kd) {
-  // monic: s^4 + c2 s^2 + c1 s + c0
+  Eigen::Matrix4d companion = Eigen::Matrix4d::Zero();  // monic: s^4 + c2 s^2 + c1 s + c0
   const double c2 = K * (J + M) / (J * M), c1 = K * kd / J, c0 = K * kp / J;
+  companion(0, 0) = 0.0;
+  companion(0, 1) = -c2;
+  companion(0, 2) = -c1;
+  companion(0, 3) = -c0;
+  companion(1, 0) = companion(2, 1) = companion(3, 2) = 1.0;
+  const Eigen::EigenSolver<Eigen::Matrix4d> es(companion);
   double sum = 0, worst = -1e9;
-  for (const std::complex<double>& s : quartic_roots(c2, c1, c0)) {
-    sum += s.real();
-    worst = std::max(worst, s.real());
+  for (int i = 0; i < 4; ++i) {
+    sum += es.eigenvalues()(i).real();
+    worst = std::max(worst, es.eigenvalues()(i).real());
   }
   EXPECT_NEAR(sum, 0.0, 1e-9);
   return worst;

@@ -111,7 +111,7 @@ foreach(n 1 2)
     --out ${CMAKE_CURRENT_BINARY_DIR}/pil-out/${scenario})
   fj_add_image_test(bench.${core}.${scenario}.instructions_per_tick "pil;bench" ${tools}/run_bench.py
     ${qemu_args} --image ${pil_img} --scenario ${scenario} --core ${core}
-    --clock-hz ${FJ_BENCH_CLOCK_HZ} --headroom 0.5
+    --clock-hz ${FJ_BENCH_CLOCK_HZ} --headroom 0.5 --budgets ${budgets} --budget-key fj-pil-${scenario}
     --out ${CMAKE_CURRENT_BINARY_DIR}/bench/target_cost_${core}_${scenario}.json)
   fj_add_image_test(pil.${core}.ctrl-${scenario}.runs pil ${tools}/run_image.py ${qemu_args}
     --image ${ctrl_img} --expect-status 0 --expect-output "CTRL_IMAGE ticks=1000 faults=0")

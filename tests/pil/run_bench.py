@@ -9,8 +9,11 @@ The estimate of the loop rate assumes about one instruction per cycle at --clock
 estimate: real M4F/M7 cores stall on flash wait states and FPU/divide latencies, and the M7 can
 dual-issue) and keeps --headroom of the period free:
     max_rate_hz = clock_hz * (1 - headroom) / instructions_per_tick_max.
-The test fails if that rate is below the scenario's loop rate. Writes the numbers to --out
-(JSON, collected by `make bench`).
+The test fails if that rate is below the scenario's loop rate, and, with --budgets, if the
+worst tick exceeds the image's `tick_instructions_max` in budgets.json (where it has one; the
+counts are deterministic under -icount, so the bound does not depend on the machine). Writes the
+numbers to --out (JSON, collected by `make bench`), with the worst tick's index in Run
+(`worst_tick`) and the worst tick but Run's first (`instructions_per_tick_max_after_first`).
 """
 import argparse
 import json
@@ -36,6 +39,9 @@ def main():
     ap.add_argument("--record-only", action="store_true",
                     help="write and print the numbers and whether the rate fits, but do not fail "
                          "on the rate (a measurement whose goal is not met yet); a failed run still fails")
+    ap.add_argument("--budgets", help="budgets.json: fail if the worst tick exceeds the image's "
+                    "tick_instructions_max (images without one are not bounded here)")
+    ap.add_argument("--budget-key", help="the image's key in --budgets")
     a = ap.parse_args()
     status, out = armtools.run_qemu(a.qemu, a.machine, a.icount_shift, a.image)
     summary, _ = parse_image_output(out)
@@ -66,6 +72,15 @@ def main():
         "scenario_loop_rate_hz": loop_rate_hz,
         "plant_late_ticks": summary.get("plant_late_ticks"),  # PIL images only
     }
+    if "max_sample" in cost:  # the loop images (loop_image.hpp) report where the worst tick is
+        result["worst_tick"] = cost["max_sample"]
+        result["instructions_per_tick_max_after_first"] = round(cost["max_counts_after_first"] * per_count, 1)
+    bound = None
+    if a.budgets:
+        with open(a.budgets, encoding="utf-8") as f:
+            bound = json.load(f)["images"].get(a.core, {}).get(a.budget_key, {}).get("tick_instructions_max")
+        if bound is not None:
+            result["tick_instructions_max_budget"] = bound
     # The collision monitor's share of each tick, where the image measures it on its own.
     if "observer_cost" in summary:
         oc = summary["observer_cost"]
@@ -78,6 +93,9 @@ def main():
         json.dump(result, f, indent=2)
     print(json.dumps(result, indent=2))
     result_fits = max_rate >= loop_rate_hz
+    if bound is not None and worst > bound:
+        armtools.fail(f"worst tick {worst:.0f} instructions (tick {result.get('worst_tick')} of Run) "
+                      f"> tick_instructions_max {bound} ({a.budgets}, {a.core} {a.budget_key})")
     if a.record_only:
         print(f"recorded: {max_rate:.0f} Hz with {a.headroom:.0%} headroom "
               f"{'fits' if result_fits else 'does NOT fit'} the {loop_rate_hz} Hz loop")

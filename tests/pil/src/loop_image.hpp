@@ -247,7 +247,9 @@ class LoopImage {
     return c.text("{\"core_clock_hz\":").u64(board::kCoreClock_hz)
         .text(",\"samples\":").u64(k.samples).text(",\"sum_counts\":").u64(k.sum_counts)
         .text(",\"max_counts\":").u64(k.max_counts).text(",\"min_counts\":").u64(k.min_counts)
-        .text(",\"overruns\":").u64(k.overruns).text("}");
+        .text(",\"overruns\":").u64(k.overruns)
+        .text(",\"max_sample\":").u64(k.max_sample)
+        .text(",\"max_counts_after_first\":").u64(k.max_counts_after_first).text("}");
   }
 
   static board::Console& json_array(board::Console& c, const double (&v)[N]) {

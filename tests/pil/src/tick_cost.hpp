@@ -12,6 +12,8 @@ struct TickCost {
   std::uint32_t min_counts = UINT32_MAX;
   std::uint32_t samples = 0;
   std::uint32_t overruns = 0;  // ticks that ended with the next SysTick already pending
+  std::uint32_t max_sample = 0;             // index (from 0) of the first tick at max_counts
+  std::uint32_t max_counts_after_first = 0;  // the worst tick but the first (Run's start)
 
   // `start` and `end` are SysTick values read at the tick's start and end. The counter runs
   // down from period_counts - 1 and reloads; at the tick's entry it may still read 0 (the
@@ -21,7 +23,8 @@ struct TickCost {
     const std::uint32_t elapsed = (start + period_counts - end) % period_counts;
     if (overrun) ++overruns;
     sum_counts += elapsed;
-    if (elapsed > max_counts) max_counts = elapsed;
+    if (elapsed > max_counts) max_counts = elapsed, max_sample = samples;
+    if (samples > 0 && elapsed > max_counts_after_first) max_counts_after_first = elapsed;
     if (elapsed < min_counts) min_counts = elapsed;
     ++samples;
   }

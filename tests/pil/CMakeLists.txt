@@ -303,6 +303,35 @@ if(core STREQUAL "cortex-m7")
   set(scenario ${robot}-adaptive)
 endif()
 
+# The collision monitor in the whole loop on the M4F (float): three_joint-adaptive with the
+# momentum observer in FirmwareLoop and a 10 N m push on joint 2 mid-move (three_joint-impact),
+# compared with fj-sim: the same contact and collision events at the same ticks, the run as the
+# image without the monitor is (chain_pil_main.cpp, FJ_CHAIN_IMPACT).
+if(core STREQUAL "cortex-m4f")
+  set(scenario three_joint-impact)
+  set(img fj-pil-${scenario})
+  set(impact_img $<TARGET_FILE:${img}>)
+  fj_add_target_image(${img} SOURCES src/chain_pil_main.cpp
+    ${PROJECT_SOURCE_DIR}/host_sim/src/sim_drive.cpp ${PROJECT_SOURCE_DIR}/host_sim/src/sim_cia402_drive.cpp
+    ${PROJECT_SOURCE_DIR}/host_sim/src/sim_link_encoder.cpp
+    MAIN_STACK_BYTES ${chain_main_stack_bytes} STACK_WARN_BYTES ${chain_main_stack_bytes}
+    DEFINES FJ_PIL_SCALAR=${FJ_PIL_SCALAR} FJ_CHAIN_DOF=3 FJ_CHAIN_SCENARIO="${scenario}" FJ_CHAIN_IMPACT=1
+            FJ_PIL_DURATION_S=${FJ_CHAIN_PIL_DURATION_S} FJ_PIL_TRACE_TICKS=${FJ_PIL_TRACE_TICKS})
+  fj_add_image_test(pil.${core}.${scenario}.matches_host pil ${tools}/run_pil.py ${qemu_args}
+    --image ${impact_img} --fj-sim ${FJ_HOST_SIM} --scenario ${scenario} --duration ${FJ_CHAIN_PIL_DURATION_S}
+    --tolerances ${tools}/pil_tolerances.json --tolerance-set chain_${FJ_PIL_SCALAR} --core ${core}
+    --out ${CMAKE_CURRENT_BINARY_DIR}/pil-out/${scenario})
+  fj_add_image_test(bench.${core}.${scenario}.instructions_per_tick "pil;bench" ${tools}/run_bench.py
+    ${qemu_args} --image ${impact_img} --scenario ${scenario} --core ${core}
+    --clock-hz ${FJ_BENCH_CLOCK_HZ} --headroom 0.5
+    --out ${CMAKE_CURRENT_BINARY_DIR}/bench/target_cost_${core}_${scenario}.json)
+  fj_add_image_test(budget.${core}.${img}.no_heap_exceptions_rtti "pil;budget"
+    ${tools}/check_symbols.py --nm ${FJ_ARM_NM} --image ${impact_img})
+  fj_add_image_test(budget.${core}.${img}.no_soft_double_in_tick "pil;budget"
+    ${tools}/check_soft_double.py --objdump ${FJ_ARM_OBJDUMP} --image ${impact_img} --root SysTick_Handler)
+  set(scenario ${robot}-adaptive)
+endif()
+
 # The same loop's firmware alone (chain_firmware_main.cpp: no simulated hardware), for what a
 # board's flash and RAM hold: budgeted as the fj-chain images are (budgets.json).
 set(img fj-fw-${robot}-adaptive)

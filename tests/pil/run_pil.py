@@ -102,6 +102,28 @@ def main():
     if "cia402_boot" in hfw or "cia402_boot" in fw:
         if fw.get("cia402_boot") != hfw.get("cia402_boot"):
             errors.append(f"firmware.cia402_boot: image {fw.get('cia402_boot')} != host {hfw.get('cia402_boot')}")
+    # The collision monitor in the loop (scenario interaction): the same events, tick for tick.
+    if "interaction" in host or "interaction" in summary:
+        hi, ii = host.get("interaction", {}), summary.get("interaction", {})
+        cmp["host"]["interaction"] = hi
+        for key in ("contact_events", "collision_events", "reactions", "events_dropped"):
+            if ii.get(key) != hi.get(key):
+                errors.append(f"interaction.{key}: image {ii.get(key)} != host {hi.get(key)}")
+        # Every event's joint and level exactly, and a rising one (none -> contact -> collision)
+        # at the same tick. A falling one may come tol["event_ticks"] ticks apart: the float
+        # image's residual follows the host's within rounding amplified by the stiff arm, and a
+        # release crosses a level at a slope where that is a tick.
+        he, ie = hi.get("events", []), ii.get("events", [])
+        order = {"none": 0, "contact": 1, "collision": 2}
+        prev, bad = {}, len(he) != len(ie)
+        for got, want in zip(ie, he):
+            rising = order[want["level"]] > order[prev.get(want["joint"], "none")]
+            prev[want["joint"]] = want["level"]
+            slack = (0 if rising else tol.get("event_ticks", 0)) * summary["period_s"] + 1e-9
+            bad = (bad or got["joint"] != want["joint"] or got["level"] != want["level"] or
+                   abs(got["t_s"] - want["t_s"]) > slack)
+        if bad:
+            errors.append(f"interaction.events: image {ie} != host {he}")
     for key in ("frames_rejected", "send_busy", "send_error", "link_frames_lost", "missed_ticks",
                 "bus_rx_overruns"):
         if fw[key] != 0:

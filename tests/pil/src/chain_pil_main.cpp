@@ -13,6 +13,9 @@
 // Compile-time selection (tests/pil/CMakeLists.txt):
 //   FJ_CHAIN_DOF       3 (three_joint_arm) | 7 (lbr_iiwa14)
 //   FJ_CHAIN_CIA402_BOOT_TABLES  absent: CANSimple; else the boot tables' header (a string)
+//   FJ_CHAIN_IMPACT    defined: the collision monitor in the loop (the momentum observer at
+//                      200 1/s, contact 2.5 N m, collision 5 N m, no reaction) and a 10 N m torque
+//                      on joint 2 (index 1) from 0.5 s for 0.3 s (three_joint-impact's)
 //   FJ_CHAIN_SCENARIO  the host scenario's name, for the summary
 //   FJ_PIL_SCALAR, FJ_PIL_DURATION_S, FJ_PIL_TRACE_TICKS
 #include <string_view>
@@ -66,7 +69,25 @@ const fj::sim::FirmwarePathConfig<kJoints> g_path =
     fj::sim::firmware_path_config<kJoints>(fj::sim::HardwareParams<kJoints>{}, kPeriod_s, kPlantSubsteps);
 using Controller = Law;
 #endif
-using Image = fj::pil::LoopImage<Controller, Drives, fj::SerialChain<double, N>, FJ_PIL_TRACE_TICKS>;
+#ifdef FJ_CHAIN_IMPACT
+using Monitor = fj::InteractionMonitor<fj::SerialChain<T, N>>;
+Monitor make_monitor() {
+  Monitor::Options o;
+  o.observer.gain_per_s.setConstant(T(200));
+  o.observer.contact_threshold_Nm.setConstant(T(2.5));
+  o.observer.collision_threshold_Nm.setConstant(T(5));
+  o.observer.period_s = T(kPeriod_s);
+  o.reaction = fj::CollisionReaction::kNone;
+  return Monitor(fj::test::elastic_arm<T, N>(), o);
+}
+constexpr int kImpactJoint = 1;
+constexpr double kImpactTorque_Nm = 10.0, kImpactStart_s = 0.5, kImpactDuration_s = 0.3;
+#else
+using Monitor = fj::NoInteraction;
+constexpr int kImpactJoint = -1;
+constexpr double kImpactTorque_Nm = 0.0, kImpactStart_s = 0.0, kImpactDuration_s = 0.0;
+#endif
+using Image = fj::pil::LoopImage<Controller, Drives, fj::SerialChain<double, N>, FJ_PIL_TRACE_TICKS, Monitor>;
 Law g_law = fj::test::make_chain_adaptive<T, N>(T(kPeriod_s));  // built by a static constructor
 #ifdef FJ_CHAIN_CIA402_BOOT_TABLES
 Predictor g_predictor(fj::test::elastic_arm<T, N>(), g_path.delay, T(kPeriod_s));
@@ -75,6 +96,9 @@ Controller g_controller(g_law, g_predictor);
 Controller& g_controller = g_law;
 #endif
 Image g_image(g_path, g_controller, fj::pil::systick_counts_for_period(kPeriod_s));
+#ifdef FJ_CHAIN_IMPACT
+Monitor g_monitor = make_monitor();
+#endif
 
 }  // namespace
 
@@ -88,5 +112,10 @@ int main() {
   x0.dql_rad_s.setZero();
   x0.qm_rad = plant.static_motor_position(x0.ql_rad);
   x0.dqm_rad_s.setZero();
-  return g_image.run(plant, x0, {FJ_CHAIN_SCENARIO, kPeriod_s, FJ_PIL_DURATION_S});
+#ifdef FJ_CHAIN_IMPACT
+  if (!g_monitor.valid()) return 1;
+  g_image.take_interaction(g_monitor);
+#endif
+  return g_image.run(plant, x0, {FJ_CHAIN_SCENARIO, kPeriod_s, FJ_PIL_DURATION_S, kImpactJoint, kImpactTorque_Nm,
+                                 kImpactStart_s, kImpactDuration_s});
 }

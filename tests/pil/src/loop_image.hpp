@@ -29,6 +29,7 @@
 
 #include "fj/board/console.hpp"
 #include "fj/board/systick.hpp"
+#include "fj/interaction/interaction_monitor.hpp"
 #include "fj/loop/firmware_loop.hpp"
 #include "fj/protocol/cia402_drive_bus.hpp"
 #include "fj/protocol/odrive_drive_bus.hpp"
@@ -70,9 +71,18 @@ struct RunSpec {
   const char* scenario;
   double period_s;
   double duration_s;
+  // A joint torque on the plant from external_start_s for external_duration_s of the run
+  // (scenario external_torques, one event); joint < 0: none.
+  int external_joint = -1;
+  double external_torque_Nm = 0.0;
+  double external_start_s = 0.0;
+  double external_duration_s = 0.0;
 };
 
-template <class Controller, class Drives, class PlantModel, std::uint32_t kTraceTicksMax>
+// Interaction: the loop's collision monitor type (fj/interaction/interaction_monitor.hpp; the
+// default NoInteraction adds no code), handed over with take_interaction().
+template <class Controller, class Drives, class PlantModel, std::uint32_t kTraceTicksMax,
+          class Interaction = NoInteraction>
 class LoopImage {
  public:
   using T = typename Controller::T;
@@ -84,7 +94,7 @@ class LoopImage {
   using Bus = sim::StaticCanBus<1 + 2 * kJoints, 32>;
   using Rig = sim::HardwareRig<PlantModel, Bus>;
   // On the concrete endpoint type (final): the tick calls the bus directly, no virtual dispatch.
-  using Loop = FirmwareLoop<Controller, Drives, typename Bus::Endpoint>;
+  using Loop = FirmwareLoop<Controller, Drives, typename Bus::Endpoint, Interaction>;
   using Plant = sim::Plant<PlantModel>;
   using State = typename Plant::State;
   // fj-sim's error window: the last 5 s of the run (the whole run when shorter).
@@ -119,6 +129,14 @@ class LoopImage {
     TickCost& cost = loop_.state() == LoopState::kRun ? tick_cost_ : boot_tick_cost_;
     cost.add(start, board::systick_value(), counts_per_period_, board::systick_interrupt_pending());
     state_.store(kCommandReady, std::memory_order_release);
+  }
+
+  /// Context: composition root, before run().
+  void take_interaction(Interaction& monitor)
+    requires(Interaction::kEnabled)
+  {
+    loop_.take_interaction(monitor);
+    monitor_ = &monitor;
   }
 
   /// Context: main (background). Boots, runs spec.duration_s and prints the summary and trace.
@@ -180,6 +198,12 @@ class LoopImage {
         r.k = static_cast<double>(k_before_);
       }
       ++rows;
+      // As fj-sim's firmware path: the row's external torque, held over the coming period.
+      Vec<double, N> external_Nm = Vec<double, N>::Zero();
+      if (spec.external_joint >= 0 && spec.external_joint < N && t_s >= spec.external_start_s &&
+          t_s < spec.external_start_s + spec.external_duration_s)
+        external_Nm(spec.external_joint) = spec.external_torque_Nm;
+      rig.set_external_torque(external_Nm);
       rig.advance(period_us);
       if (!rig.state().finite()) {
         stop_reason = "plant state not finite";
@@ -205,8 +229,9 @@ class LoopImage {
         .text(",\"k_final\":").real(static_cast<double>(ks.k))
         .text(",\"k_zero_events\":").u64(ks.zero_events)
         .text(",\"complete\":").text(complete ? "true" : "false")
-        .text(",\"stop_reason\":\"").text(config.ok() ? stop_reason : config.field)
-        .text("\",\"firmware\":");
+        .text(",\"stop_reason\":\"").text(config.ok() ? stop_reason : config.field).text("\",");
+    interaction_json(c, boot_ticks, spec.period_s);
+    c.text("\"firmware\":");
     firmware_json(c, boot_ticks).text(",\"plant_late_ticks\":").u64(plant_late_ticks_)
         .text(",\"tick_cost\":");
     cost_json(c, tick_cost_).text(",\"boot_tick_cost\":");
@@ -276,6 +301,25 @@ class LoopImage {
     return c.text("}");
   }
 
+  // The collision monitor's counters and events, as fj-sim's summary.interaction (event times
+  // from the tick that entered Run).
+  void interaction_json(board::Console& c, std::uint32_t run_tick0, double period_s) const {
+    if constexpr (Interaction::kEnabled) {
+      if (monitor_ == nullptr) return;
+      c.text("\"interaction\":{\"contact_events\":").u64(monitor_->contact_events())
+          .text(",\"collision_events\":").u64(monitor_->collision_events())
+          .text(",\"reactions\":").u64(monitor_->reactions())
+          .text(",\"events_dropped\":").u64(monitor_->events_dropped()).text(",\"events\":[");
+      for (int e = 0; e < monitor_->event_count(); ++e) {
+        const InteractionEvent& ev = monitor_->event(e);
+        (e ? c.text(",") : c).text("{\"t_s\":").real(static_cast<double>(ev.tick - run_tick0) * period_s)
+            .text(",\"joint\":").u64(static_cast<std::uint64_t>(ev.joint))
+            .text(",\"level\":\"").text(describe(ev.level)).text("\"}");
+      }
+      c.text("]},");
+    }
+  }
+
   // Boot by SDO: fj-sim's firmware.cia402_boot keys (host_sim/include/fj/sim/cia402_boot_json.hpp).
   void boot_json(board::Console& c) const {
     if constexpr (requires { drives_.sdo_boot(); }) {
@@ -298,6 +342,7 @@ class LoopImage {
 
   const sim::FirmwarePathConfig<kJoints>& path_;
   Controller& controller_;
+  const Interaction* monitor_ = nullptr;
   Bus bus_;
   typename Bus::Endpoint& firmware_endpoint_;
   Drives drives_;

@@ -2,7 +2,7 @@
 # Installs, from Debian's packages, whatever a group needs and the machine lacks.
 # Idempotent: a package already installed is left alone; nothing runs apt when nothing is missing.
 # Usage: toolchain/setup.sh [demo|test]
-#   demo  what `make demo` needs: the compiler, CMake, Eigen, the YAML, JSON, CLI and URDF
+#   demo  what `make demo` needs: the compiler, CMake, Eigen, the YAML, JSON, CLI, URDF and INI
 #         libraries that fj-sim links, python3 with numpy and matplotlib for the figures.
 #   test  (default; `make test`, `make bench`, `.ci/run`) the demo's packages and every test
 #         tier's: GoogleTest, Google Benchmark, NLopt, Ceres, MuJoCo, pybind11, the CAN tools, the
@@ -17,8 +17,9 @@ esac
 
 # fj-sim and the figures (host-release configures with only these: the test tiers' packages
 # are optional there, CMake names each one that is missing).
+# (libinih-dev: fj-sim reads the CANopen scenarios' bus files and EDS, hardware.cia402_boot_bus.)
 demo_pkgs=(cmake make ninja-build g++ libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-           liburdfdom-dev python3 python3-matplotlib python3-numpy)
+           liburdfdom-dev libinih-dev python3 python3-matplotlib python3-numpy)
 
 # The test tiers (group test only from here): GoogleTest, Google Benchmark and cyclictest.
 core_pkgs=(libbenchmark-dev rt-tests libgtest-dev libgmock-dev
@@ -45,13 +46,11 @@ cluster_pkgs=(slurm-wlm munge)
 robot_pkgs=(libmujoco-dev libnlopt-dev)
 # fj-identify: Ceres fits the physically consistent (log-Cholesky) inertials to the estimate.
 identify_pkgs=(libceres-dev)
-# fj-canopen-config and the simulated drive's EDS tests: libinih reads EDS files (CiA 306, INI).
-canopen_pkgs=(libinih-dev)
 
 want=("${demo_pkgs[@]}")
 if [ "$group" = test ]; then
   want+=("${core_pkgs[@]}" "${can_pkgs[@]}" "${mcu_pkgs[@]}" "${cluster_pkgs[@]}" "${robot_pkgs[@]}"
-         "${identify_pkgs[@]}" "${canopen_pkgs[@]}")
+         "${identify_pkgs[@]}")
 fi
 
 missing=()
